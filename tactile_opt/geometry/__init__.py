@@ -1,0 +1,77 @@
+"""Exact geometry of the environments: primitives, frames and (later) CSG solids.
+
+Pure numpy: nothing here imports a solver, a simulator or a plotting library.
+"""
+
+from tactile_opt.geometry.cone import Cone, cone_from_params, params_from_cone
+from tactile_opt.geometry.cylinder import Cylinder, cylinder_from_params, params_from_cylinder
+from tactile_opt.geometry.elliptic_cylinder import (
+    EllipticCylinder,
+    ellipse_axes_from_eccentricity,
+)
+from tactile_opt.geometry.frames import (
+    axis_angle,
+    canonical_axis,
+    orthonormal_frame,
+    rotation_from_axis,
+)
+from tactile_opt.geometry.plane import Plane, params_from_plane, plane_from_params
+from tactile_opt.geometry.primitive import Primitive
+from tactile_opt.geometry.sphere import Sphere, params_from_sphere, sphere_from_params
+from tactile_opt.geometry.torus import Torus, params_from_torus, torus_from_params
+
+#: Registry of the primitive kinds by name (the fitter's candidate kinds exclude the
+#: ground-truth-only elliptic cylinder).
+PRIMITIVE_KINDS: dict[str, type[Primitive]] = {
+    "plane": Plane,
+    "sphere": Sphere,
+    "cylinder": Cylinder,
+    "cone": Cone,
+    "torus": Torus,
+    "elliptic_cylinder": EllipticCylinder,
+}
+
+
+def primitive_from_params(kind: str, params: object) -> Primitive:
+    """Build a primitive of registry name ``kind`` from its parameter vector.
+
+    Raises
+    ------
+    UnknownNameError
+        If ``kind`` is not a registered kind (the message lists the valid ones).
+    """
+    from tactile_opt.errors import UnknownNameError
+
+    try:
+        cls = PRIMITIVE_KINDS[kind]
+    except KeyError:
+        raise UnknownNameError("primitive kind", kind, PRIMITIVE_KINDS) from None
+    return cls.from_params(params)  # type: ignore[arg-type]
+
+
+__all__ = [
+    "PRIMITIVE_KINDS",
+    "Cone",
+    "Cylinder",
+    "EllipticCylinder",
+    "Plane",
+    "Primitive",
+    "Sphere",
+    "Torus",
+    "axis_angle",
+    "canonical_axis",
+    "cone_from_params",
+    "cylinder_from_params",
+    "ellipse_axes_from_eccentricity",
+    "orthonormal_frame",
+    "params_from_cone",
+    "params_from_cylinder",
+    "params_from_plane",
+    "params_from_sphere",
+    "params_from_torus",
+    "plane_from_params",
+    "primitive_from_params",
+    "rotation_from_axis",
+    "sphere_from_params",
+    "torus_from_params",
+]
