@@ -18,6 +18,7 @@ __all__ = [
     "InvalidInputError",
     "NoContactError",
     "OutsideFreeSpaceError",
+    "OutsideWorkspaceError",
     "TactileOptError",
     "TooFewPointsError",
     "UnknownNameError",
@@ -83,3 +84,7 @@ class EnvironmentFileError(ConfigError):
         self.path = path
         self.where = where
         super().__init__(f"{path}: {where}: {message}")
+
+
+class OutsideWorkspaceError(InvalidInputError):
+    """A point that must be reachable by the arm lies outside its workspace."""

@@ -1,0 +1,183 @@
+"""The ``tactile-opt`` command line.
+
+Subcommands import their heavy dependencies lazily, so ``tactile-opt --help`` stays fast.
+Library code never prints; this module is where results meet the terminal.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from tactile_opt.errors import TactileOptError
+
+__all__ = ["main"]
+
+log = logging.getLogger("tactile_opt")
+
+
+def _environment(args: argparse.Namespace):
+    from tactile_opt.environments import get
+
+    env = get(args.env)
+    if getattr(args, "irregular", 0.0):
+        env = env.with_irregular_walls(
+            args.irregular, correlation_length=args.correlation_length, seed=args.seed
+        )
+    if getattr(args, "eccentricity", 0.0):
+        label = "main_bore" if "main_bore" in env.labels else env.walls[0].label
+        env = env.with_elliptic_bore(label, args.eccentricity)
+    return env
+
+
+def _cmd_env(args: argparse.Namespace) -> int:
+    from tactile_opt.environments import ENVIRONMENTS, dumps, get
+
+    if args.action == "list":
+        for name, factory in ENVIRONMENTS.items():
+            print(f"{name:10s} {factory().description}")
+        return 0
+    if args.name is None:
+        raise SystemExit(f"tactile-opt env {args.action}: give an environment name or FILE.toml")
+    env = get(args.name)
+    if args.action == "export":
+        text = dumps(env)
+        if args.output:
+            with open(args.output, "w", encoding="utf-8") as fh:
+                fh.write(text)
+        else:
+            sys.stdout.write(text)
+        return 0
+    ws = env.workspace
+    print(f"{env.name}: {env.description}")
+    print(f"free space = {env.free_space}")
+    for s in env.surfaces:
+        dims = ", ".join(f"{k} {v:.4g}" for k, v in s.primitive.dimensions().items())
+        role = "wall" if s.wall else "construction"
+        print(f"  {s.label:14s} {s.primitive.kind:18s} {role:12s} {dims}")
+    print(
+        f"arm: shoulder {ws.shoulder.tolist()}, reach {ws.inner_radius:.4f}-{ws.outer_radius:.4f} m,"
+        f" stroke {ws.stroke} m along {ws.stroke_axis.tolist()}; tip starts at {env.start.tolist()}"
+    )
+    return 0
+
+
+def _cmd_probe(args: argparse.Namespace) -> int:
+    from tactile_opt.probing import GeometricProbe, MotionTimeModel
+
+    env = _environment(args)
+    rng = np.random.default_rng(args.seed)
+    probe = GeometricProbe(env, rng=rng, noise=args.noise, tip_radius=args.tip_radius)
+    results = []
+    progress = None
+    if not args.json and args.paths >= 200 and sys.stderr.isatty():
+        from tqdm import tqdm
+
+        progress = tqdm(total=args.paths, unit="path", desc="probing")
+    for _ in range(args.paths):
+        d = rng.normal(size=3)
+        results.append(probe.move_line(d / np.linalg.norm(d)))
+        if progress is not None:
+            progress.update()
+    if progress is not None:
+        progress.close()
+    touches = [r.touch for r in results if r.touch is not None]
+    length = sum(r.length for r in results)
+    timing = MotionTimeModel()
+    summary = {
+        "env": env.name,
+        "paths": len(results),
+        "touches": len(touches),
+        "path_length_m": length,
+        "motion_time_s": timing.time(length, len(touches)),
+        "by_label": {lab: sum(t.label == lab for t in touches) for lab in env.labels},
+        "touch_points": [
+            {"label": t.label, "point": t.point.tolist(), "true_point": t.true_point.tolist()}
+            for t in touches
+        ],
+    }
+    if args.figure:
+        from tactile_opt.plotting import plot_probe_run
+
+        plot_probe_run(env, results, args.figure, seed=args.seed)
+        summary["figure"] = str(args.figure)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(f"{env.name}: {len(results)} random probe paths from {env.start.tolist()} (seed {args.seed})")
+    print(f"{'#':>3s}  {'status':10s} {'label':14s} {'x':>9s} {'y':>9s} {'z':>9s}  {'travel':>7s}")
+    for i, r in enumerate(results):
+        if r.touch is not None:
+            x, y, z = r.touch.point
+            print(f"{i:3d}  contact    {r.touch.label or '-':14s} {x:9.4f} {y:9.4f} {z:9.4f}"
+                  f"  {r.length:7.3f}")
+        else:
+            print(f"{i:3d}  {r.status:10s} {'-':14s} {'':>9s} {'':>9s} {'':>9s}  {r.length:7.3f}")
+    per = ", ".join(f"{k}: {v}" for k, v in summary["by_label"].items() if v)
+    print(f"{len(touches)} touches ({per}); path {length:.3f} m; "
+          f"motion time {summary['motion_time_s']:.1f} s at {timing.speed * 100:.1f} cm/s")
+    if args.figure:
+        print(f"figure written to {args.figure}")
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    from tactile_opt import __version__
+
+    p = argparse.ArgumentParser(
+        prog="tactile-opt",
+        description="Tactile robotic mapping of unknown surfaces (Mazzini et al., ROSE 2009).",
+    )
+    p.add_argument("--version", action="version", version=f"tactile-opt {__version__}")
+    p.add_argument("-v", "--verbose", action="count", default=0, help="more logging")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    pe = sub.add_parser("env", help="list, show or export environments")
+    pe.add_argument("action", choices=["list", "show", "export"])
+    pe.add_argument("name", nargs="?", help="junction | generic | lab-tank | FILE.toml")
+    pe.add_argument("-o", "--output", help="write the export to this file")
+    pe.set_defaults(func=_cmd_env)
+
+    pp = sub.add_parser("probe", help="cast random probe paths and report the touches")
+    pp.add_argument("--env", default="junction", help="junction | generic | lab-tank | FILE.toml")
+    pp.add_argument("--paths", type=int, default=20, help="number of straight probe motions")
+    pp.add_argument("--seed", type=int, default=0, help="seed of directions, noise and walls")
+    pp.add_argument("--noise", type=float, default=0.001, help="contact noise sigma [m]")
+    pp.add_argument("--tip-radius", type=float, default=0.0, help="ball tip radius [m]")
+    pp.add_argument("--irregular", type=float, default=0.0,
+                    help="wall irregularity as a fraction of the radius (0.01 = 1 %%)")
+    pp.add_argument("--correlation-length", type=float, default=0.05,
+                    help="correlation length of irregular walls [m]")
+    pp.add_argument("--eccentricity", type=float, default=0.0,
+                    help="make the main bore elliptic with this eccentricity")
+    pp.add_argument("--json", action="store_true", help="print one JSON object")
+    pp.add_argument("--figure", help="write a 3-D picture (PNG) here")
+    pp.set_defaults(func=_cmd_probe)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``tactile-opt``; returns the exit status."""
+    args = _parser().parse_args(argv)
+    logging.basicConfig(
+        level=logging.WARNING - 10 * min(args.verbose, 2),
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    if getattr(args, "paths", 1) < 1:
+        print("tactile-opt: error: --paths must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        return int(args.func(args))
+    except TactileOptError as exc:
+        print(f"tactile-opt: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
