@@ -1,9 +1,24 @@
-"""Exact geometry of the environments: primitives, frames and (later) CSG solids.
+"""Exact geometry of the environments: primitives, frames, CSG solids and perturbed walls.
 
 Pure numpy: nothing here imports a solver, a simulator or a plotting library.
 """
 
 from tactile_opt.geometry.cone import Cone, cone_from_params, params_from_cone
+from tactile_opt.geometry.csg import (
+    ArcHits,
+    Complement,
+    Difference,
+    Intersection,
+    Leaf,
+    RayHits,
+    Solid,
+    Union,
+    complement,
+    difference,
+    intersection,
+    leaf,
+    union,
+)
 from tactile_opt.geometry.cylinder import Cylinder, cylinder_from_params, params_from_cylinder
 from tactile_opt.geometry.elliptic_cylinder import (
     EllipticCylinder,
@@ -51,18 +66,30 @@ def primitive_from_params(kind: str, params: object) -> Primitive:
 
 __all__ = [
     "PRIMITIVE_KINDS",
+    "ArcHits",
+    "Complement",
     "Cone",
     "Cylinder",
+    "Difference",
     "EllipticCylinder",
+    "Intersection",
+    "Leaf",
     "Plane",
     "Primitive",
+    "RayHits",
+    "Solid",
     "Sphere",
     "Torus",
+    "Union",
     "axis_angle",
     "canonical_axis",
+    "complement",
     "cone_from_params",
     "cylinder_from_params",
+    "difference",
     "ellipse_axes_from_eccentricity",
+    "intersection",
+    "leaf",
     "orthonormal_frame",
     "params_from_cone",
     "params_from_cylinder",
@@ -74,4 +101,5 @@ __all__ = [
     "rotation_from_axis",
     "sphere_from_params",
     "torus_from_params",
+    "union",
 ]

@@ -27,6 +27,10 @@ def quadratic_roots(a: FloatArray, b_half: FloatArray, c: FloatArray) -> FloatAr
     scale = np.where(scale > 0, scale, 1.0)
     a_s, b_s, c_s = a / scale, b / scale, c / scale
     disc = b_s * b_s - a_s * c_s
+    # a discriminant within rounding of zero is a double root (a tangent, or a cone's apex
+    # crossed along its axis), not a miss
+    rounding = 8.0 * np.finfo(float).eps * (b_s * b_s + np.abs(a_s * c_s))
+    disc = np.where((disc < 0) & (disc >= -rounding), 0.0, disc)
     quad = np.abs(a_s) > 1e-14
     ok = quad & (disc >= 0)
     sq = np.sqrt(np.where(ok, disc, 0.0))

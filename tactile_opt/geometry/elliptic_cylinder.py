@@ -68,11 +68,13 @@ def ellipse_foot_points(y0: FloatArray, y1: FloatArray, a: float, b: float) -> F
     # general case: bisection on t in [-b² + b z1, -b² + sqrt(a² z0² + b² z1²)]
     lo = -b * b + b * z1
     hi = -b * b + np.sqrt(a * a * z0 * z0 + b * b * z1 * z1)
-    for _ in range(_BISECTION_STEPS):
-        mid = 0.5 * (lo + hi)
-        f = (a * z0 / (mid + a * a)) ** 2 + (b * z1 / (mid + b * b)) ** 2 - 1.0
-        lo = np.where(f > 0, mid, lo)
-        hi = np.where(f > 0, hi, mid)
+    # rows off the general case (on an axis) may divide 0 by 0 here; they are overwritten below
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for _ in range(_BISECTION_STEPS):
+            mid = 0.5 * (lo + hi)
+            f = (a * z0 / (mid + a * a)) ** 2 + (b * z1 / (mid + b * b)) ** 2 - 1.0
+            lo = np.where(f > 0, mid, lo)
+            hi = np.where(f > 0, hi, mid)
     t = 0.5 * (lo + hi)
     with np.errstate(divide="ignore", invalid="ignore"):
         x0[general] = (a * a * z0 / (t + a * a))[general]

@@ -73,7 +73,8 @@ class Plane(Primitive):
         denom = directions @ self.normal
         num = (self.point - origins) @ self.normal
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(np.abs(denom) > 1e-15, num / np.where(denom != 0, denom, 1.0), np.nan)
+            ok = np.abs(denom) > 1e-15
+            t = np.where(ok, num / np.where(ok, denom, 1.0), np.nan)
         return t[:, None]
 
     def transformed(self, rotation: ArrayLike, translation: ArrayLike) -> Plane:

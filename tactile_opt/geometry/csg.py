@@ -1,0 +1,616 @@
+"""Constructive solid geometry over the primitives, with exact ray and arc casting (numpy only).
+
+A :class:`Solid` is a boolean tree whose leaves are primitive solids ``{x : f(x) < 0}`` (or a
+perturbed wall's, see :mod:`tactile_opt.geometry.perturbation`). Membership is exact: it is the
+boolean combination of the leaves' signs. The signed distance is the usual min/max composition
+
+* ``union``: ``min_i f_i``, ``intersection``: ``max_i f_i``,
+* ``difference(a, b)``: ``max(f_a, -f_b)``, ``complement(a)``: ``-f_a``,
+
+which is exact away from edges (where it is a bound on the true distance).
+
+Casting
+-------
+:meth:`Solid.cast_rays` and :meth:`Solid.cast_arcs` return the *first* crossing of the solid's
+boundary along the path, with parameter in ``(0, max]``. They never march the approximate
+distance: every leaf's exact crossings along the path (closed form or refined polynomial roots;
+bracketed and refined roots for perturbed walls) are merged in order, each leaf's membership is
+evaluated once inside each of its own crossing intervals, and the boolean tree is evaluated on
+every merged interval (vectorised over the rays). The hit is the first merged crossing at which
+the membership of the whole solid changes. Consequences:
+
+* a tangent touch of a leaf (a double root) changes nothing and is not a hit;
+* a crossing of a leaf that does not change the solid (e.g. a lateral bore's wall inside the
+  main bore of a union) is skipped;
+* a start point is classified by the membership just after it (inside the first interval),
+  so a start exactly on the boundary counts as on the side the path enters; crossings at
+  ``s <= 0`` are never reported. The probe always starts strictly inside the free space.
+
+Examples
+--------
+>>> from tactile_opt.geometry import Cylinder, Plane
+>>> bore = leaf(Cylinder([0, 0, 0], [0, 0, 1], 0.1), "bore")
+>>> top = leaf(Plane([0, 0, 1], [0, 0, 1]), "top")
+>>> hits = intersection(bore, top).cast_rays([[0, 0, 0]], [[1, 0, 0]])
+>>> round(float(hits.t[0]), 12), hits.labels[0]
+(0.1, 'bore')
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from tactile_opt._validation import FloatArray, as_directions, as_points
+from tactile_opt.errors import DegenerateError, InvalidInputError, UnknownNameError
+from tactile_opt.geometry._paths import ArcPath, RayPath
+from tactile_opt.geometry.primitive import Primitive
+
+__all__ = [
+    "ArcHits",
+    "Complement",
+    "Difference",
+    "Intersection",
+    "Leaf",
+    "RayHits",
+    "Solid",
+    "Union",
+    "complement",
+    "difference",
+    "intersection",
+    "leaf",
+    "union",
+]
+
+#: Arc starts closer than this to the rotation axis [m] have no well-defined circle.
+MIN_ARC_RADIUS = 1e-9
+
+Path = RayPath | ArcPath
+
+
+# ------------------------------------------------------------------------------------------
+# results
+# ------------------------------------------------------------------------------------------
+def _readonly(*arrays: np.ndarray) -> None:
+    for arr in arrays:
+        arr.setflags(write=False)
+
+
+@dataclass(frozen=True)
+class RayHits:
+    """First boundary crossings of a batch of rays (read-only arrays).
+
+    Attributes
+    ----------
+    hit : (N,) bool ndarray
+        Whether the ray crossed the boundary within ``(0, max_distance]``.
+    t : (N,) ndarray
+        Distance along the ray [m]; ``inf`` where there is no hit.
+    points : (N, 3) ndarray
+        Crossing points [m]; NaN where there is no hit.
+    normals : (N, 3) ndarray
+        Outward unit normal *of the solid* at the crossing (leaving the solid from inside,
+        ``normal · direction >= 0``); NaN where there is no hit.
+    leaf_index : (N,) int ndarray
+        Index into :attr:`Solid.leaves` of the leaf whose wall was crossed, -1 where none.
+    labels : (N,) object ndarray
+        That leaf's label, ``None`` where there is no hit.
+    """
+
+    hit: np.ndarray
+    t: FloatArray
+    points: FloatArray
+    normals: FloatArray
+    leaf_index: np.ndarray
+    labels: np.ndarray
+
+    def __post_init__(self) -> None:
+        _readonly(self.hit, self.t, self.points, self.normals, self.leaf_index, self.labels)
+
+    def __len__(self) -> int:
+        return int(self.hit.shape[0])
+
+
+@dataclass(frozen=True)
+class ArcHits:
+    """First boundary crossings of a batch of circular arcs (read-only arrays).
+
+    The fields are those of :class:`RayHits` with ``angle`` (N,) [rad] (``inf`` where there is
+    no hit) instead of ``t``, plus ``arc_length`` (N,) [m] ``= angle · radius`` and ``radius``
+    (N,) [m], the distance of each start point from its rotation axis.
+    """
+
+    hit: np.ndarray
+    angle: FloatArray
+    arc_length: FloatArray
+    radius: FloatArray
+    points: FloatArray
+    normals: FloatArray
+    leaf_index: np.ndarray
+    labels: np.ndarray
+
+    def __post_init__(self) -> None:
+        _readonly(
+            self.hit,
+            self.angle,
+            self.arc_length,
+            self.radius,
+            self.points,
+            self.normals,
+            self.leaf_index,
+            self.labels,
+        )
+
+    def __len__(self) -> int:
+        return int(self.hit.shape[0])
+
+
+# ------------------------------------------------------------------------------------------
+# the tree
+# ------------------------------------------------------------------------------------------
+class Solid(abc.ABC):
+    """A solid: a boolean tree of leaf solids. Build with :func:`leaf`, :func:`union`,
+    :func:`intersection`, :func:`difference` and :func:`complement`."""
+
+    # -- structure ---------------------------------------------------------------------------
+    @property
+    @abc.abstractmethod
+    def leaves(self) -> tuple[Leaf, ...]:
+        """The leaves in depth-first order (their labels are unique in the tree)."""
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """Labels of :attr:`leaves`, in the same order."""
+        return tuple(lf.label for lf in self.leaves)
+
+    def leaf(self, label: str) -> Leaf:
+        """The leaf called ``label`` (:class:`UnknownNameError` listing the labels otherwise)."""
+        for lf in self.leaves:
+            if lf.label == label:
+                return lf
+        raise UnknownNameError("leaf label", label, self.labels)
+
+    @abc.abstractmethod
+    def _compose(self, values: Iterator[Any], op: _Ops) -> Any: ...
+
+    # -- point queries -------------------------------------------------------------------------
+    def signed_distance(self, points: ArrayLike) -> FloatArray:
+        """Min/max-composed signed distance [m], shape (N,); negative inside.
+
+        Exact away from edges and corners; there it bounds the true distance.
+        """
+        p = as_points(points)
+        return self._compose(iter([lf.surface._signed_distance(p) for lf in self.leaves]), _SD)
+
+    def contains(self, points: ArrayLike) -> np.ndarray:
+        """Exact boolean membership (strictly inside every relevant leaf), shape (N,)."""
+        p = as_points(points)
+        return self._contains(p)
+
+    def _contains(self, p: FloatArray) -> np.ndarray:
+        return self._compose(iter([lf._inside(p) for lf in self.leaves]), _BOOL)
+
+    # -- casting ---------------------------------------------------------------------------------
+    def cast_rays(
+        self,
+        origins: ArrayLike,
+        directions: ArrayLike,
+        *,
+        max_distance: float | ArrayLike = np.inf,
+    ) -> RayHits:
+        """First crossing of the boundary along each ray ``origin + t·direction``.
+
+        Parameters
+        ----------
+        origins : (N, 3) array_like
+            Start points [m] (one (3,) point is broadcast against the directions).
+        directions : (N, 3) array_like
+            Directions (normalised; ``t`` is then in metres). One direction is broadcast.
+        max_distance : float or (N,) array_like, optional
+            Largest ``t`` [m] searched, ``> 0`` (``inf`` by default).
+
+        Returns
+        -------
+        RayHits
+            The first ``t`` in ``(0, max_distance]`` where the membership of the solid
+            changes: from a start inside, the first exit; from outside, the first entry.
+
+        Raises
+        ------
+        InvalidInputError
+            Non-finite or mis-shaped input, mismatched lengths, ``max_distance <= 0``.
+        DegenerateError
+            A zero-length direction.
+        """
+        o = as_points(origins, "origins")
+        d = as_directions(directions, "directions")
+        o, d = _match_rows(("origins", o), ("directions", d))
+        n = o.shape[0]
+        hi = _limits(max_distance, n, "max_distance")
+        path = RayPath(o, d)
+        hit, s, pts, nrm, idx = self._first_crossing(path, np.zeros(n), hi)
+        return RayHits(hit, s, pts, nrm, idx, self._labels_of(idx))
+
+    def cast_arcs(
+        self,
+        starts: ArrayLike,
+        centers: ArrayLike,
+        axes: ArrayLike,
+        *,
+        max_angle: float | ArrayLike = 2.0 * np.pi,
+    ) -> ArcHits:
+        """First crossing of the boundary along circular arcs.
+
+        The arc is the start point rotated right-handedly about the line through ``center``
+        along ``axis`` by ``θ ∈ (0, max_angle]``; its radius is the start's distance from that
+        line. Crossings are exact (roots of the leaf's implicit function restricted to the
+        circle, a trigonometric polynomial; bracketed and refined on perturbed walls).
+
+        Parameters
+        ----------
+        starts : (N, 3) array_like
+            Start points [m].
+        centers : (N, 3) or (3,) array_like
+            A point of each rotation axis [m].
+        axes : (N, 3) or (3,) array_like
+            Rotation axis directions (normalised).
+        max_angle : float or (N,) array_like, optional
+            Largest angle searched [rad], ``> 0``; values above ``2π`` search one full turn.
+
+        Returns
+        -------
+        ArcHits
+
+        Raises
+        ------
+        DegenerateError
+            A start on (within 1e-9 m of) its rotation axis, or a zero-length axis.
+        InvalidInputError
+            Non-finite or mis-shaped input, mismatched lengths, ``max_angle <= 0``.
+        """
+        s0 = as_points(starts, "starts")
+        c = as_points(centers, "centers")
+        a = as_directions(axes, "axes")
+        s0, c, a = _match_rows(("starts", s0), ("centers", c), ("axes", a))
+        n = s0.shape[0]
+        hi = np.minimum(_limits(max_angle, n, "max_angle"), 2.0 * np.pi)
+        q = s0 - c
+        h = np.einsum("ij,ij->i", q, a)
+        foot = c + h[:, None] * a
+        radial = s0 - foot
+        radius = np.linalg.norm(radial, axis=1)
+        if np.any(radius < MIN_ARC_RADIUS):
+            bad = int(np.argmax(radius < MIN_ARC_RADIUS))
+            raise DegenerateError(
+                f"arc start row {bad} lies on its rotation axis (radius {radius[bad]:.3g} m "
+                f"< {MIN_ARC_RADIUS:g} m)"
+            )
+        e1 = radial / radius[:, None]
+        e2 = np.cross(a, e1)
+        path = ArcPath(foot, e1, e2, radius)
+        hit, ang, pts, nrm, idx = self._first_crossing(path, np.zeros(n), hi)
+        length = np.where(hit, ang * radius, np.inf)
+        return ArcHits(hit, ang, length, radius, pts, nrm, idx, self._labels_of(idx))
+
+    # -- the event walk --------------------------------------------------------------------------
+    def _labels_of(self, idx: np.ndarray) -> np.ndarray:
+        table = np.array([*self.labels, None], dtype=object)
+        return table[idx]  # index -1 picks the trailing None
+
+    def _first_crossing(
+        self, path: Path, lo: FloatArray, hi: FloatArray
+    ) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray, np.ndarray]:
+        """The first parameter in ``(lo, hi]`` where the solid's membership changes."""
+        leaves = self.leaves
+        n = path.n
+        roots: list[FloatArray] = []
+        states: list[np.ndarray] = []
+        for lf in leaves:
+            r = lf._path_roots(path, lo, hi)
+            roots.append(r)
+            states.append(_interval_states(lf, path, r, lo, hi))
+        all_roots = np.concatenate(roots, axis=1)
+        owner_row = np.concatenate([np.full(r.shape[1], k) for k, r in enumerate(roots)])
+        m = all_roots.shape[1]
+        if m == 0:
+            empty = np.zeros(n, dtype=bool)
+            return (
+                empty,
+                np.full(n, np.inf),
+                np.full((n, 3), np.nan),
+                np.full((n, 3), np.nan),
+                np.full(n, -1),
+            )
+        order = np.argsort(all_roots, axis=1, kind="stable")
+        ts = np.take_along_axis(all_roots, order, axis=1)
+        owner = owner_row[order]
+        zeros = np.zeros((n, 1), dtype=np.intp)
+        merged = []
+        for k, st in enumerate(states):
+            count = np.concatenate([zeros, np.cumsum(owner == k, axis=1)], axis=1)
+            merged.append(np.take_along_axis(st, count, axis=1))
+        solid = self._compose(iter(merged), _BOOL)  # (n, m + 1)
+        change = (solid[:, 1:] != solid[:, :-1]) & np.isfinite(ts)
+        hit = change.any(axis=1)
+        j = np.argmax(change, axis=1)
+        rows = np.nonzero(hit)[0]
+        jr = j[rows]
+        s = np.full(n, np.inf)
+        s[rows] = ts[rows, jr]
+        idx = np.full(n, -1)
+        idx[rows] = owner[rows, jr]
+        pts = np.full((n, 3), np.nan)
+        nrm = np.full((n, 3), np.nan)
+        if rows.size:
+            p = path.point(rows, s[rows])
+            pts[rows] = p
+            merged_arr = np.stack(merged)  # (k, n, m + 1)
+            leaf_before = merged_arr[idx[rows], rows, jr]
+            sign = np.where(leaf_before == solid[rows, jr], 1.0, -1.0)
+            for k, lf in enumerate(leaves):
+                sel = idx[rows] == k
+                if np.any(sel):
+                    nrm[rows[sel]] = sign[sel, None] * lf.surface._normal(p[sel])
+        return hit, s, pts, nrm, idx
+
+
+def _interval_states(
+    lf: Leaf, path: Path, roots: FloatArray, lo: FloatArray, hi: FloatArray
+) -> np.ndarray:
+    """Membership of ``lf`` inside each of its own crossing intervals, shape (N, M + 1).
+
+    Column ``i`` is the state after the leaf's ``i``-th crossing (column 0: just after ``lo``),
+    evaluated at the interval's midpoint; the interval after the last crossing is sampled
+    half-way to ``hi`` (1 unit beyond the crossing when ``hi`` is infinite). A zero-length
+    interval (a double root) inherits the state before it, so tangency changes nothing.
+    """
+    n, m = roots.shape
+    start = np.concatenate([lo[:, None], roots], axis=1)  # (n, m + 1)
+    nxt = np.concatenate([roots, np.full((n, 1), np.inf)], axis=1)
+    start_ok = np.isfinite(start)
+    next_ok = np.isfinite(nxt)
+    hi_col = np.broadcast_to(hi[:, None], start.shape)
+    b = np.where(start_ok, start, 0.0)
+    e = np.where(next_ok, nxt, 0.0)
+    hi_fin = np.isfinite(hi_col)
+    tail = np.where(hi_fin, 0.5 * (b + np.where(hi_fin, hi_col, 0.0)), b + 1.0)
+    s = np.where(next_ok, 0.5 * (b + e), tail)
+    s = np.where(start_ok, s, lo[:, None])
+    rows = np.repeat(np.arange(n), m + 1)
+    inside = lf._inside(path.point(rows, s.ravel())).reshape(n, m + 1)
+    if m:
+        # column i (1 <= i < m) spans roots i-1 .. i: zero length when they coincide
+        zero = np.zeros((n, m + 1), dtype=bool)
+        zero[:, 1:m] = start_ok[:, 1:m] & (roots[:, 1:] == roots[:, :-1])
+        for i in range(1, m):
+            inside[:, i] = np.where(zero[:, i], inside[:, i - 1], inside[:, i])
+    return inside
+
+
+class _Ops:
+    """The binary operations of a tree evaluation: booleans or min/max distances."""
+
+    def __init__(
+        self,
+        union: Callable[[Any, Any], Any],
+        intersection: Callable[[Any, Any], Any],
+        negate: Callable[[Any], Any],
+    ) -> None:
+        self.union = union
+        self.intersection = intersection
+        self.negate = negate
+
+
+_BOOL = _Ops(np.logical_or, np.logical_and, np.logical_not)
+_SD = _Ops(np.minimum, np.maximum, np.negative)
+
+
+def _check_labels(leaves: Sequence[Leaf]) -> None:
+    seen: set[str] = set()
+    for lf in leaves:
+        if lf.label in seen:
+            raise InvalidInputError(
+                f"duplicate leaf label {lf.label!r} in CSG tree; labels must be unique"
+            )
+        seen.add(lf.label)
+
+
+def _as_solid(value: object, where: str) -> Solid:
+    if not isinstance(value, Solid):
+        raise InvalidInputError(f"{where} must be a Solid, got {type(value).__name__}")
+    return value
+
+
+@dataclass(frozen=True, eq=False)
+class Leaf(Solid):
+    """The solid ``{x : surface.signed_distance(x) < 0}`` of one wall, named ``label``.
+
+    Parameters
+    ----------
+    surface : Primitive or PerturbedSurface
+        The wall (its solid is where its implicit function is negative).
+    label : str
+        Non-empty name, unique in a tree; casting reports it for every hit on this wall.
+    """
+
+    surface: Any  # Primitive | PerturbedSurface
+    label: str
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.surface, Primitive) and not hasattr(self.surface, "_path_roots"):
+            raise InvalidInputError(
+                f"Leaf surface must be a Primitive or PerturbedSurface, got "
+                f"{type(self.surface).__name__}"
+            )
+        if not isinstance(self.label, str) or not self.label:
+            raise InvalidInputError(f"Leaf label must be a non-empty str, got {self.label!r}")
+
+    @property
+    def leaves(self) -> tuple[Leaf, ...]:
+        return (self,)
+
+    def _compose(self, values: Iterator[Any], op: _Ops) -> Any:
+        return next(values)
+
+    def _inside(self, points: FloatArray) -> np.ndarray:
+        return self.surface._signed_distance(points) < 0.0
+
+    def _path_roots(self, path: Path, lo: FloatArray, hi: FloatArray) -> FloatArray:
+        """Crossings with parameter in ``(lo, hi]``, sorted, ``inf``-padded, shape (N, M)."""
+        if isinstance(self.surface, Primitive):
+            r = path.primitive_roots(self.surface)
+            ok = (r > lo[:, None]) & (r <= hi[:, None])  # NaN compares False
+            r = np.sort(np.where(ok, r, np.inf), axis=1)
+            keep = np.isfinite(r).any(axis=0)
+            return r[:, keep] if not keep.all() else r
+        return self.surface._path_roots(path, lo, hi)
+
+
+@dataclass(frozen=True, eq=False)
+class _Nary(Solid):
+    children: tuple[Solid, ...]
+    _leaves: tuple[Leaf, ...] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__.lower()
+        kids = tuple(self.children)
+        if not kids:
+            raise DegenerateError(f"{name}() needs at least one solid, got none")
+        for i, kid in enumerate(kids):
+            _as_solid(kid, f"{name} argument {i}")
+        object.__setattr__(self, "children", kids)
+        leaves = tuple(lf for kid in kids for lf in kid.leaves)
+        _check_labels(leaves)
+        object.__setattr__(self, "_leaves", leaves)
+
+    @property
+    def leaves(self) -> tuple[Leaf, ...]:
+        return self._leaves
+
+
+@dataclass(frozen=True, eq=False)
+class Union(_Nary):
+    """Points inside any child (signed distance: the minimum)."""
+
+    def _compose(self, values: Iterator[Any], op: _Ops) -> Any:
+        out = self.children[0]._compose(values, op)
+        for kid in self.children[1:]:
+            out = op.union(out, kid._compose(values, op))
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class Intersection(_Nary):
+    """Points inside every child (signed distance: the maximum)."""
+
+    def _compose(self, values: Iterator[Any], op: _Ops) -> Any:
+        out = self.children[0]._compose(values, op)
+        for kid in self.children[1:]:
+            out = op.intersection(out, kid._compose(values, op))
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class Difference(Solid):
+    """Points inside ``a`` and not inside ``b`` (signed distance ``max(f_a, -f_b)``)."""
+
+    a: Solid
+    b: Solid
+    _leaves: tuple[Leaf, ...] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        _as_solid(self.a, "difference argument a")
+        _as_solid(self.b, "difference argument b")
+        leaves = self.a.leaves + self.b.leaves
+        _check_labels(leaves)
+        object.__setattr__(self, "_leaves", leaves)
+
+    @property
+    def leaves(self) -> tuple[Leaf, ...]:
+        return self._leaves
+
+    def _compose(self, values: Iterator[Any], op: _Ops) -> Any:
+        first = self.a._compose(values, op)
+        return op.intersection(first, op.negate(self.b._compose(values, op)))
+
+
+@dataclass(frozen=True, eq=False)
+class Complement(Solid):
+    """Points not inside ``solid`` (signed distance ``-f``)."""
+
+    solid: Solid
+
+    def __post_init__(self) -> None:
+        _as_solid(self.solid, "complement argument")
+
+    @property
+    def leaves(self) -> tuple[Leaf, ...]:
+        return self.solid.leaves
+
+    def _compose(self, values: Iterator[Any], op: _Ops) -> Any:
+        return op.negate(self.solid._compose(values, op))
+
+
+# ------------------------------------------------------------------------------------------
+# builders and argument helpers
+# ------------------------------------------------------------------------------------------
+def leaf(surface: Any, label: str) -> Leaf:
+    """The solid of one wall (see :class:`Leaf`)."""
+    return Leaf(surface, label)
+
+
+def union(*solids: Solid) -> Solid:
+    """Union of one or more solids (a single solid is returned as is)."""
+    if len(solids) == 1:
+        return _as_solid(solids[0], "union argument 0")
+    return Union(solids)
+
+
+def intersection(*solids: Solid) -> Solid:
+    """Intersection of one or more solids (a single solid is returned as is)."""
+    if len(solids) == 1:
+        return _as_solid(solids[0], "intersection argument 0")
+    return Intersection(solids)
+
+
+def difference(a: Solid, b: Solid) -> Solid:
+    """Points of ``a`` not in ``b``."""
+    return Difference(a, b)
+
+
+def complement(a: Solid) -> Solid:
+    """Points not in ``a`` (e.g. the free space outside a solid obstacle)."""
+    return Complement(a)
+
+
+def _match_rows(*named: tuple[str, FloatArray]) -> tuple[FloatArray, ...]:
+    """Broadcast single rows against the common length; mismatched lengths raise."""
+    lengths = {arr.shape[0] for _, arr in named if arr.shape[0] != 1}
+    if len(lengths) > 1:
+        desc = ", ".join(f"{name} {arr.shape[0]}" for name, arr in named)
+        raise InvalidInputError(f"row counts must match (or be 1), got {desc}")
+    n = lengths.pop() if lengths else 1
+    return tuple(
+        np.ascontiguousarray(np.broadcast_to(arr, (n, 3))) if arr.shape[0] != n else arr
+        for _, arr in named
+    )
+
+
+def _limits(value: float | ArrayLike, n: int, name: str) -> FloatArray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be numeric, got {value!r}") from exc
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise InvalidInputError(f"{name} must be a scalar or have shape ({n},), got {arr.shape}")
+    if np.any(np.isnan(arr)) or np.any(arr <= 0.0):
+        bad = int(np.argmax(np.isnan(arr) | (arr <= 0.0)))
+        raise InvalidInputError(f"{name} must be > 0 (inf allowed); row {bad} is {arr[bad]}")
+    return arr
