@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import math
 import sys
 from collections.abc import Sequence
 
@@ -62,7 +61,8 @@ def _cmd_env(args: argparse.Namespace) -> int:
         role = "wall" if s.wall else "construction"
         print(f"  {s.label:14s} {s.primitive.kind:18s} {role:12s} {dims}")
     print(
-        f"arm: shoulder {ws.shoulder.tolist()}, reach {ws.inner_radius:.4f}-{ws.outer_radius:.4f} m,"
+        f"arm: shoulder {ws.shoulder.tolist()}, "
+        f"reach {ws.inner_radius:.4f}-{ws.outer_radius:.4f} m,"
         f" stroke {ws.stroke} m along {ws.stroke_axis.tolist()}; tip starts at {env.start.tolist()}"
     )
     return 0
@@ -80,9 +80,14 @@ def _cmd_probe(args: argparse.Namespace) -> int:
         from tqdm import tqdm
 
         progress = tqdm(total=args.paths, unit="path", desc="probing")
+    away = None  # after a touch, draw directions from the hemisphere facing away from the wall
     for _ in range(args.paths):
         d = rng.normal(size=3)
-        results.append(probe.move_line(d / np.linalg.norm(d)))
+        if away is not None and d @ away < 0:
+            d = -d
+        r = probe.move_line(d / np.linalg.norm(d))
+        results.append(r)
+        away = None if r.touch is None else -r.touch.approach
         if progress is not None:
             progress.update()
     if progress is not None:
@@ -110,18 +115,25 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
-    print(f"{env.name}: {len(results)} random probe paths from {env.start.tolist()} (seed {args.seed})")
+    print(
+        f"{env.name}: {len(results)} random probe paths from {env.start.tolist()} "
+        f"(seed {args.seed})"
+    )
     print(f"{'#':>3s}  {'status':10s} {'label':14s} {'x':>9s} {'y':>9s} {'z':>9s}  {'travel':>7s}")
     for i, r in enumerate(results):
         if r.touch is not None:
             x, y, z = r.touch.point
-            print(f"{i:3d}  contact    {r.touch.label or '-':14s} {x:9.4f} {y:9.4f} {z:9.4f}"
-                  f"  {r.length:7.3f}")
+            print(
+                f"{i:3d}  contact    {r.touch.label or '-':14s} {x:9.4f} {y:9.4f} {z:9.4f}"
+                f"  {r.length:7.3f}"
+            )
         else:
             print(f"{i:3d}  {r.status:10s} {'-':14s} {'':>9s} {'':>9s} {'':>9s}  {r.length:7.3f}")
     per = ", ".join(f"{k}: {v}" for k, v in summary["by_label"].items() if v)
-    print(f"{len(touches)} touches ({per}); path {length:.3f} m; "
-          f"motion time {summary['motion_time_s']:.1f} s at {timing.speed * 100:.1f} cm/s")
+    print(
+        f"{len(touches)} touches ({per}); path {length:.3f} m; "
+        f"motion time {summary['motion_time_s']:.1f} s at {timing.speed * 100:.1f} cm/s"
+    )
     if args.figure:
         print(f"figure written to {args.figure}")
     return 0
@@ -150,12 +162,24 @@ def _parser() -> argparse.ArgumentParser:
     pp.add_argument("--seed", type=int, default=0, help="seed of directions, noise and walls")
     pp.add_argument("--noise", type=float, default=0.001, help="contact noise sigma [m]")
     pp.add_argument("--tip-radius", type=float, default=0.0, help="ball tip radius [m]")
-    pp.add_argument("--irregular", type=float, default=0.0,
-                    help="wall irregularity as a fraction of the radius (0.01 = 1 %%)")
-    pp.add_argument("--correlation-length", type=float, default=0.05,
-                    help="correlation length of irregular walls [m]")
-    pp.add_argument("--eccentricity", type=float, default=0.0,
-                    help="make the main bore elliptic with this eccentricity")
+    pp.add_argument(
+        "--irregular",
+        type=float,
+        default=0.0,
+        help="wall irregularity as a fraction of the radius (0.01 = 1 %%)",
+    )
+    pp.add_argument(
+        "--correlation-length",
+        type=float,
+        default=0.05,
+        help="correlation length of irregular walls [m]",
+    )
+    pp.add_argument(
+        "--eccentricity",
+        type=float,
+        default=0.0,
+        help="make the main bore elliptic with this eccentricity",
+    )
     pp.add_argument("--json", action="store_true", help="print one JSON object")
     pp.add_argument("--figure", help="write a 3-D picture (PNG) here")
     pp.set_defaults(func=_cmd_probe)

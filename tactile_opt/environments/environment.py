@@ -311,8 +311,10 @@ class Environment:
         """Perturb walls (default: every curved wall) by a smooth random field of standard
         deviation ``fraction`` × the wall's radius (independent seeds per wall, spawned from
         ``seed``)."""
-        chosen = labels if labels is not None else tuple(
-            s.label for s in self.walls if s.primitive.dimensions()
+        chosen = (
+            labels
+            if labels is not None
+            else tuple(s.label for s in self.walls if s.primitive.dimensions())
         )
         seeds = np.random.SeedSequence(seed).generate_state(len(chosen))
         specs = []

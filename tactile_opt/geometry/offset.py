@@ -46,7 +46,8 @@ def offset_primitive(primitive: Primitive, delta: float) -> Primitive:
             return Cylinder(primitive.point, primitive.axis, primitive.radius + delta)
         if isinstance(primitive, Cone):
             shift = delta / np.sin(primitive.half_angle)
-            return Cone(primitive.apex - shift * primitive.axis, primitive.axis, primitive.half_angle)
+            apex = primitive.apex - shift * primitive.axis
+            return Cone(apex, primitive.axis, primitive.half_angle)
         if isinstance(primitive, Torus):
             return Torus(
                 primitive.center,

@@ -14,7 +14,24 @@ if TYPE_CHECKING:
     from tactile_opt.environments import Environment
     from tactile_opt.probing import ProbeResult
 
-__all__ = ["plot_probe_run", "wall_points"]
+__all__ = ["plot_probe_run", "set_metric_box", "wall_points"]
+
+
+def set_metric_box(ax, points: FloatArray, *, max_ratio: float = 4.0) -> None:
+    """Fit 3-D axes to ``points`` with one scale on every axis, except that no box side is
+    drawn shorter than ``1 / max_ratio`` of the longest (long narrow bores stay readable)."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    span = np.maximum(hi - lo, 1e-6)
+    mid = 0.5 * (lo + hi)
+    shown = np.maximum(span, span.max() / max_ratio) * 1.05
+    ax.set_xlim(mid[0] - shown[0] / 2, mid[0] + shown[0] / 2)
+    ax.set_ylim(mid[1] - shown[1] / 2, mid[1] + shown[1] / 2)
+    ax.set_zlim(mid[2] - shown[2] / 2, mid[2] + shown[2] / 2)
+    ax.set_box_aspect(tuple(shown))
+    from matplotlib.ticker import MaxNLocator
+
+    for axis, side in zip((ax.xaxis, ax.yaxis, ax.zaxis), shown, strict=True):
+        axis.set_major_locator(MaxNLocator(max(2, round(6 * side / shown.max()))))
 
 
 def wall_points(
@@ -74,28 +91,31 @@ def plot_probe_run(
     ax = fig.add_subplot(projection="3d")
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     labels = [s.label for s in env.walls]
-    walls = wall_points(env, rng, n=6000)
+    walls = wall_points(env, rng, n=20000)
     for i, lab in enumerate(labels):
         pts = walls[lab]
         if len(pts):
-            ax.scatter(*pts.T, s=0.3, alpha=0.15, color=colours[i % len(colours)])
+            ax.scatter(*pts.T, s=0.4, alpha=0.12, color=colours[i % len(colours)])
     if results:
         trail = np.vstack([r.path for r in results])
         ax.plot(*trail.T, color="0.3", lw=0.7, label="tip path")
     for i, lab in enumerate(labels):
         pts = np.array([r.touch.point for r in results if r.touch and r.touch.label == lab])
         if len(pts):
-            ax.scatter(*pts.T, s=18, color=colours[i % len(colours)], edgecolor="k",
-                       label=f"touches on {lab}")
+            ax.scatter(
+                *pts.T,
+                s=18,
+                color=colours[i % len(colours)],
+                edgecolor="k",
+                label=f"touches on {lab}",
+            )
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
     everything = np.vstack([*(w for w in walls.values() if len(w)), env.start[None, :]])
-    mid = 0.5 * (everything.min(0) + everything.max(0))
-    half = 0.5 * float(np.max(everything.max(0) - everything.min(0)))
-    ax.set_xlim(mid[0] - half, mid[0] + half)
-    ax.set_ylim(mid[1] - half, mid[1] + half)
-    ax.set_zlim(mid[2] - half, mid[2] + half)
+    if results:
+        everything = np.vstack([everything, trail])
+    set_metric_box(ax, everything)
     ax.set_title(title or f"{env.name}: {sum(r.contact for r in results)} touches")
     ax.legend(loc="upper left", fontsize="small")
     out = Path(path)

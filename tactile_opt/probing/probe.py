@@ -35,6 +35,8 @@ __all__ = ["GeometricProbe"]
 
 #: Angular step [rad] of the polyline drawn for an arc, and of the workspace-exit search.
 _ARC_DRAW_STEP = math.radians(2.0)
+#: A motion stopped by the workspace ends this far inside it [m], so the next one can start.
+_WORKSPACE_MARGIN = 1e-6
 
 
 class GeometricProbe:
@@ -124,8 +126,9 @@ class GeometricProbe:
             )
 
     # -- motions ----------------------------------------------------------------------------
-    def _touch(self, true_point: FloatArray, approach: FloatArray, normal: FloatArray,
-               label: str | None) -> Touch:
+    def _touch(
+        self, true_point: FloatArray, approach: FloatArray, normal: FloatArray, label: str | None
+    ) -> Touch:
         measured = true_point + self.rng.normal(0.0, self.noise, 3) if self.noise else true_point
         return Touch(measured, true_point, approach, label, normal, self.tip_radius)
 
@@ -135,12 +138,15 @@ class GeometricProbe:
         d = np.asarray(as_unit_vector3(direction, "direction"))
         p0 = self._position
         t_ws = float(self.workspace.exit_distance(p0[None, :], d[None, :])[0])
+        t_ws = max(t_ws - _WORKSPACE_MARGIN, 0.0)
         limit = t_ws
         status: ProbeStatus = "workspace"
         if max_travel is not None:
             max_travel = as_positive(max_travel, "max_travel")
             if max_travel < t_ws:
                 limit, status = max_travel, "max_travel"
+        if limit <= 0.0:  # at the workspace boundary, heading out
+            return ProbeResult(status, None, np.vstack([p0, p0]), 0.0, p0)
         hits = self._free.cast_rays(p0[None, :], d[None, :], max_distance=limit)
         if bool(hits.hit[0]):
             t_hit = float(hits.t[0])
@@ -192,7 +198,11 @@ class GeometricProbe:
             return c + h * a + rho * (np.cos(th)[:, None] * e1 + np.sin(th)[:, None] * e2)
 
         limit, status = self._arc_workspace_limit(at, rho, max_angle)
-        hits = self._free.cast_arcs(p0[None, :], c, a, max_angle=max(limit, 1e-12))
+        if status == "workspace":
+            limit = max(limit - _WORKSPACE_MARGIN / rho, 0.0)
+        if limit <= 0.0:
+            return ProbeResult(status, None, np.vstack([p0, p0]), 0.0, p0)
+        hits = self._free.cast_arcs(p0[None, :], c, a, max_angle=limit)
         if bool(hits.hit[0]):
             th_hit = float(hits.angle[0])
             back = min(self.retract, 0.5 * th_hit * rho)
@@ -206,19 +216,20 @@ class GeometricProbe:
             return ProbeResult("contact", touch, path, th_hit * rho + back, end)
         end = at(np.array([limit]))[0]
         self._position = end
-        return ProbeResult(status, None, np.vstack([at(self._draw_angles(limit)), end]),
-                           limit * rho, end)
+        return ProbeResult(
+            status, None, np.vstack([at(self._draw_angles(limit)), end]), limit * rho, end
+        )
 
     @staticmethod
     def _draw_angles(theta: float) -> FloatArray:
-        n = max(2, int(math.ceil(theta / _ARC_DRAW_STEP)) + 1)
+        n = max(2, math.ceil(theta / _ARC_DRAW_STEP) + 1)
         return np.linspace(0.0, theta, n)[:-1] if theta > 0 else np.zeros(1)
 
     def _arc_workspace_limit(self, at, rho: float, max_angle: float) -> tuple[float, ProbeStatus]:
         """First angle at which the arc leaves the workspace (sampled at chords of at most
         5 mm, then bisected to 1e-12 rad), or ``max_angle``."""
         step = min(_ARC_DRAW_STEP, 0.005 / rho)
-        n = int(math.ceil(max_angle / step)) + 1
+        n = math.ceil(max_angle / step) + 1
         thetas = np.linspace(0.0, max_angle, n)
         inside = self.workspace.contains(at(thetas))
         if inside.all():

@@ -149,10 +149,13 @@ class Workspace:
                 lo_c = np.where(qa > 1e-18, (-qb - sq) / qa, np.where(qc <= 0, -np.inf, np.nan))
                 hi_c = np.where(qa > 1e-18, (-qb + sq) / qa, np.where(qc <= 0, np.inf, np.nan))
                 pa, da = p @ a, d @ a
-                t_a = (0.0 - pa) / np.where(da != 0, da, np.nan)
-                t_b = (self.stroke - pa) / np.where(da != 0, da, np.nan)
-            lo_s = np.where(da != 0, np.minimum(t_a, t_b), np.where((pa >= 0) & (pa <= self.stroke), -np.inf, np.nan))
-            hi_s = np.where(da != 0, np.maximum(t_a, t_b), np.where((pa >= 0) & (pa <= self.stroke), np.inf, np.nan))
+                moving = np.abs(da) > 1e-15  # else parallel to the end planes
+                safe = np.where(moving, da, 1.0)
+                t_a = (0.0 - pa) / safe
+                t_b = (self.stroke - pa) / safe
+            within = (pa >= 0) & (pa <= self.stroke)
+            lo_s = np.where(moving, np.minimum(t_a, t_b), np.where(within, -np.inf, np.nan))
+            hi_s = np.where(moving, np.maximum(t_a, t_b), np.where(within, np.inf, np.nan))
             lo = np.maximum(lo_c, lo_s)
             hi = np.minimum(hi_c, hi_s)
             candidates.append(np.where(lo <= hi, hi, np.nan))

@@ -84,14 +84,22 @@ def _spec(**changes):
         ({"free_space": "pipe & pipe"}, ConfigError, "uses labels more than once"),
         ({"free_space": "pipe |"}, ConfigError, "free_space: expected a label"),
         (
-            {"surfaces": (SurfaceSpec("pipe", Cylinder([0, 0, 0], [0, 0, 1], 0.1)),
-                          SurfaceSpec("ball", Sphere([0, 0, 0], 0.1)))},
+            {
+                "surfaces": (
+                    SurfaceSpec("pipe", Cylinder([0, 0, 0], [0, 0, 1], 0.1)),
+                    SurfaceSpec("ball", Sphere([0, 0, 0], 0.1)),
+                )
+            },
             ConfigError,
             r"surfaces not used in free_space: \['ball'\]",
         ),
         (
-            {"surfaces": (SurfaceSpec("pipe", Cylinder([0, 0, 0], [0, 0, 1], 0.1)),
-                          SurfaceSpec("pipe", Sphere([0, 0, 0], 0.1)))},
+            {
+                "surfaces": (
+                    SurfaceSpec("pipe", Cylinder([0, 0, 0], [0, 0, 1], 0.1)),
+                    SurfaceSpec("pipe", Sphere([0, 0, 0], 0.1)),
+                )
+            },
             ConfigError,
             r"duplicate labels \['pipe'\]",
         ),

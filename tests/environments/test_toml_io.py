@@ -50,23 +50,42 @@ GOOD = dumps(get("generic"))
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("name = ", r"<string>: syntax: .*line 1"),
+        ("name = ", r"<string>: syntax: Invalid value \(at end of document\)"),
+        ('name = "x"\n[workspace\n', r"<string>: syntax: .*\(at line 2, column 11\)"),
         (GOOD.replace('name = "generic"\n', ""), r"top level: missing key 'name'"),
-        (GOOD + "\ncolour = 3\n", r"top level: unknown key\(s\) \['colour'\]"),
-        (GOOD.replace('kind = "sphere"', 'kind = "sphear"'),
-         r"surface\[1\] 'cap'.kind: unknown kind 'sphear'; valid: plane, sphere"),
-        (GOOD.replace("radius = 0.115\nwall = true\n\n[[surface]]\nlabel = \"top\"",
-                      "radius = -0.115\nwall = true\n\n[[surface]]\nlabel = \"top\"", 1),
-         r"surface\[1\] 'cap': Sphere radius must be finite and > 0"),
-        (GOOD.replace("center = [0.0, 0.0, 0.0]\n", "", 1),
-         r"surface\[1\] 'cap': missing key\(s\) \['center'\] for a sphere"),
-        (GOOD.replace('free_space = "(body & equator & top) | cap"', 'free_space = "(body & top"'),
-         r"environment: environment 'generic': free_space: expected '\)'"),
+        ("colour = 3\n" + GOOD, r"top level: unknown key\(s\) \['colour'\]"),
+        (
+            GOOD.replace('kind = "sphere"', 'kind = "sphear"'),
+            r"surface\[1\] 'cap'.kind: unknown kind 'sphear'; valid: plane, sphere",
+        ),
+        (
+            GOOD.replace(
+                'radius = 0.115\nwall = true\n\n[[surface]]\nlabel = "top"',
+                'radius = -0.115\nwall = true\n\n[[surface]]\nlabel = "top"',
+                1,
+            ),
+            r"surface\[1\] 'cap': Sphere radius must be finite and > 0",
+        ),
+        (
+            GOOD.replace("center = [0.0, 0.0, 0.0]\n", "", 1),
+            r"surface\[1\] 'cap': missing key\(s\) \['center'\] for a sphere",
+        ),
+        (
+            GOOD.replace(
+                'free_space = "(body & equator & top) | cap"', 'free_space = "(body & top"'
+            ),
+            r"environment: environment 'generic': free_space: expected '\)'",
+        ),
         (GOOD.replace("stroke = 0.0", "stroke = -1.0"), r"workspace: Workspace stroke must be"),
-        (GOOD.replace("wall = true", "wall = 1", 1), r"surface\[0\] 'body'.wall: must be true or false"),
-        (GOOD + '\n[[surface]]\nlabel = "x"\nkind = "plane"\npoint = [0.0, 0.0, 0.0]\n'
-         "normal = [0.0, 0.0, 1.0]\n[surface.irregular]\nfraction = 0.01\n",
-         r"surface\[4\] 'x'.irregular: an irregular plane needs an explicit reference_size"),
+        (
+            GOOD.replace("wall = true", "wall = 1", 1),
+            r"surface\[0\] 'body'.wall: must be true or false",
+        ),
+        (
+            GOOD + '\n[[surface]]\nlabel = "x"\nkind = "plane"\npoint = [0.0, 0.0, 0.0]\n'
+            "normal = [0.0, 0.0, 1.0]\n[surface.irregular]\nfraction = 0.01\n",
+            r"surface\[4\] 'x'.irregular: an irregular plane needs an explicit reference_size",
+        ),
     ],
 )
 def test_malformed_files_give_located_errors(text: str, message: str) -> None:

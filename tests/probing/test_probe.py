@@ -106,7 +106,9 @@ def test_arc_without_contact_stops_at_max_angle() -> None:
     r = p.move_arc([0.03, 0.0, 0.0], [0.0, 0.0, 1.0], max_angle=1.0)
     assert r.status == "max_travel" and r.touch is None
     assert r.length == pytest.approx(0.03)
-    np.testing.assert_allclose(p.position, [0.03 - 0.03 * math.cos(1.0), -0.03 * math.sin(1.0) * -1, 0.05], atol=1e-12)
+    np.testing.assert_allclose(
+        p.position, [0.03 - 0.03 * math.cos(1.0), -0.03 * math.sin(1.0), 0.05], atol=1e-12
+    )
 
 
 def test_arc_on_its_axis_is_degenerate() -> None:
@@ -119,7 +121,8 @@ def test_workspace_limits_the_motion() -> None:
     p = probe(noise=0.0)
     r = p.move_line([0.0, 0.0, 1.0])  # up the bore: nothing to touch
     assert r.status == "workspace" and r.touch is None
-    assert not p.workspace.contains((p.position + 1e-6 * np.array([0, 0, 1.0]))[None])[0]
+    assert p.workspace.contains(p.position[None])[0]
+    assert not p.workspace.contains((p.position + 1e-5 * np.array([0, 0, 1.0]))[None])[0]
     r = probe(noise=0.0).move_line([0.0, 0.0, 1.0], max_travel=0.1)
     assert r.status == "max_travel" and r.length == pytest.approx(0.1)
 

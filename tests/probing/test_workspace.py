@@ -56,7 +56,7 @@ def test_exit_distance_is_the_first_exit(ws: Workspace, direction, seed: int) ->
     step = 1e-4
     ts = np.arange(0.0, t, step)
     assert ws.contains(o + ts[:, None] * d).all()
-    beyond = o + (t + np.array([step])) [:, None] * d
+    beyond = o + (t + np.array([step]))[:, None] * d
     assert not ws.contains(beyond)[0]
 
 
@@ -70,11 +70,17 @@ def test_exit_from_outside_is_zero() -> None:
     [
         ({"shoulder": (0, 0, np.nan)}, InvalidInputError, "Workspace shoulder must be finite"),
         ({"shoulder": (0, 0)}, InvalidInputError, r"must have shape \(3,\)"),
-        ({"shoulder": (0, 0, 0), "link_lengths": (0.2, -1)}, InvalidInputError,
-         "link_lengths must be two positive"),
+        (
+            {"shoulder": (0, 0, 0), "link_lengths": (0.2, -1)},
+            InvalidInputError,
+            "link_lengths must be two positive",
+        ),
         ({"shoulder": (0, 0, 0), "stroke": -1.0}, InvalidInputError, "stroke must be finite"),
-        ({"shoulder": (0, 0, 0), "stroke_axis": (0, 0, 0)}, DegenerateError,
-         "stroke_axis must be non-zero"),
+        (
+            {"shoulder": (0, 0, 0), "stroke_axis": (0, 0, 0)},
+            DegenerateError,
+            "stroke_axis must be non-zero",
+        ),
     ],
 )
 def test_bad_workspace(kwargs, error, message) -> None:
