@@ -227,8 +227,14 @@ def polish(u: FloatArray, n0: FloatArray, cap: Cap | None) -> FloatArray:
 
     The ``_POLISH_K`` directions closest to ``n0`` contain the active set of a nearby optimum;
     every exact candidate built from their pairs and triples (and the cap) is evaluated
-    against all of ``u``. Returns ``n0`` itself if nothing beats it.
+    against all of ``u``. Returns ``n0`` (moved into the cap if a solver left it just
+    outside) if nothing beats it.
     """
+    if cap is not None and n0 @ cap.axis < cap.cos:
+        perp = n0 - (n0 @ cap.axis) * cap.axis
+        norm = float(np.linalg.norm(perp))
+        w = perp / norm if norm > _ANTIPODAL else orthonormal_frame(cap.axis)[0]
+        n0 = cap.cos * cap.axis + cap.sin * w
     g0 = float((u @ n0).max())
     k = min(_POLISH_K, len(u))
     top = np.argsort(-(u @ n0))[:k]
