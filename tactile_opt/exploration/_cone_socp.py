@@ -94,3 +94,49 @@ def solve_socp(
         logger.debug("Best Cone SOCP status %s", prob.problem.status)
         return None
     return np.array(prob.normal.value, dtype=float), float(prob.t.value)
+
+
+def solve_socp_clarabel(
+    u: FloatArray, cap_axis: FloatArray | None, cap_cos: float | None
+) -> tuple[FloatArray, float] | None:
+    """The same SOCP through Clarabel's own API (no cvxpy canonicalisation; faster).
+
+    Variables ``x = (N, t)``; Clarabel's form ``A x + s = b, s in K`` with
+
+    * ``s = t - u_i·N >= 0``               (nonnegative cone, M rows),
+    * ``s = (1, N)``                       (second-order cone: ``||N|| <= 1``),
+    * ``s = (a·N, cos β N)``               (second-order cone: the cap, if given).
+
+    Returns ``(N, t*)`` or ``None`` if Clarabel does not report ``Solved``.
+    """
+    import clarabel
+    from scipy import sparse
+
+    m = len(u)
+    blocks = [
+        np.hstack([u, -np.ones((m, 1))]),
+        np.zeros((1, 4)),
+        np.hstack([-np.eye(3), np.zeros((3, 1))]),
+    ]
+    rhs = [np.zeros(m), np.ones(1), np.zeros(3)]
+    cones = [clarabel.NonnegativeConeT(m), clarabel.SecondOrderConeT(4)]
+    if cap_axis is not None:
+        blocks += [
+            np.hstack([-np.asarray(cap_axis)[None, :], np.zeros((1, 1))]),
+            np.hstack([-float(cap_cos) * np.eye(3), np.zeros((3, 1))]),
+        ]
+        rhs.append(np.zeros(4))
+        cones.append(clarabel.SecondOrderConeT(4))
+    a = sparse.csc_matrix(np.vstack(blocks))
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    solver = clarabel.DefaultSolver(
+        sparse.csc_matrix((4, 4)), np.array([0.0, 0.0, 0.0, 1.0]), a, np.concatenate(rhs),
+        cones, settings,
+    )
+    sol = solver.solve()
+    if str(sol.status) not in ("Solved", "AlmostSolved"):
+        logger.debug("Clarabel status %s on the Best Cone SOCP", sol.status)
+        return None
+    x = np.array(sol.x, dtype=float)
+    return x[:3], float(x[3])

@@ -56,8 +56,9 @@ logger = logging.getLogger(__name__)
 
 #: Values of :attr:`ConeResult.method`.
 METHODS = ("socp", "global", "degenerate")
-#: Values of the ``method`` argument of :meth:`BestConeSolver.solve`.
-SOLVE_METHODS = ("auto", "socp", "global")
+#: Values of the ``method`` argument of :meth:`BestConeSolver.solve`: ``"socp"`` calls
+#: Clarabel directly, ``"socp-cvxpy"`` solves the same program as the reference DPP cvxpy problem.
+SOLVE_METHODS = ("auto", "socp", "socp-cvxpy", "global")
 
 #: ``t*`` above ``-HEMISPHERE_MARGIN`` is treated as "not in an open hemisphere": 100 times
 #: Clarabel's default gap tolerance (1e-8), so a solver's near-zero ``t*`` is never taken for
@@ -163,7 +164,11 @@ def _cap(allowed: AllowedCone | None) -> Cap | None:
 
 
 class BestConeSolver:
-    """A reusable Best Cone solver; the SOCPs are built once per size bucket and cached.
+    """A reusable Best Cone solver.
+
+    The reference cvxpy SOCPs (``method="socp-cvxpy"``) are built once per size bucket
+    (8, 16, 32, ... padded directions, with or without a cap) and cached on the instance; the
+    default path calls Clarabel's own API, whose setup is cheaper than cvxpy's re-solve.
 
     Examples
     --------
@@ -181,16 +186,20 @@ class BestConeSolver:
         """The ``(bucket size, with cap)`` problems compiled so far."""
         return tuple(sorted(self._problems))
 
-    def _socp(self, u: FloatArray, cap: Cap | None) -> tuple[FloatArray, float] | None:
+    def _socp(
+        self, u: FloatArray, cap: Cap | None, use_cvxpy: bool
+    ) -> tuple[FloatArray, float] | None:
         convex_cap = cap if cap is not None and cap.cos >= 0.0 else None
-        key = (_cone_socp.bucket_size(len(u)), convex_cap is not None)
-        prob = self._problems.get(key)
-        if prob is None:
-            prob = self._problems[key] = _cone_socp.build_socp(*key)
-        out = _cone_socp.solve_socp(
-            prob, u, None if convex_cap is None else convex_cap.axis,
-            None if convex_cap is None else convex_cap.cos,
-        )
+        axis = None if convex_cap is None else convex_cap.axis
+        cos = None if convex_cap is None else convex_cap.cos
+        if use_cvxpy:
+            key = (_cone_socp.bucket_size(len(u)), convex_cap is not None)
+            prob = self._problems.get(key)
+            if prob is None:
+                prob = self._problems[key] = _cone_socp.build_socp(*key)
+            out = _cone_socp.solve_socp(prob, u, axis, cos)
+        else:
+            out = _cone_socp.solve_socp_clarabel(u, axis, cos)
         if out is None:
             return None
         n, t = out
@@ -226,10 +235,10 @@ class BestConeSolver:
         if method == "global":
             n, used = solve_global(u, cap), "global"
         else:
-            out = self._socp(u, cap)
+            out = self._socp(u, cap, use_cvxpy=method == "socp-cvxpy")
             if out is not None:
                 n, used = polish(u, out[0], cap), "socp"
-            elif method == "socp":
+            elif method != "auto":
                 raise DegenerateError(
                     "the SOCP does not apply: the directions to the points are not in an open "
                     "hemisphere (or the allowed cone holds the optimum at >= 90 deg); use "
@@ -269,8 +278,10 @@ def best_cone(
         Touched points [m]; ``N = 0`` gives the allowed axis (or ``+z``) with half-angle π.
     allowed : AllowedCone, optional
         Admissible directions (default: all).
-    method : {"auto", "socp", "global"}
-        ``"socp"`` raises :class:`DegenerateError` where the SOCP does not apply.
+    method : {"auto", "socp", "socp-cvxpy", "global"}
+        ``"auto"``: the SOCP (Clarabel's API), else the global method. ``"socp"`` /
+        ``"socp-cvxpy"`` (the DPP reference) raise :class:`DegenerateError` where the SOCP
+        does not apply.
 
     Returns
     -------

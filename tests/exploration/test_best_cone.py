@@ -157,15 +157,18 @@ def test_socp_and_global_agree_where_both_apply(seed, kind, n, capped):
     glob = best_cone(origin, points, allowed=allowed, method="global")
     try:
         socp = best_cone(origin, points, allowed=allowed, method="socp")
+        reference = best_cone(origin, points, allowed=allowed, method="socp-cvxpy")
     except DegenerateError:
         # only the global method applies when the cap holds the optimum at <= 90° (t* >= 0),
         # or when a non-convex cap (> 90°) excludes the unconstrained optimum
         assert glob.half_angle <= np.pi / 2 + HEMISPHERE_MARGIN or allowed.half_angle > np.pi / 2
         return
-    assert socp.method == "socp"
-    assert socp.half_angle == pytest.approx(glob.half_angle, abs=EXACT_TOL)
-    # the convex optimum (t* < 0) is unique, so the directions agree too
-    np.testing.assert_allclose(socp.direction, glob.direction, atol=1e-6)
+    assert socp.method == reference.method == "socp"
+    # the convex optimum (t* < 0) is unique, so the directions agree too; each SOCP answer is
+    # polished onto the same closed-form candidate as the global one
+    for res in (socp, reference):
+        assert res.half_angle == pytest.approx(glob.half_angle, abs=EXACT_TOL)
+        np.testing.assert_allclose(res.direction, glob.direction, atol=EXACT_TOL)
 
 
 @settings(max_examples=30, deadline=None)
@@ -298,18 +301,21 @@ def test_solver_reuses_its_compiled_problems():
     solver = BestConeSolver()
     rng = np.random.default_rng(0)
     for n in (9, 12, 16):
-        solver.solve([0, 0, 0], np.abs(_random_unit(rng, n)))
+        solver.solve([0, 0, 0], np.abs(_random_unit(rng, n)), method="socp-cvxpy")
     assert solver.built == ((16, False),)
-    solver.solve([0, 0, 0], np.abs(_random_unit(rng, 5)), AllowedCone([1, 1, 1], 1.0))
+    solver.solve([0, 0, 0], np.abs(_random_unit(rng, 5)), AllowedCone([-1, -1, -1], 1.0),
+                 method="socp-cvxpy")
     assert solver.built == ((8, True), (16, False))
     prob = solver._problems[(16, False)].problem
     assert prob.is_dpp()
-    solver.solve([0, 0, 0], np.abs(_random_unit(rng, 10)))
+    solver.solve([0, 0, 0], np.abs(_random_unit(rng, 10)), method="socp-cvxpy")
     assert solver._problems[(16, False)].problem is prob
 
 
-def test_solver_is_silent(capfd):
-    BestConeSolver().solve([0, 0, 0], np.abs(_random_unit(np.random.default_rng(1), 20)))
+@pytest.mark.parametrize("method", ["socp", "socp-cvxpy", "global"])
+def test_solver_is_silent(capfd, method):
+    pts = np.abs(_random_unit(np.random.default_rng(1), 20))
+    BestConeSolver().solve([0, 0, 0], pts, AllowedCone([-1, -1, -1], 0.5), method=method)
     out, err = capfd.readouterr()
     assert out == "" and err == ""
 
@@ -337,10 +343,16 @@ BAD_CALLS = [
     ({"points": [[1, 0, 0], [0, 0, 0]]}, DegenerateError, "row 1 coincides with the origin"),
     ({"points": "abc"}, InvalidInputError, "points must be numeric"),
     ({"allowed": (0, 0, 1)}, InvalidInputError, "allowed must be an AllowedCone"),
-    ({"method": "newton"}, UnknownNameError, "valid: auto, global, socp"),
+    ({"method": "newton"}, UnknownNameError, "valid: auto, global, socp, socp-cvxpy"),
     (
         {"points": [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]],
          "method": "socp"},
+        DegenerateError,
+        "not in an open hemisphere",
+    ),
+    (
+        {"points": [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]],
+         "method": "socp-cvxpy"},
         DegenerateError,
         "not in an open hemisphere",
     ),
