@@ -45,6 +45,8 @@ _COPLANAR_RTOL = 1e-10
 #: Slack on the cap constraint ``a·x >= cos β`` for candidates computed on its boundary
 #: (a few ulps of the formulas that place them there).
 _CAP_SLACK = 1e-12
+#: Directions in the subset used to tighten the candidates' lower bounds before the full scan.
+_PROBE_ROWS = 64
 #: Number of most-active directions whose subsets are re-enumerated when polishing.
 _POLISH_K = 8
 
@@ -71,7 +73,8 @@ def distinct_directions(u: FloatArray) -> FloatArray:
     """The distinct rows of ``u`` (M, 3), duplicates removed at ~1e-12."""
     if len(u) == 0:
         return u
-    _, first = np.unique(np.round(u, _DEDUP_DECIMALS), axis=0, return_index=True)
+    rows = np.ascontiguousarray(np.round(u, _DEDUP_DECIMALS) + 0.0)  # + 0.0: -0.0 -> 0.0
+    _, first = np.unique(rows.view(np.dtype((np.void, 24))).ravel(), return_index=True)
     return u[np.sort(first)]
 
 
@@ -184,7 +187,9 @@ def _hull_candidates(d: FloatArray, cands: _Candidates) -> FloatArray | None:
     lows = np.maximum.reduce([np.einsum("ij,ij->i", v[ok], n) for v in (a, b, c)])
     cands.add(n, lows)
     edges = np.concatenate([simp[:, [0, 1]], simp[:, [1, 2]], simp[:, [0, 2]]])
-    return np.unique(np.sort(edges, axis=1), axis=0)
+    edges = np.sort(edges, axis=1)
+    keys = np.unique(edges[:, 0] * len(d) + edges[:, 1])
+    return np.column_stack([keys // len(d), keys % len(d)])
 
 
 def _circle_structure(d: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -206,6 +211,10 @@ def _best_of(
         dirs, lows = dirs[keep], lows[keep]
     if len(dirs) == 0:
         raise AssertionError("no admissible candidate: the cap axis is always one")
+    if len(u) > 2 * _PROBE_ROWS:
+        # tighten the bounds cheaply: g(x) >= max over a subset of the directions
+        probe = u[:: len(u) // _PROBE_ROWS]
+        lows = np.maximum(lows, (dirs @ probe.T).max(axis=1))
     order = np.argsort(lows, kind="stable")
     best_val, best = np.inf, dirs[order[0]]
     start, chunk = 0, 32
