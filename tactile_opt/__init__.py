@@ -22,6 +22,26 @@ from tactile_opt.errors import (
 
 __version__ = "0.1.0"
 
+#: Public names served lazily from their subpackages (so heavy imports wait until used).
+_LAZY = {
+    "best_cone": "tactile_opt.exploration",
+}
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'tactile_opt' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
 __all__ = [
     "ConfigError",
     "ConvergenceError",
@@ -35,4 +55,5 @@ __all__ = [
     "TooFewPointsError",
     "UnknownNameError",
     "__version__",
+    "best_cone",
 ]
