@@ -1,0 +1,117 @@
+"""The strategy interface: what a strategy sees and what it must answer (numpy only).
+
+A strategy is told the outcome of every path it asked for (:meth:`Strategy.observe`) and asked
+for the next one (:meth:`Strategy.next_path`). It sees the map (measured touches, fitted
+primitives, their identification status), the tip position and the workspace — never the
+environment's ground truth.
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray
+from tactile_opt.exploration.motions import Motion
+from tactile_opt.probing.touch import ProbeResult
+from tactile_opt.probing.workspace import Workspace
+
+if TYPE_CHECKING:
+    from tactile_opt.segmentation import MapState, MapUpdate
+
+__all__ = ["Outcome", "Strategy", "View"]
+
+
+@dataclass(frozen=True, eq=False)
+class View:
+    """What a strategy may look at when choosing the next path.
+
+    Parameters
+    ----------
+    map : MapState
+        The incremental map (touch points, primitives, identification).
+    position : (3,) ndarray
+        Current tip position [m].
+    workspace : Workspace
+        The arm's reachable set.
+    tolerance : float
+        Relative tolerance of identification (0.01 = 1 %).
+    """
+
+    map: MapState
+    position: FloatArray
+    workspace: Workspace
+    tolerance: float
+
+
+@dataclass(frozen=True, eq=False)
+class Outcome:
+    """The result of executing one path.
+
+    Parameters
+    ----------
+    results : list of ProbeResult
+        One per motion executed (the last may hold the touch).
+    update : MapUpdate or None
+        The map's answer to the touch, if there was one.
+    """
+
+    results: Sequence[ProbeResult]
+    update: MapUpdate | None
+
+    @property
+    def touch_result(self) -> ProbeResult | None:
+        """The motion that touched, if any."""
+        last = self.results[-1] if self.results else None
+        return last if last is not None and last.touch is not None else None
+
+    @property
+    def length(self) -> float:
+        """Path length of all the motions [m]."""
+        return float(sum(r.length for r in self.results))
+
+
+class Strategy(abc.ABC):
+    """Base class of exploration strategies.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The strategy's own random stream.
+    """
+
+    #: Registry name.
+    name: ClassVar[str]
+
+    def __init__(self, *, rng: np.random.Generator) -> None:
+        if not isinstance(rng, np.random.Generator):
+            from tactile_opt.errors import InvalidInputError
+
+            raise InvalidInputError(
+                f"rng must be a numpy.random.Generator, got {type(rng).__name__}"
+            )
+        self.rng = rng
+
+    @abc.abstractmethod
+    def next_path(self, view: View) -> Sequence[Motion]:
+        """The next path to execute (a non-empty sequence of motions)."""
+
+    def observe(self, outcome: Outcome, view: View) -> None:  # noqa: B027 - optional hook
+        """Learn from the outcome of the last path (default: nothing)."""
+
+    def describe(self) -> dict[str, Any]:
+        """Parameters of the strategy, for run records."""
+        return {"name": self.name}
+
+    # -- helpers shared by strategies ------------------------------------------------------
+    def random_direction(self, away_from: FloatArray | None = None) -> FloatArray:
+        """A uniform random unit direction; with ``away_from``, from the hemisphere around it."""
+        d = self.rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        if away_from is not None and float(d @ away_from) < 0.0:
+            d = -d
+        return d
