@@ -30,6 +30,7 @@ from tactile_opt.geometry.frames import (
     orthonormal_frame,
     rotation_from_axis,
 )
+from tactile_opt.geometry.perturbation import PerturbedSurface
 from tactile_opt.geometry.plane import Plane, params_from_plane, plane_from_params
 from tactile_opt.geometry.primitive import Primitive
 from tactile_opt.geometry.sphere import Sphere, params_from_sphere, sphere_from_params
@@ -74,6 +75,7 @@ __all__ = [
     "EllipticCylinder",
     "Intersection",
     "Leaf",
+    "PerturbedSurface",
     "Plane",
     "Primitive",
     "RayHits",

@@ -36,7 +36,7 @@ def quadratic_roots(a: FloatArray, b_half: FloatArray, c: FloatArray) -> FloatAr
     sq = np.sqrt(np.where(ok, disc, 0.0))
     sgn = np.where(b_s >= 0, 1.0, -1.0)
     q = -(b_s + sgn * sq)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         r1 = np.where(ok, q / np.where(quad, a_s, 1.0), np.nan)
         r2 = np.where(ok & (q != 0), c_s / np.where(q != 0, q, 1.0), np.where(ok, r1, np.nan))
         lin = ~quad & (np.abs(b_s) > 1e-300)

@@ -39,6 +39,7 @@ Examples
 from __future__ import annotations
 
 import abc
+import functools
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -178,6 +179,18 @@ class Solid(abc.ABC):
     @abc.abstractmethod
     def _compose(self, values: Iterator[Any], op: _Ops) -> Any: ...
 
+    @abc.abstractmethod
+    def _bounding(self, outer: bool) -> Solid | None:
+        """This tree with every perturbed leaf replaced by its outer (``outer``) or inner offset
+        primitive, flipping at negations, so that ``inner ⊂ self ⊂ outer``; ``None`` when an
+        offset is unbounded or empty."""
+
+    @functools.cached_property
+    def _bounds(self) -> tuple[Solid | None, Solid | None]:
+        if all(isinstance(lf.surface, Primitive) for lf in self.leaves):
+            return None, None
+        return self._bounding(True), self._bounding(False)
+
     # -- point queries -------------------------------------------------------------------------
     def signed_distance(self, points: ArrayLike) -> FloatArray:
         """Min/max-composed signed distance [m], shape (N,); negative inside.
@@ -307,6 +320,7 @@ class Solid(abc.ABC):
     ) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray, np.ndarray]:
         """The first parameter in ``(lo, hi]`` where the solid's membership changes."""
         leaves = self.leaves
+        hi = self._prune(path, lo, hi)
         n = path.n
         roots: list[FloatArray] = []
         states: list[np.ndarray] = []
@@ -357,6 +371,38 @@ class Solid(abc.ABC):
                 if np.any(sel):
                     nrm[rows[sel]] = sign[sel, None] * lf.surface._normal(p[sel])
         return hit, s, pts, nrm, idx
+
+
+    def _prune(self, path: Path, lo: FloatArray, hi: FloatArray) -> FloatArray:
+        """Cap ``hi`` by an exact bound on the first crossing when walls are perturbed.
+
+        With ``inner ⊂ self ⊂ outer`` (the offset trees), a path starting inside ``self``
+        leaves it no later than it leaves ``outer``, and one starting outside enters it no
+        later than it enters ``inner``; both bounds are cheap exact casts. Rows starting
+        within 1e-9 of a wall are left alone.
+        """
+        outer, inner = self._bounds
+        if outer is None or inner is None:
+            return hi
+        rows = np.arange(path.n)
+        start = path.point(rows, lo)
+        values = [lf.surface._signed_distance(start) for lf in self.leaves]
+        clear = np.all(np.abs(np.stack(values)) > 1e-9, axis=0)
+        inside = self._compose(iter([v < 0.0 for v in values]), _BOOL)
+        bound = np.full(path.n, np.inf)
+        for tree, sel in ((outer, inside & clear), (inner, ~inside & clear)):
+            if np.any(sel):
+                sub = _subpath(path, sel)
+                hit, t, *_ = tree._first_crossing(sub, lo[sel], hi[sel])
+                bound[sel] = np.where(hit, t, np.inf)
+        slack = 1e-9 / path.speed
+        return np.where(np.isfinite(bound), np.minimum(hi, bound + slack), hi)
+
+
+def _subpath(path: Path, sel: np.ndarray) -> Path:
+    if isinstance(path, RayPath):
+        return RayPath(path.origins[sel], path.directions[sel])
+    return ArcPath(path.centers[sel], path.e1[sel], path.e2[sel], path.radius[sel])
 
 
 def _interval_states(
@@ -442,7 +488,9 @@ class Leaf(Solid):
     label: str
 
     def __post_init__(self) -> None:
-        if not isinstance(self.surface, Primitive) and not hasattr(self.surface, "_path_roots"):
+        from tactile_opt.geometry.perturbation import PerturbedSurface
+
+        if not isinstance(self.surface, Primitive | PerturbedSurface):
             raise InvalidInputError(
                 f"Leaf surface must be a Primitive or PerturbedSurface, got "
                 f"{type(self.surface).__name__}"
@@ -456,6 +504,12 @@ class Leaf(Solid):
 
     def _compose(self, values: Iterator[Any], op: _Ops) -> Any:
         return next(values)
+
+    def _bounding(self, outer: bool) -> Solid | None:
+        if isinstance(self.surface, Primitive):
+            return self
+        prim = self.surface._offsets[0 if outer else 1]
+        return None if prim is None else Leaf(prim, self.label)
 
     def _inside(self, points: FloatArray) -> np.ndarray:
         return self.surface._signed_distance(points) < 0.0
@@ -491,6 +545,12 @@ class _Nary(Solid):
     @property
     def leaves(self) -> tuple[Leaf, ...]:
         return self._leaves
+
+    def _bounding(self, outer: bool) -> Solid | None:
+        kids = [kid._bounding(outer) for kid in self.children]
+        if any(kid is None for kid in kids):
+            return None
+        return type(self)(tuple(kids))  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True, eq=False)
@@ -534,6 +594,10 @@ class Difference(Solid):
     def leaves(self) -> tuple[Leaf, ...]:
         return self._leaves
 
+    def _bounding(self, outer: bool) -> Solid | None:
+        a, b = self.a._bounding(outer), self.b._bounding(not outer)
+        return None if a is None or b is None else Difference(a, b)
+
     def _compose(self, values: Iterator[Any], op: _Ops) -> Any:
         first = self.a._compose(values, op)
         return op.intersection(first, op.negate(self.b._compose(values, op)))
@@ -551,6 +615,10 @@ class Complement(Solid):
     @property
     def leaves(self) -> tuple[Leaf, ...]:
         return self.solid.leaves
+
+    def _bounding(self, outer: bool) -> Solid | None:
+        inner = self.solid._bounding(not outer)
+        return None if inner is None else Complement(inner)
 
     def _compose(self, values: Iterator[Any], op: _Ops) -> Any:
         return op.negate(self.solid._compose(values, op))
