@@ -265,7 +265,7 @@ class PerturbedSurface:
         g = self._gradient(points)
         return g / np.linalg.norm(g, axis=1, keepdims=True)
 
-    def normal(self, points: ArrayLike) -> FloatArray:
+    def normal_at(self, points: ArrayLike) -> FloatArray:
         """Outward unit normal ``∇f / |∇f|`` at points (N, 3), shape (N, 3)."""
         return self._normal(as_points(points))
 

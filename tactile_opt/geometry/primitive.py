@@ -83,8 +83,11 @@ class Primitive(abc.ABC):
         """Unsigned orthogonal (geometric) distance, ``|signed_distance|``, shape (N,) [m]."""
         return np.abs(self.signed_distance(points))
 
-    def normal(self, points: ArrayLike) -> FloatArray:
-        """Outward unit normal (gradient of the signed distance) at points, shape (N, 3)."""
+    def normal_at(self, points: ArrayLike) -> FloatArray:
+        """Outward unit normal (gradient of the signed distance) at points, shape (N, 3).
+
+        (Named ``normal_at`` because :class:`Plane` has a ``normal`` field.)
+        """
         return self._normal(as_points(points))
 
     def project(self, points: ArrayLike) -> FloatArray:

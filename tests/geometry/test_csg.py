@@ -226,7 +226,7 @@ def test_composed_distance_is_exact_away_from_edges(point, which):
     other = abs((fa, fb)[1 - active])
     if other - abs(sd) < 1e-3 or abs(sd) < 1e-6:
         return
-    gradient = (a, b)[active].surface.normal(point)[0]
+    gradient = (a, b)[active].surface.normal_at(point)[0]
     if which == "difference" and active == 1:
         gradient = -gradient
     hit = solid.cast_rays(point, -np.sign(sd) * gradient)

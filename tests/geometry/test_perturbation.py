@@ -104,7 +104,7 @@ def test_amplitude_bound_and_normal_is_unit_gradient(point):
             for e in np.eye(3) * step
         ]
     )
-    np.testing.assert_allclose(surf.normal(point)[0], grad / np.linalg.norm(grad), atol=1e-6)
+    np.testing.assert_allclose(surf.normal_at(point)[0], grad / np.linalg.norm(grad), atol=1e-6)
 
 
 def test_relative_reference_sizes():

@@ -15,7 +15,6 @@ from tactile_opt.geometry import (
     Cylinder,
     EllipticCylinder,
     Plane,
-    Primitive,
     Sphere,
     Torus,
     primitive_from_params,
@@ -69,7 +68,7 @@ def test_rigid_motion_preserves_distances_and_normals(kind, point, seed):
     )
     if abs(prim.signed_distance(point)[0]) > 1e-6:
         np.testing.assert_allclose(
-            Primitive.normal(moved, image)[0], rot @ Primitive.normal(prim, point)[0], atol=1e-9
+            moved.normal_at(image)[0], rot @ prim.normal_at(point)[0], atol=1e-9
         )
 
 
@@ -89,7 +88,7 @@ def test_normal_is_unit_gradient_of_signed_distance(kind, point):
     if abs(np.linalg.norm(grad) - 1.0) > 1e-4:  # a kink of the distance (medial set) nearby
         return
     # (Plane's ``normal`` field shadows the method, so call the base class's)
-    normal = Primitive.normal(prim, point)[0]
+    normal = prim.normal_at(point)[0]
     np.testing.assert_allclose(normal, grad, atol=1e-6)
     np.testing.assert_allclose(np.linalg.norm(normal), 1.0, atol=1e-12)
 
