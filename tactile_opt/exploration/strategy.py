@@ -108,10 +108,27 @@ class Strategy(abc.ABC):
         return {"name": self.name}
 
     # -- helpers shared by strategies ------------------------------------------------------
-    def random_direction(self, away_from: FloatArray | None = None) -> FloatArray:
-        """A uniform random unit direction; with ``away_from``, from the hemisphere around it."""
-        d = self.rng.normal(size=3)
-        d /= np.linalg.norm(d)
-        if away_from is not None and float(d @ away_from) < 0.0:
-            d = -d
+    def random_direction(
+        self,
+        away_from: FloatArray | None = None,
+        *,
+        view: View | None = None,
+        min_travel: float = 0.02,
+        attempts: int = 20,
+    ) -> FloatArray:
+        """A uniform random unit direction; with ``away_from``, from the hemisphere around it.
+
+        With ``view``, directions that leave the workspace within ``min_travel`` [m] are
+        redrawn (up to ``attempts`` times; the last draw is returned regardless).
+        """
+        for _ in range(max(1, attempts)):
+            d = self.rng.normal(size=3)
+            d /= np.linalg.norm(d)
+            if away_from is not None and float(d @ away_from) < 0.0:
+                d = -d
+            if view is None:
+                return d
+            reach = view.workspace.exit_distance(view.position[None, :], d[None, :])[0]
+            if reach >= min_travel:
+                return d
         return d

@@ -1,0 +1,159 @@
+"""Strategies that alternate USD on one surface with jumps elsewhere (numpy only).
+
+The paper's Best Cone search (Sec. II-B) and its semi-random baseline share one skeleton:
+
+1. start in a random direction until the first touch;
+2. probe that surface by USD until its primitive is identified;
+3. jump: move along a new direction until the next touch;
+4. if that touch is on a known, identified primitive, jump again (3); otherwise start USD
+   there (2).
+
+They differ only in the jump direction (:meth:`PhasedStrategy.jump_direction`). USD alone is
+the same loop where the lattice grows until it is exhausted and jumps only then.
+
+"Identified" is the map's truth-free test (every dimension's 95 % confidence interval within
+the tolerance), the only one a robot in a well could apply; the ground-truth oracle decides
+when the *run* stops, as in the paper.
+"""
+
+from __future__ import annotations
+
+import abc
+from collections import Counter
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray, as_positive
+from tactile_opt.exploration.motions import Line, Motion
+from tactile_opt.exploration.strategy import Outcome, Strategy, View
+from tactile_opt.exploration.usd import UsdLattice
+
+__all__ = ["PhasedStrategy"]
+
+
+class PhasedStrategy(Strategy):
+    """USD on the current surface, then jumps (see the module docstring).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The strategy's random stream.
+    spacing : float
+        USD lattice spacing [m].
+    max_usd_points : int
+        Give up USD on a surface after this many lattice vertices (its primitive may then be
+        identified later by other touches).
+    jump_after_usd : bool
+        Whether to jump when the current primitive is identified (False: USD alone, which
+        jumps only when the lattice is exhausted).
+    """
+
+    def __init__(
+        self,
+        *,
+        rng: np.random.Generator,
+        spacing: float = 0.05,
+        max_usd_points: int = 40,
+        jump_after_usd: bool = True,
+    ) -> None:
+        super().__init__(rng=rng)
+        self.spacing = as_positive(spacing, "spacing")
+        self.max_usd_points = int(max_usd_points)
+        self.jump_after_usd = bool(jump_after_usd)
+        self.lattice: UsdLattice | None = None
+        self.lattices: list[UsdLattice] = []
+        self.phase = "start"  # "start" | "usd" | "jump"
+        self._last_free: FloatArray | None = None
+        self._last_path_kind = "line"
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "spacing": self.spacing,
+            "max_usd_points": self.max_usd_points,
+        }
+
+    @abc.abstractmethod
+    def jump_direction(self, view: View) -> FloatArray:
+        """Unit direction of the next jump."""
+
+    # -- the state machine -------------------------------------------------------------------
+    def next_path(self, view: View) -> Sequence[Motion]:
+        if self.phase == "usd" and self.lattice is not None:
+            if self._usd_done(view):
+                self.phase = "jump"
+            else:
+                path = self.lattice.next_path()
+                if path is not None:
+                    self._last_path_kind = "usd"
+                    return path
+                self.phase = "jump"
+        self._last_path_kind = "line"
+        if self.phase == "start":
+            return [Line(self.random_direction())]
+        return [Line(self.jump_direction(view))]
+
+    def _usd_done(self, view: View) -> bool:
+        lat = self.lattice
+        assert lat is not None
+        if lat.exhausted or lat.n_vertices >= self.max_usd_points:
+            return True
+        if not self.jump_after_usd:
+            return False
+        pid = current_primitive(view, lat)
+        return pid is not None and view.map.is_identified(pid, view.tolerance)
+
+    def observe(self, outcome: Outcome, view: View) -> None:
+        hit = outcome.touch_result
+        upd = outcome.update
+        if hit is not None:
+            self._last_free = -np.asarray(hit.touch.approach)
+        if self._last_path_kind == "usd" and self.lattice is not None:
+            via_arc = hit is not None and len(outcome.results) == 2
+            point = None if hit is None else hit.touch.point
+            self.lattice.observe(point, via_arc, None if upd is None else upd.index)
+            return
+        if hit is None:
+            return  # a jump that touched nothing: jump again from where the tip stopped
+        assert upd is not None
+        known = (
+            upd.known
+            and upd.primitive_id is not None
+            and view.map.is_identified(upd.primitive_id, view.tolerance)
+        )
+        if self.phase == "start" or not known or not self.jump_after_usd:
+            if self.phase == "jump" and not self.jump_after_usd and self._near_lattice(hit):
+                return
+            self._start_lattice(hit.touch.point, -np.asarray(hit.touch.approach), upd.index)
+
+    def _near_lattice(self, hit: Any) -> bool:
+        p = np.asarray(hit.touch.point)
+        for lat in self.lattices:
+            if np.min(np.linalg.norm(np.asarray(lat.points) - p, axis=1)) < self.spacing:
+                return True
+        return False
+
+    def _start_lattice(self, point: FloatArray, free: FloatArray, index: int | None) -> None:
+        self.lattice = UsdLattice(self.spacing, point, free, self.rng)
+        self.lattice.set_seed_index(index)
+        self.lattices.append(self.lattice)
+        self.phase = "usd"
+
+    def away_from_wall(self) -> FloatArray | None:
+        """Direction towards the free space at the last touch (the reverse approach)."""
+        return self._last_free
+
+
+def current_primitive(view: View, lattice: UsdLattice) -> int | None:
+    """The map primitive most of the lattice's vertices belong to (None if none yet)."""
+    assignment = view.map.assignment
+    ids = [
+        int(assignment[i])
+        for i in lattice.map_index
+        if i is not None and i < len(assignment) and assignment[i] >= 0
+    ]
+    if not ids:
+        return None
+    return Counter(ids).most_common(1)[0][0]
