@@ -174,7 +174,8 @@ def _auto_starts(
         return init.sphere_starts(loc, w)
     if kind == "cylinder":
         return init.cylinder_starts(loc, w)
-    cyl = _best(_solve_starts(_compiled("cylinder", prep, method), prep, init.cylinder_starts(loc, w)))
+    cyl_fit = _compiled("cylinder", prep, method)
+    cyl = _best(_solve_starts(cyl_fit, prep, init.cylinder_starts(loc, w)))
     if cyl is None:  # pragma: no cover - the cylinder always yields a primitive
         raise ConvergenceError(f"{kind} initialisation: the cylinder pre-fit failed")
     theta_c, r0_c = _recentre("cylinder", cyl.out.theta, cyl.r0)
@@ -271,7 +272,9 @@ def fit(
     best = _best(cands)
     if best is None:
         reasons = "; ".join(sorted({c.note for c in cands if c.note})) or "non-finite cost"
-        raise ConvergenceError(f"{kind} fit found no valid {kind} from {len(cands)} starts: {reasons}")
+        raise ConvergenceError(
+            f"{kind} fit found no valid {kind} from {len(cands)} starts: {reasons}"
+        )
     result = _make_result(kind, cf, prep, best, sigma, notes, len(cands), t_start)
     if strict and not result.converged:
         raise ConvergenceError(f"{kind} fit did not converge: {result.status}")
@@ -325,11 +328,10 @@ def _make_result(
         notes.append("curvature ~ 0: the surface is flat (radius clamped)")
     if kind == "cone" and abs(theta[5]) < 1e-9:
         notes.append("half-angle ~ 0: the cone is a cylinder (apex clamped)")
-    prim = best.primitive if not notes or best.primitive is None else best.primitive
     status = "; ".join([best.out.status, *notes])
     return FitResult(
         kind=kind,
-        primitive=prim,  # type: ignore[arg-type]
+        primitive=best.primitive,  # type: ignore[arg-type]
         residuals=res,
         rms=float(np.sqrt(cost / np.sum(w))),
         cost=cost,

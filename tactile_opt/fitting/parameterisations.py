@@ -242,7 +242,7 @@ def primitive_from_minimal(
         return Plane(o + s * theta[0] * rot[:, 0], rot[:, 0])
     if kind == "torus":
         return Torus(o + s * theta[:3], rot[:, 1], s * theta[5], s * theta[6])
-    n, k, centre, radius = _nearest(theta, rot)
+    _, k, centre, radius = _nearest(theta, rot)
     if kind == "sphere":
         return Sphere(o + s * centre, s * radius)
     a = rot[:, 1]
@@ -258,7 +258,7 @@ def primitive_from_minimal(
 def natural_from_minimal(
     kind: str, theta: FloatArray, r0: FloatArray, frame: LocalFrame
 ) -> FloatArray:
-    """``primitive_from_minimal(...).to_params()`` without validation overhead, shape (n_params,)."""
+    """``primitive_from_minimal(...).to_params()``, shape (n_params,)."""
     return primitive_from_minimal(kind, theta, r0, frame).to_params()
 
 

@@ -114,7 +114,9 @@ class FitResult:
         ):
             arr = np.array(getattr(self, name), dtype=float)
             if arr.shape != shape:
-                raise InvalidInputError(f"FitResult {name} must have shape {shape}, got {arr.shape}")
+                raise InvalidInputError(
+                    f"FitResult {name} must have shape {shape}, got {arr.shape}"
+                )
             object.__setattr__(self, name, frozen(arr))
         res = np.array(self.residuals, dtype=float)
         if res.ndim != 1:

@@ -75,7 +75,9 @@ class CompiledFit:
     jacobian: Any  # casadi.Function (theta, p) -> (bucket, dof)
 
     @staticmethod
-    def pack(local_points: FloatArray, weights: FloatArray, r0: FloatArray, bucket: int) -> FloatArray:
+    def pack(
+        local_points: FloatArray, weights: FloatArray, r0: FloatArray, bucket: int
+    ) -> FloatArray:
         """Parameter vector ``[vec(pts), w, vec(R0)]`` padded to ``bucket`` points."""
         n = local_points.shape[0]
         pts = np.empty((bucket, 3))
