@@ -1,8 +1,17 @@
 """Geometric least-squares fitting of primitives to sparse touch points (CasADi backend).
 
+``fit`` fits one kind, ``fit_best`` chooses the kind, ``crb`` bounds the achievable accuracy,
+the ``fit_*`` joint functions fit several surfaces under tangency / coaxiality constraints.
 CasADi is imported lazily, the first time a fit runs.
 """
 
+from tactile_opt.fitting.constrained import (
+    ConstrainedFitResult,
+    fit_coaxial_cylinders,
+    fit_intersecting_cylinders,
+    fit_plane_perpendicular,
+    fit_sphere_tangent_cylinder,
+)
 from tactile_opt.fitting.crb import CramerRaoBound, crb
 from tactile_opt.fitting.model_choice import DEFAULT_KINDS, ModelChoice, RankedFit, bic, fit_best
 from tactile_opt.fitting.nls import fit
@@ -10,6 +19,7 @@ from tactile_opt.fitting.result import FitResult
 
 __all__ = [
     "DEFAULT_KINDS",
+    "ConstrainedFitResult",
     "CramerRaoBound",
     "FitResult",
     "ModelChoice",
@@ -18,4 +28,8 @@ __all__ = [
     "crb",
     "fit",
     "fit_best",
+    "fit_coaxial_cylinders",
+    "fit_intersecting_cylinders",
+    "fit_plane_perpendicular",
+    "fit_sphere_tangent_cylinder",
 ]

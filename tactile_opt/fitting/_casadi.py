@@ -37,11 +37,13 @@ def quiet_options(method: str, **extra: Any) -> dict[str, Any]:
             "print_status": False,
             "print_time": False,
             "error_on_fail": False,
+            "show_eval_warnings": False,
         }
     elif method == "ipopt":
         base = {
             "ipopt": {"print_level": 0, "sb": "yes"},
             "print_time": False,
+            "show_eval_warnings": False,
             "error_on_fail": False,
         }
     else:  # pragma: no cover - guarded by the caller's registry

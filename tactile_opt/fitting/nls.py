@@ -287,6 +287,8 @@ def minimal_covariance(
     jac: FloatArray, weights: FloatArray, sigma_local: float
 ) -> tuple[FloatArray, bool]:
     """``σ² (JᵀWJ)⁻¹`` (local units) and whether the information matrix was invertible."""
+    if not (np.all(np.isfinite(jac)) and np.isfinite(sigma_local)):
+        return np.full((jac.shape[1], jac.shape[1]), np.inf), False
     info = jac.T @ (jac * weights[:, None])
     try:
         cond = np.linalg.cond(info)

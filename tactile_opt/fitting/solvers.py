@@ -32,7 +32,14 @@ from tactile_opt.fitting._casadi import casadi_module, quiet_options
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.fitting.residuals import distance_expr
 
-__all__ = ["METHODS", "CompiledFit", "SolveOutput", "bucket_size", "compiled_fit"]
+__all__ = [
+    "METHODS",
+    "CompiledFit",
+    "SolveOutput",
+    "bucket_size",
+    "compiled_fit",
+    "solve_succeeded",
+]
 
 #: Solver methods by name.
 METHODS = ("gauss-newton", "ipopt")
@@ -93,10 +100,9 @@ class CompiledFit:
         stats = self.solver.stats()
         theta = np.asarray(sol["x"], dtype=float).ravel()
         cost = float(sol["f"])
-        ok = bool(stats.get("success", False)) and bool(np.all(np.isfinite(theta)))
-        return SolveOutput(
-            theta, cost, ok, str(stats.get("return_status", "")), int(stats.get("iter_count", -1))
-        )
+        status = str(stats.get("return_status", ""))
+        ok = solve_succeeded(stats) and bool(np.all(np.isfinite(theta)))
+        return SolveOutput(theta, cost, ok, status, int(stats.get("iter_count", -1)))
 
     def residuals(self, theta: FloatArray, p: FloatArray, n: int) -> FloatArray:
         """Signed local distances of the first ``n`` (real) points, shape (n,)."""
@@ -105,6 +111,17 @@ class CompiledFit:
     def jac(self, theta: FloatArray, p: FloatArray, n: int) -> FloatArray:
         """Jacobian of the first ``n`` residuals in local units, shape (n, dof)."""
         return np.asarray(self.jacobian(theta, p), dtype=float)[:n]
+
+
+#: SQP statuses accepted as convergence. With a positive-definite (Gauss–Newton) Hessian a
+#: vanishing QP step means the Lagrangian gradient vanishes: the iterate is a KKT point even
+#: when rounding keeps the dual residual just above ``tol_du``. Feasibility is checked apart.
+CONVERGED_STATUSES = ("Solve_Succeeded", "Search_Direction_Becomes_Too_Small")
+
+
+def solve_succeeded(stats: dict[str, Any]) -> bool:
+    """Whether a solver's ``stats()`` report convergence (see :data:`CONVERGED_STATUSES`)."""
+    return bool(stats.get("success", False)) or stats.get("return_status") in CONVERGED_STATUSES
 
 
 def _symbols(kind: str, bucket: int) -> tuple[Any, Any, Any, Any, Any]:
