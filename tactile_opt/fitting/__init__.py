@@ -13,6 +13,12 @@ from tactile_opt.fitting.constrained import (
     fit_sphere_tangent_cylinder,
 )
 from tactile_opt.fitting.crb import CramerRaoBound, crb
+from tactile_opt.fitting.intersections import (
+    intersect_cylinder_plane,
+    intersect_cylinder_sphere,
+    intersect_cylinders,
+    intersection_curves,
+)
 from tactile_opt.fitting.model_choice import DEFAULT_KINDS, ModelChoice, RankedFit, bic, fit_best
 from tactile_opt.fitting.nls import fit
 from tactile_opt.fitting.result import FitResult
@@ -32,4 +38,8 @@ __all__ = [
     "fit_intersecting_cylinders",
     "fit_plane_perpendicular",
     "fit_sphere_tangent_cylinder",
+    "intersect_cylinder_plane",
+    "intersect_cylinder_sphere",
+    "intersect_cylinders",
+    "intersection_curves",
 ]
