@@ -9,8 +9,9 @@ cost. The strategies:
   nearest-point parameterisation lets the solver grow curvature from a flat start.
 * **cylinder** — a *direction search*: on a partial arc the largest principal direction is
   the axis in only a few per cent of cases (the chord spreads the points as much as the axis
-  does), so the axis is tried at four directions in the plane of the two largest principal
-  directions, each with an algebraic circle fit of the points projected along it.
+  does), so the axis is tried along each principal direction and the diagonals between them,
+  each with an algebraic circle fit of the points projected along it; the fitter refines the
+  few starts of lowest geometric cost.
 * **cone** — the best cylinder (``ψ = 0``) and that cylinder opened by ``±ψ0`` either way.
 * **torus** — from the best cylinder (tube radius and local tube direction): the centre of the
   torus is placed at several distances along several directions perpendicular to the tube;
@@ -37,8 +38,23 @@ __all__ = [
 
 Start = tuple[FloatArray, FloatArray]
 
-#: Axis directions tried by the cylinder search, as angles in the (e1, e2) principal plane.
-AXIS_SEARCH_ANGLES = (0.0, 0.25 * np.pi, 0.5 * np.pi, 0.75 * np.pi)
+#: Axis directions tried by the cylinder search, as coefficients on the principal directions
+#: (e1, e2, e3): the three of them and the diagonals of each pair. On a wide arc (≥ 180°)
+#: the depth of the arc can exceed its height, so the axis may be the *smallest* direction.
+AXIS_SEARCH = tuple(
+    np.array(c, dtype=float) / np.linalg.norm(c)
+    for c in (
+        (1, 0, 0),
+        (0, 1, 0),
+        (0, 0, 1),
+        (1, 1, 0),
+        (1, -1, 0),
+        (1, 0, 1),
+        (1, 0, -1),
+        (0, 1, 1),
+        (0, 1, -1),
+    )
+)
 #: Initial cone half-angles tried either side of the cylinder [rad].
 CONE_PSI0 = 0.25
 #: Torus starts: major radius as multiples of the tube radius, and bend directions.
@@ -122,8 +138,8 @@ def cylinder_starts(points: FloatArray, weights: FloatArray) -> list[Start]:
     """One start per searched axis direction (algebraic circle, or flat if that fails)."""
     m, _, e = pca(points, weights)
     starts: list[Start] = []
-    for ang in AXIS_SEARCH_ANGLES:
-        axis = np.cos(ang) * e[:, 0] + np.sin(ang) * e[:, 1]
+    for coef in AXIS_SEARCH:
+        axis = e @ coef
         basis = frame_from_axes(axis)  # columns: axis, u, v
         u, v = basis[:, 1], basis[:, 2]
         circ = circle_algebraic(np.column_stack([points @ u, points @ v]), weights)
@@ -145,9 +161,7 @@ def cone_starts(cylinder_theta: FloatArray, cylinder_r0: FloatArray) -> list[Sta
     ]
 
 
-def torus_starts(
-    axis_point: FloatArray, tube_axis: FloatArray, tube_radius: float
-) -> list[Start]:
+def torus_starts(axis_point: FloatArray, tube_axis: FloatArray, tube_radius: float) -> list[Start]:
     """Torus starts around a fitted cylinder ``(axis_point, tube_axis, tube_radius)``."""
     basis = frame_from_axes(tube_axis)
     u, v = basis[:, 1], basis[:, 2]

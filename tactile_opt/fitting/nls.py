@@ -45,6 +45,8 @@ _log = logging.getLogger(__name__)
 
 #: Relative singular-value threshold below which a point set is called collinear / coplanar.
 DEGENERACY_RTOL = 1e-9
+#: Cylinder axis-search starts refined after ranking by initial cost.
+CYLINDER_REFINED = 4
 #: Torus starts refined after ranking by initial cost.
 TORUS_REFINED = 4
 
@@ -172,10 +174,11 @@ def _auto_starts(
         return init.plane_starts(loc, w)
     if kind == "sphere":
         return init.sphere_starts(loc, w)
-    if kind == "cylinder":
-        return init.cylinder_starts(loc, w)
     cyl_fit = _compiled("cylinder", prep, method)
-    cyl = _best(_solve_starts(cyl_fit, prep, init.cylinder_starts(loc, w)))
+    cyl_starts = _rank_by_cost(cyl_fit, prep, init.cylinder_starts(loc, w), CYLINDER_REFINED)
+    if kind == "cylinder":
+        return cyl_starts
+    cyl = _best(_solve_starts(cyl_fit, prep, cyl_starts))
     if cyl is None:  # pragma: no cover - the cylinder always yields a primitive
         raise ConvergenceError(f"{kind} initialisation: the cylinder pre-fit failed")
     theta_c, r0_c = _recentre("cylinder", cyl.out.theta, cyl.r0)
