@@ -25,6 +25,9 @@ __version__ = "0.1.0"
 #: Public names served lazily from their subpackages (so heavy imports wait until used).
 _LAZY = {
     "best_cone": "tactile_opt.exploration",
+    "fit": "tactile_opt.fitting",
+    "fit_best": "tactile_opt.fitting",
+    "crb": "tactile_opt.fitting",
 }
 
 
@@ -56,4 +59,7 @@ __all__ = [
     "UnknownNameError",
     "__version__",
     "best_cone",
+    "crb",
+    "fit",
+    "fit_best",
 ]

@@ -15,6 +15,7 @@ PACKAGES = [
     "tactile_opt.probing",
     "tactile_opt.plotting",
     "tactile_opt.exploration",
+    "tactile_opt.fitting",
 ]
 
 
@@ -29,7 +30,8 @@ def test_all_names_exist(name: str) -> None:
 def test_import_does_not_load_heavy_dependencies() -> None:
     code = (
         "import sys, tactile_opt, tactile_opt.geometry, tactile_opt.environments, "
-        "tactile_opt.probing, tactile_opt.exploration, tactile_opt.plotting, tactile_opt.cli\n"
+        "tactile_opt.probing, tactile_opt.exploration, tactile_opt.plotting, tactile_opt.fitting, "
+        "tactile_opt.cli\n"
         "heavy = [m for m in ('casadi', 'cvxpy', 'jax', 'mujoco', 'matplotlib')\n"
         "         if m in sys.modules]\n"
         "print(','.join(heavy))"
@@ -42,5 +44,6 @@ def test_lazy_top_level_names() -> None:
     import tactile_opt
 
     assert callable(tactile_opt.best_cone)
+    assert callable(tactile_opt.fit) and callable(tactile_opt.fit_best)
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         _ = tactile_opt.nope
