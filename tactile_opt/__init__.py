@@ -25,6 +25,7 @@ __version__ = "0.1.0"
 #: Public names served lazily from their subpackages (so heavy imports wait until used).
 _LAZY = {
     "best_cone": "tactile_opt.exploration",
+    "explore": "tactile_opt.exploration",
     "fit": "tactile_opt.fitting",
     "fit_best": "tactile_opt.fitting",
     "crb": "tactile_opt.fitting",
@@ -60,6 +61,7 @@ __all__ = [
     "__version__",
     "best_cone",
     "crb",
+    "explore",
     "fit",
     "fit_best",
 ]

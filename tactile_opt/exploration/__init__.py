@@ -1,8 +1,45 @@
-"""Exploration: choosing where to touch next.
+"""Exploration: choosing where to touch next, and the mapping loop.
 
-Only the Best Cone program so far; cvxpy and scipy.spatial are imported lazily by its solvers.
+``explore`` runs a strategy until the map is identified; ``best_cone`` is the exact Best Cone
+program. cvxpy and scipy.spatial are imported lazily by the Best Cone solvers.
 """
 
 from tactile_opt.exploration.best_cone import AllowedCone, BestConeSolver, ConeResult, best_cone
+from tactile_opt.exploration.loop import STOP_RULES, explore
+from tactile_opt.exploration.motions import Arc, Line, Motion, MoveTo, execute
+from tactile_opt.exploration.record import MappedSummary, RunRecord
+from tactile_opt.exploration.registry import STRATEGIES, make_strategy
+from tactile_opt.exploration.searches import (
+    BestConeSearch,
+    RandomSearch,
+    SemiRandomSearch,
+    UsdSearch,
+)
+from tactile_opt.exploration.strategy import Outcome, Strategy, View
+from tactile_opt.exploration.usd import UsdLattice
 
-__all__ = ["AllowedCone", "BestConeSolver", "ConeResult", "best_cone"]
+__all__ = [
+    "STOP_RULES",
+    "STRATEGIES",
+    "AllowedCone",
+    "Arc",
+    "BestConeSearch",
+    "BestConeSolver",
+    "ConeResult",
+    "Line",
+    "MappedSummary",
+    "Motion",
+    "MoveTo",
+    "Outcome",
+    "RandomSearch",
+    "RunRecord",
+    "SemiRandomSearch",
+    "Strategy",
+    "UsdLattice",
+    "UsdSearch",
+    "View",
+    "best_cone",
+    "execute",
+    "explore",
+    "make_strategy",
+]

@@ -1,0 +1,201 @@
+"""The mapping loop: touch → update the map → stop? → choose the next path → move.
+
+:func:`explore` is the toolkit's main job. It reads like the paper's procedure; everything else
+(strategies, the map, the probe) sits behind small interfaces, so the MuJoCo arm can replace the
+geometric probe without touching the strategies.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from tactile_opt.errors import ConfigError, InvalidInputError
+from tactile_opt.exploration.motions import execute
+from tactile_opt.exploration.record import MappedSummary, RunRecord
+from tactile_opt.exploration.registry import make_strategy
+from tactile_opt.exploration.strategy import Outcome, Strategy, View
+from tactile_opt.probing.motion import MotionTimeModel
+from tactile_opt.probing.protocol import Prober
+
+if TYPE_CHECKING:
+    from tactile_opt.environments import Environment
+
+__all__ = ["STOP_RULES", "explore"]
+
+logger = logging.getLogger(__name__)
+
+#: How a run decides it is done: the paper's ground-truth rule, or the map's own confidence.
+STOP_RULES = ("oracle", "confidence")
+
+#: Consecutive paths that neither move nor touch before a run is declared stuck.
+_STUCK_AFTER = 25
+
+
+def explore(
+    env: Environment,
+    strategy: str | Strategy = "best-cone",
+    *,
+    seed: int = 0,
+    noise: float = 0.001,
+    tolerance: float = 0.01,
+    stop: str = "oracle",
+    prober: Prober | None = None,
+    strategy_options: Mapping[str, Any] | None = None,
+    sigma: float | None = None,
+    max_touches: int = 250,
+    max_path: float = 60.0,
+    max_motions: int = 2000,
+    timing: MotionTimeModel | None = None,
+    callback: Callable[[dict[str, Any]], None] | None = None,
+) -> RunRecord:
+    """Map ``env`` by touch with ``strategy`` until it is identified.
+
+    Parameters
+    ----------
+    env : Environment
+        Where to explore (its ground truth is used only by the ``"oracle"`` stop rule and for
+        evaluation).
+    strategy : str or Strategy
+        ``"usd"``, ``"random"``, ``"semi-random"``, ``"best-cone"`` (see
+        :data:`~tactile_opt.exploration.registry.STRATEGIES`), or an instance.
+    seed : int
+        Seeds the probe noise and the strategy (independent streams spawned from it).
+    noise : float
+        Standard deviation of the touch error [m] (for the default geometric probe).
+    tolerance : float
+        Relative tolerance of identification (0.01: every dimension within 1 %).
+    stop : {"oracle", "confidence"}
+        ``"oracle"``: every ground-truth wall matched within ``tolerance`` (the paper's rule);
+        ``"confidence"``: every mapped primitive's 95 % intervals within ``tolerance`` (what a
+        robot without ground truth can use).
+    prober : Prober, optional
+        The probe (default: a :class:`~tactile_opt.probing.GeometricProbe` of ``env``).
+    strategy_options : mapping, optional
+        Keyword options of the strategy (e.g. ``{"spacing": 0.04}``).
+    sigma : float, optional
+        Noise level the map assumes [m] (default ``noise``, at least 0.1 mm).
+    max_touches, max_path, max_motions : int, float, int
+        Limits that end a run that does not converge [touches, m, paths].
+    timing : MotionTimeModel, optional
+        Converts the path into time (default 2.6 cm/s, no dwell).
+    callback : callable, optional
+        Called after every path with a dict of progress figures (for progress bars).
+
+    Returns
+    -------
+    RunRecord
+    """
+    from tactile_opt.probing.probe import GeometricProbe
+    from tactile_opt.segmentation import MapState, oracle_status, truth_free_status
+
+    if stop not in STOP_RULES:
+        raise ConfigError(f"unknown stop rule {stop!r}; valid: {', '.join(STOP_RULES)}")
+    for name, value in (("tolerance", tolerance), ("max_path", max_path)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise InvalidInputError(f"{name} must be finite and > 0, got {value!r}")
+    if max_touches < 1 or max_motions < 1:
+        raise InvalidInputError("max_touches and max_motions must be >= 1")
+    timing = timing or MotionTimeModel()
+    probe_seed, strategy_seed = np.random.SeedSequence(seed).spawn(2)
+    if prober is None:
+        prober = GeometricProbe(env, rng=np.random.default_rng(probe_seed), noise=noise)
+    strat = make_strategy(
+        strategy, rng=np.random.default_rng(strategy_seed), **dict(strategy_options or {})
+    )
+    world = MapState(sigma=sigma if sigma is not None else max(noise, 1e-4), tolerance=tolerance)
+    truth = env.ground_truth
+
+    def view() -> View:
+        return View(world, prober.position, prober.workspace, tolerance)
+
+    def done() -> bool:
+        if stop == "oracle":
+            return bool(oracle_status(world, truth, tolerance).identified)
+        return bool(truth_free_status(world, tolerance).identified)
+
+    touches, paths, compute, labels, true_points = [], [prober.position[None, :]], [], [], []
+    length, motions, idle, reason, first_identified = 0.0, 0, 0, "max_motions", None
+    while motions < max_motions:
+        tic = time.perf_counter()
+        path = strat.next_path(view())  # choose the next path
+        choose = time.perf_counter() - tic
+        results = execute(prober, path)  # move until a touch
+        hit = results[-1] if results and results[-1].touch is not None else None
+        tic = time.perf_counter()
+        update = world.add(hit.touch.point) if hit is not None else None  # update the map
+        strat.observe(Outcome(results, update), view())
+        compute.append(choose + time.perf_counter() - tic)
+        motions += 1
+        moved = sum(r.length for r in results)
+        length += moved
+        paths.extend(r.path for r in results)
+        idle = idle + 1 if (moved < 1e-9 and hit is None) else 0
+        if hit is not None:
+            touches.append(hit.touch.point)
+            true_points.append(hit.touch.true_point)
+            labels.append(hit.touch.label)
+            if done():  # stop?
+                reason = "identified"
+                first_identified = len(touches)
+                break
+        if callback is not None:
+            callback({"touches": len(touches), "path_length": length, "motions": motions})
+        if len(touches) >= max_touches:
+            reason = "max_touches"
+            break
+        if length >= max_path:
+            reason = "max_path"
+            break
+        if idle >= _STUCK_AFTER:
+            reason = "stuck"
+            logger.warning("run stuck: %d paths without motion or touch", idle)
+            break
+    oracle = oracle_status(world, truth, tolerance)
+    confident = truth_free_status(world, tolerance)
+    matched = {}
+    for label, detail in oracle.per_label.items():
+        pid = detail[0] if isinstance(detail, tuple) else getattr(detail, "primitive_id", None)
+        if pid is not None:
+            matched[pid] = label
+    prims = tuple(
+        MappedSummary(
+            id=p.id,
+            kind=p.kind,
+            params=p.primitive.to_params(),
+            dimensions=p.primitive.dimensions(),
+            std=dict(p.std),
+            n_points=len(p.indices),
+            covariance=None if p.covariance is None else np.asarray(p.covariance),
+            relations=tuple(p.relations),
+            matched_label=matched.get(p.id),
+        )
+        for p in world.primitives
+    )
+    return RunRecord(
+        env=env.name,
+        strategy=strat.describe(),
+        seed=int(seed),
+        noise=float(noise),
+        tolerance=float(tolerance),
+        stop_rule=stop,
+        identified=reason == "identified",
+        oracle_identified=bool(oracle.identified),
+        confidence_identified=bool(confident.identified),
+        stop_reason=reason,
+        touch_points=np.array(touches).reshape(-1, 3),
+        true_points=np.array(true_points).reshape(-1, 3),
+        touch_labels=tuple(labels),
+        path=np.vstack(paths),
+        path_length=length,
+        motion_time=timing.time(length, len(touches)),
+        compute_times=np.array(compute),
+        primitives=prims,
+        touches_to_identify=first_identified,
+        extra={"motions": motions},
+    )

@@ -1,0 +1,171 @@
+"""The record of one exploration run (numpy only): everything a study stores."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray
+
+__all__ = ["MappedSummary", "RunRecord"]
+
+
+@dataclass(frozen=True, eq=False)
+class MappedSummary:
+    """A primitive of the final map, in plain values.
+
+    Parameters
+    ----------
+    id : int
+        The map's primitive id.
+    kind : str
+        Primitive kind.
+    params : (P,) ndarray
+        ``primitive.to_params()``.
+    dimensions : dict
+        Named dimensions [m, rad].
+    std : dict
+        Standard deviations of the named dimensions.
+    n_points : int
+        Supporting touches.
+    covariance : (P, P) ndarray or None
+        Covariance of ``params`` (when the fit provides one).
+    relations : tuple of str
+        Constraints applied (tangency, intersecting axes, ...).
+    matched_label : str or None
+        Ground-truth wall the oracle matched it to (evaluation only).
+    """
+
+    id: int
+    kind: str
+    params: FloatArray
+    dimensions: dict[str, float]
+    std: dict[str, float]
+    n_points: int
+    covariance: FloatArray | None = None
+    relations: tuple[str, ...] = ()
+    matched_label: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form."""
+        return {
+            "id": self.id,
+            "kind": self.kind,
+            "params": np.asarray(self.params).tolist(),
+            "dimensions": dict(self.dimensions),
+            "std": dict(self.std),
+            "n_points": self.n_points,
+            "covariance": None if self.covariance is None else np.asarray(self.covariance).tolist(),
+            "relations": list(self.relations),
+            "matched_label": self.matched_label,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class RunRecord:
+    """The outcome of :func:`~tactile_opt.exploration.explore`.
+
+    Parameters
+    ----------
+    env : str
+        Environment name.
+    strategy : dict
+        Strategy name and parameters.
+    seed : int
+        The run's seed.
+    noise, tolerance : float
+        Measurement noise [m] and identification tolerance (relative).
+    stop_rule : str
+        ``"oracle"`` or ``"confidence"``.
+    identified : bool
+        Whether the stop rule was met (the oracle's verdict with ``stop_rule="oracle"``).
+    oracle_identified, confidence_identified : bool
+        Both verdicts on the final map, whatever the stop rule.
+    stop_reason : str
+        ``"identified"``, ``"max_touches"``, ``"max_path"``, ``"max_motions"`` or ``"stuck"``.
+    touch_points : (T, 3) ndarray
+        Measured touches [m].
+    true_points : (T, 3) ndarray
+        Their noise-free positions [m] (evaluation only).
+    touch_labels : tuple of str
+        Ground-truth wall of each touch (evaluation only).
+    path : (K, 3) ndarray
+        The tip's whole path [m].
+    path_length : float
+        Its length [m].
+    motion_time : float
+        Motion time from the motion-time model [s].
+    compute_times : (S,) ndarray
+        Compute time of each step (map update + choice of the next path) [s].
+    primitives : tuple of MappedSummary
+        The final map.
+    touches_to_identify : int or None
+        Touches when the oracle first held (None if never).
+    """
+
+    env: str
+    strategy: dict[str, Any]
+    seed: int
+    noise: float
+    tolerance: float
+    stop_rule: str
+    identified: bool
+    oracle_identified: bool
+    confidence_identified: bool
+    stop_reason: str
+    touch_points: FloatArray
+    true_points: FloatArray
+    touch_labels: tuple[str | None, ...]
+    path: FloatArray
+    path_length: float
+    motion_time: float
+    compute_times: FloatArray
+    primitives: tuple[MappedSummary, ...]
+    touches_to_identify: int | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_touches(self) -> int:
+        """Number of touches."""
+        return int(len(self.touch_points))
+
+    def summary(self) -> dict[str, Any]:
+        """The headline numbers (JSON-ready)."""
+        ct = np.asarray(self.compute_times)
+        return {
+            "env": self.env,
+            "strategy": self.strategy.get("name"),
+            "seed": self.seed,
+            "touches": self.n_touches,
+            "path_length_m": float(self.path_length),
+            "motion_time_s": float(self.motion_time),
+            "identified": bool(self.identified),
+            "oracle_identified": bool(self.oracle_identified),
+            "confidence_identified": bool(self.confidence_identified),
+            "stop_reason": self.stop_reason,
+            "median_compute_s": float(np.median(ct)) if ct.size else 0.0,
+        }
+
+    def to_dict(self, *, include_path: bool = True) -> dict[str, Any]:
+        """Everything, JSON-ready."""
+        out = self.summary()
+        out.update(
+            {
+                "strategy_params": dict(self.strategy),
+                "noise": self.noise,
+                "tolerance": self.tolerance,
+                "stop_rule": self.stop_rule,
+                "touches_to_identify": self.touches_to_identify,
+                "touch_points": np.asarray(self.touch_points).tolist(),
+                "true_points": np.asarray(self.true_points).tolist(),
+                "touch_labels": list(self.touch_labels),
+                "compute_times_s": np.asarray(self.compute_times).tolist(),
+                "primitives": [p.to_dict() for p in self.primitives],
+                "extra": dict(self.extra),
+            }
+        )
+        if include_path:
+            out["path"] = np.asarray(self.path).tolist()
+        return out
