@@ -139,6 +139,88 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_explore(args: argparse.Namespace) -> int:
+    from tactile_opt.exploration import explore
+
+    env = _environment(args)
+    options = {}
+    if args.spacing is not None:
+        options["spacing"] = args.spacing
+    progress = None
+    if not args.json and sys.stderr.isatty():
+        from tqdm import tqdm
+
+        progress = tqdm(total=args.max_touches, unit="touch", desc=f"{args.strategy}")
+
+    def tick(info: dict) -> None:
+        if progress is not None:
+            progress.n = info["touches"]
+            progress.set_postfix(path=f"{info['path_length']:.2f} m", refresh=False)
+            progress.refresh()
+
+    record = explore(
+        env,
+        args.strategy,
+        seed=args.seed,
+        noise=args.noise,
+        tolerance=args.tolerance,
+        stop=args.stop,
+        strategy_options=options,
+        max_touches=args.max_touches,
+        max_path=args.max_path,
+        callback=tick,
+    )
+    if progress is not None:
+        progress.close()
+    if args.figure:
+        from tactile_opt.plotting import plot_runs
+
+        plot_runs(env, [record], args.figure, seed=args.seed)
+    if args.json:
+        out = record.summary()
+        out["primitives"] = [
+            {
+                "kind": p.kind,
+                "params": p.params.tolist(),
+                "dimensions": p.dimensions,
+                "std": p.std,
+                "n_points": p.n_points,
+                "matched_label": p.matched_label,
+                "relations": list(p.relations),
+            }
+            for p in record.primitives
+        ]
+        if args.figure:
+            out["figure"] = str(args.figure)
+        print(json.dumps(out, indent=2))
+        return 0
+    verdict = "identified" if record.identified else f"NOT identified ({record.stop_reason})"
+    print(
+        f"{env.name} / {args.strategy} / seed {args.seed}: {verdict} "
+        f"(stop rule: {args.stop}, tolerance {args.tolerance:g})"
+    )
+    print(
+        f"  touches {record.n_touches}, path {record.path_length:.3f} m, "
+        f"motion time {record.motion_time:.1f} s, "
+        f"median compute {1e3 * float(np.median(record.compute_times)):.1f} ms per step"
+    )
+    truth = env.ground_truth
+    for p in record.primitives:
+        dims = ", ".join(
+            f"{k} {v:.5f} ± {1.96 * p.std.get(k, float('nan')):.5f}"
+            for k, v in p.dimensions.items()
+        )
+        label = p.matched_label or "-"
+        ref = ""
+        if p.matched_label and p.matched_label in truth:
+            true_dims = truth[p.matched_label].dimensions()
+            ref = "  (true " + ", ".join(f"{k} {v:.5f}" for k, v in true_dims.items()) + ")"
+        print(f"  #{p.id:<3d} {p.kind:9s} {p.n_points:3d} pts  -> {label:13s} {dims}{ref}")
+    if args.figure:
+        print(f"figure written to {args.figure}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from tactile_opt import __version__
 
@@ -183,6 +265,50 @@ def _parser() -> argparse.ArgumentParser:
     pp.add_argument("--json", action="store_true", help="print one JSON object")
     pp.add_argument("--figure", help="write a 3-D picture (PNG) here")
     pp.set_defaults(func=_cmd_probe)
+
+    px = sub.add_parser("explore", help="map an environment by touch with a strategy")
+    px.add_argument("--env", default="junction", help="junction | generic | lab-tank | FILE.toml")
+    px.add_argument(
+        "--strategy", default="best-cone", help="usd | random | semi-random | best-cone"
+    )
+    px.add_argument("--seed", type=int, default=0, help="seed of the run")
+    px.add_argument("--noise", type=float, default=0.001, help="touch noise sigma [m]")
+    px.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.01,
+        help="relative identification tolerance (0.01 = 1 %%)",
+    )
+    px.add_argument(
+        "--stop",
+        choices=["oracle", "confidence"],
+        default="oracle",
+        help="oracle: the paper's ground-truth rule; confidence: the map's own 95 %% CIs",
+    )
+    px.add_argument("--spacing", type=float, default=None, help="USD lattice spacing [m]")
+    px.add_argument("--max-touches", type=int, default=250)
+    px.add_argument("--max-path", type=float, default=60.0, help="[m]")
+    px.add_argument(
+        "--irregular",
+        type=float,
+        default=0.0,
+        help="wall irregularity as a fraction of the radius (0.01 = 1 %%)",
+    )
+    px.add_argument(
+        "--correlation-length",
+        type=float,
+        default=0.05,
+        help="correlation length of irregular walls [m]",
+    )
+    px.add_argument(
+        "--eccentricity",
+        type=float,
+        default=0.0,
+        help="make the main bore elliptic with this eccentricity",
+    )
+    px.add_argument("--json", action="store_true", help="print one JSON object")
+    px.add_argument("--figure", help="write a Figure 8-style 3-D picture (PNG) here")
+    px.set_defaults(func=_cmd_explore)
     return p
 
 

@@ -174,6 +174,7 @@ def explore(
             covariance=None if p.covariance is None else np.asarray(p.covariance),
             relations=tuple(p.relations),
             matched_label=matched.get(p.id),
+            point_indices=tuple(int(i) for i in p.indices),
         )
         for p in world.primitives
     )

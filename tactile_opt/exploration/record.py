@@ -36,6 +36,8 @@ class MappedSummary:
         Constraints applied (tangency, intersecting axes, ...).
     matched_label : str or None
         Ground-truth wall the oracle matched it to (evaluation only).
+    point_indices : tuple of int
+        Indices of its supporting touches in the run's ``touch_points``.
     """
 
     id: int
@@ -47,6 +49,13 @@ class MappedSummary:
     covariance: FloatArray | None = None
     relations: tuple[str, ...] = ()
     matched_label: str | None = None
+    point_indices: tuple[int, ...] = ()
+
+    def primitive(self) -> Any:
+        """The geometry value type of this primitive."""
+        from tactile_opt.geometry import primitive_from_params
+
+        return primitive_from_params(self.kind, self.params)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
@@ -60,6 +69,7 @@ class MappedSummary:
             "covariance": None if self.covariance is None else np.asarray(self.covariance).tolist(),
             "relations": list(self.relations),
             "matched_label": self.matched_label,
+            "point_indices": list(self.point_indices),
         }
 
 
@@ -129,7 +139,7 @@ class RunRecord:
     @property
     def n_touches(self) -> int:
         """Number of touches."""
-        return int(len(self.touch_points))
+        return len(self.touch_points)
 
     def summary(self) -> dict[str, Any]:
         """The headline numbers (JSON-ready)."""

@@ -26,9 +26,7 @@ STRATEGIES: dict[str, type[Strategy]] = {
 }
 
 
-def make_strategy(
-    name: str | Strategy, *, rng: np.random.Generator, **options: Any
-) -> Strategy:
+def make_strategy(name: str | Strategy, *, rng: np.random.Generator, **options: Any) -> Strategy:
     """Build the strategy ``name`` with its ``options`` (a Strategy instance passes through).
 
     Raises

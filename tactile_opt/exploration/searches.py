@@ -51,10 +51,12 @@ class UsdSearch(PhasedStrategy):
 
     name = "usd"
 
-    def __init__(self, *, rng: np.random.Generator, spacing: float = 0.05,
-                 max_usd_points: int = 400) -> None:
-        super().__init__(rng=rng, spacing=spacing, max_usd_points=max_usd_points,
-                         jump_after_usd=False)
+    def __init__(
+        self, *, rng: np.random.Generator, spacing: float = 0.05, max_usd_points: int = 400
+    ) -> None:
+        super().__init__(
+            rng=rng, spacing=spacing, max_usd_points=max_usd_points, jump_after_usd=False
+        )
 
     def jump_direction(self, view: View) -> FloatArray:
         return self.random_direction(self.away_from_wall(), view=view)
@@ -81,8 +83,14 @@ class BestConeSearch(PhasedStrategy):
 
     name = "best-cone"
 
-    def __init__(self, *, rng: np.random.Generator, spacing: float = 0.05,
-                 max_usd_points: int = 40, allowed_half_angle: float | None = None) -> None:
+    def __init__(
+        self,
+        *,
+        rng: np.random.Generator,
+        spacing: float = 0.05,
+        max_usd_points: int = 40,
+        allowed_half_angle: float | None = None,
+    ) -> None:
         super().__init__(rng=rng, spacing=spacing, max_usd_points=max_usd_points)
         self.allowed_half_angle = allowed_half_angle
         self.solver = BestConeSolver()

@@ -140,8 +140,9 @@ class UsdLattice:
         self._pending = _Pending("second", free=f)
         return [MoveTo(start), Arc(a, w, math.pi)]
 
-    def _edge_geometry(self, i: int, j: int, k: int) -> tuple[FloatArray, FloatArray, float,
-                                                               FloatArray, FloatArray | None]:
+    def _edge_geometry(
+        self, i: int, j: int, k: int
+    ) -> tuple[FloatArray, FloatArray, float, FloatArray, FloatArray | None]:
         pi, pj = self.points[i], self.points[j]
         a = _unit(pj - pi)
         length = float(np.clip(np.linalg.norm(pj - pi), 0.5 * self.spacing, 2.0 * self.spacing))
