@@ -131,8 +131,12 @@ def solve_socp_clarabel(
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     solver = clarabel.DefaultSolver(
-        sparse.csc_matrix((4, 4)), np.array([0.0, 0.0, 0.0, 1.0]), a, np.concatenate(rhs),
-        cones, settings,
+        sparse.csc_matrix((4, 4)),
+        np.array([0.0, 0.0, 0.0, 1.0]),
+        a,
+        np.concatenate(rhs),
+        cones,
+        settings,
     )
     sol = solver.solve()
     if str(sol.status) not in ("Solved", "AlmostSolved"):

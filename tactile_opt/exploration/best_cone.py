@@ -159,8 +159,9 @@ def _unit_directions(origin: ArrayLike, points: ArrayLike) -> tuple[FloatArray, 
 def _cap(allowed: AllowedCone | None) -> Cap | None:
     if allowed is None or allowed.half_angle >= np.pi:
         return None
-    return Cap(np.array(allowed.axis), float(np.cos(allowed.half_angle)),
-               float(np.sin(allowed.half_angle)))
+    return Cap(
+        np.array(allowed.axis), float(np.cos(allowed.half_angle)), float(np.sin(allowed.half_angle))
+    )
 
 
 class BestConeSolver:

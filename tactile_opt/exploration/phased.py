@@ -66,6 +66,7 @@ class PhasedStrategy(Strategy):
         self.lattices: list[UsdLattice] = []
         self.phase = "start"  # "start" | "usd" | "jump"
         self._last_free: FloatArray | None = None
+        self._last_touch: FloatArray | None = None
         self._last_path_kind = "line"
 
     def describe(self) -> dict[str, Any]:
@@ -110,6 +111,7 @@ class PhasedStrategy(Strategy):
         upd = outcome.update
         if hit is not None:
             self._last_free = -np.asarray(hit.touch.approach)
+            self._last_touch = np.asarray(hit.touch.point)
         if self._last_path_kind == "usd" and self.lattice is not None:
             via_arc = hit is not None and len(outcome.results) == 2
             point = None if hit is None else hit.touch.point
@@ -143,6 +145,19 @@ class PhasedStrategy(Strategy):
 
     def away_from_wall(self) -> FloatArray | None:
         """Direction towards the free space at the last touch (the reverse approach)."""
+        return self._last_free
+
+    def wall_normal(self, view: View) -> FloatArray | None:
+        """Free-side unit normal of the wall at the last touch: the normal of the map's
+        primitive explaining it, oriented towards the tip; else the reverse approach."""
+        if self._last_touch is None:
+            return None
+        prim = view.map.explains(self._last_touch)
+        if prim is not None:
+            n = np.asarray(prim.primitive.normal_at(self._last_touch[None, :])[0])
+            side = view.position - self._last_touch
+            if np.all(np.isfinite(n)) and float(n @ side) != 0.0:
+                return n if float(n @ side) > 0 else -n
         return self._last_free
 
 

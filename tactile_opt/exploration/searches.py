@@ -76,9 +76,19 @@ class BestConeSearch(PhasedStrategy):
 
     Parameters
     ----------
-    allowed_half_angle : float, optional
-        If given, jumps are restricted to the cone of this half-angle [rad] around the
-        direction back from the wall just touched (the paper imposes no such cap).
+    allowed_half_angle : float or None
+        Jumps are restricted to the cone of this half-angle [rad] around the free-side normal
+        of the wall just touched (default 80°; None: no restriction). Seen from the end
+        effector a few millimetres off the wall, the rock behind the wall holds no touched
+        point, so the unrestricted widest empty cone often points straight back into the wall
+        that was just touched. The normal is the map's fitted primitive's at the last touch
+        (the reverse approach direction while no primitive explains it).
+    min_travel : float
+        When the widest empty cone's axis leaves the workspace within this distance [m] (the
+        tip is at the workspace boundary), the cone is re-solved within ``inward_half_angle``
+        [rad] of the direction into the workspace.
+    inward_half_angle : float
+        Half-angle of that workspace cap [rad].
     """
 
     name = "best-cone"
@@ -89,10 +99,14 @@ class BestConeSearch(PhasedStrategy):
         rng: np.random.Generator,
         spacing: float = 0.05,
         max_usd_points: int = 40,
-        allowed_half_angle: float | None = None,
+        allowed_half_angle: float | None = 1.3962634015954636,
+        min_travel: float = 0.02,
+        inward_half_angle: float = 1.2,
     ) -> None:
         super().__init__(rng=rng, spacing=spacing, max_usd_points=max_usd_points)
         self.allowed_half_angle = allowed_half_angle
+        self.min_travel = float(min_travel)
+        self.inward_half_angle = float(inward_half_angle)
         self.solver = BestConeSolver()
         self.last_cone = None
 
@@ -104,11 +118,37 @@ class BestConeSearch(PhasedStrategy):
         if len(points) == 0:
             return self.random_direction(view=view)
         allowed = None
-        away = self.away_from_wall()
+        away = self.wall_normal(view)
         if self.allowed_half_angle is not None and away is not None:
             allowed = AllowedCone(away, self.allowed_half_angle)
-        # touched points closer to the tip than a retraction would make the cone degenerate
+        # touched points at the tip itself carry no direction
         far = np.linalg.norm(points - view.position, axis=1) > 1e-6
         cone = self.solver.solve(view.position, points[far], allowed=allowed)
+        if self._room(view, cone.direction) < self.min_travel:
+            # the widest empty cone leaves the workspace at once (the tip is at its boundary):
+            # restrict the choice to directions into the workspace (the paper's workspace cap)
+            inward = AllowedCone(_inward(view), self.inward_half_angle)
+            cone = self.solver.solve(view.position, points[far], allowed=inward)
+            if self._room(view, cone.direction) < self.min_travel:
+                return self.random_direction(away, view=view)
         self.last_cone = cone
         return np.asarray(cone.direction)
+
+    @staticmethod
+    def _room(view: View, direction: FloatArray) -> float:
+        d = np.asarray(direction, dtype=float)[None, :]
+        return float(view.workspace.exit_distance(view.position[None, :], d)[0])
+
+
+def _inward(view: View) -> FloatArray:
+    """Unit direction from the tip into its workspace: towards the nearest shoulder position
+    when the tip is beyond the middle of the reach shell, away from it when inside."""
+    ws = view.workspace
+    s = float(ws.shoulder_for(view.position[None, :])[0])
+    nearest = ws.shoulder + s * ws.stroke_axis
+    rel = nearest - view.position
+    dist = float(np.linalg.norm(rel))
+    if dist < 1e-9:
+        return -ws.stroke_axis if s > 0.5 * ws.stroke else ws.stroke_axis
+    mid = 0.5 * (ws.inner_radius + ws.outer_radius)
+    return rel / dist if dist > mid else -rel / dist

@@ -12,6 +12,7 @@ centres, as the MuJoCo arm does.
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import TYPE_CHECKING
 
@@ -30,6 +31,8 @@ from tactile_opt.probing.workspace import Workspace
 
 if TYPE_CHECKING:
     from tactile_opt.environments.environment import Environment
+
+logger = logging.getLogger(__name__)
 
 __all__ = ["GeometricProbe"]
 
@@ -53,7 +56,9 @@ class GeometricProbe:
     tip_radius : float
         Radius of the ball tip [m] (0: a point probe).
     retract : float
-        Back-off along the travelled path after a contact [m] (> 0).
+        Back-off along the travelled path after a contact [m] (> 0). When the approach grazes
+        the wall, the back-off doubles (still along the path the tip came by, which is free)
+        until the tip is at least ``retract / 4`` from the wall.
     start : (3,) array_like, optional
         Initial tip position; default ``env.start``.
 
@@ -151,12 +156,14 @@ class GeometricProbe:
         if bool(hits.hit[0]):
             t_hit = float(hits.t[0])
             contact = np.asarray(hits.points[0], dtype=float)
-            back = min(self.retract, 0.5 * t_hit)
+            back = self._back_off(lambda b: contact - b * d, t_hit)
             end = contact - back * d
             touch = self._touch(contact, d, np.asarray(hits.normals[0]), hits.labels[0])
+            end = self._settle(end, p0)
             self._position = end
             return ProbeResult("contact", touch, np.vstack([p0, contact, end]), t_hit + back, end)
         end = p0 + limit * d
+        end = self._settle(end, p0)
         self._position = end
         return ProbeResult(status, None, np.vstack([p0, end]), limit, end)
 
@@ -205,20 +212,43 @@ class GeometricProbe:
         hits = self._free.cast_arcs(p0[None, :], c, a, max_angle=limit)
         if bool(hits.hit[0]):
             th_hit = float(hits.angle[0])
-            back = min(self.retract, 0.5 * th_hit * rho)
+            back = self._back_off(lambda b: at(np.array([th_hit - b / rho]))[0], th_hit * rho)
             th_end = th_hit - back / rho
             contact = np.asarray(hits.points[0], dtype=float)
             tangent = -math.sin(th_hit) * e1 + math.cos(th_hit) * e2
             touch = self._touch(contact, tangent, np.asarray(hits.normals[0]), hits.labels[0])
             path = np.vstack([at(self._draw_angles(th_hit)), contact, at(np.array([th_end]))])
             end = at(np.array([th_end]))[0]
+            end = self._settle(end, p0)
             self._position = end
             return ProbeResult("contact", touch, path, th_hit * rho + back, end)
         end = at(np.array([limit]))[0]
+        end = self._settle(end, p0)
         self._position = end
         return ProbeResult(
             status, None, np.vstack([at(self._draw_angles(limit)), end]), limit * rho, end
         )
+
+    def _settle(self, end: FloatArray, start: FloatArray) -> FloatArray:
+        """The end of a motion, guaranteed strictly inside the free space (an end on the wall,
+        which only rounding could produce, falls back to the motion's start)."""
+        if self._free.contains(end[None, :])[0]:
+            return end
+        logger.warning("motion ended outside the free space at %s; back to its start", end)
+        return start
+
+    def _back_off(self, point_at, travelled: float) -> float:
+        """Distance to back off along the path from a contact: ``retract``, doubled until the
+        tip is ``retract / 4`` inside the free space, at most the whole path (its start is
+        free)."""
+        clearance = 0.25 * self.retract
+        back = self.retract
+        while back < travelled:
+            p = point_at(back)
+            if self._free.signed_distance(p[None, :])[0] <= -clearance:
+                return back
+            back *= 2.0
+        return travelled
 
     @staticmethod
     def _draw_angles(theta: float) -> FloatArray:
