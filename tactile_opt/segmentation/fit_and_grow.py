@@ -1,0 +1,116 @@
+"""Batch fit-and-grow segmentation of a set of touches: :func:`segment`.
+
+Seeds are tried in order of compactness (the radius of each point's ``seed_size``-nearest
+neighbourhood, smallest first) among the points not yet assigned; each accepted seed grows as in
+:class:`~tactile_opt.segmentation.MapState` (warm refits, model choice as it grows, release,
+absorption, merging). Points no seed reaches stay outliers (``assignment == -1``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from tactile_opt._validation import FloatArray, as_points
+from tactile_opt.fitting import DEFAULT_KINDS
+from tactile_opt.segmentation.map_state import MapState
+from tactile_opt.segmentation.mapped import MappedPrimitive
+
+__all__ = ["Segmentation", "segment", "snapshot"]
+
+
+@dataclass(frozen=True, eq=False)
+class Segmentation:
+    """An immutable segmentation of touch points.
+
+    Attributes
+    ----------
+    points : (N, 3) ndarray
+        The (de-duplicated) points [m].
+    assignment : (N,) int ndarray
+        Primitive id of each point, -1 for outliers.
+    primitives : tuple of MappedPrimitive
+        By increasing id.
+    sigma : float
+        Noise level used [m].
+    min_support : int
+        Support the truth-free rule requires.
+    tolerance : float
+        Default identification tolerance.
+    """
+
+    points: FloatArray
+    assignment: np.ndarray
+    primitives: tuple[MappedPrimitive, ...]
+    sigma: float
+    min_support: int
+    tolerance: float
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        """Kinds of the primitives, by id."""
+        return tuple(p.kind for p in self.primitives)
+
+    @property
+    def outliers(self) -> np.ndarray:
+        """Indices of the unexplained points."""
+        return np.flatnonzero(self.assignment < 0)
+
+
+def snapshot(m: MapState) -> Segmentation:
+    """The current state of a map as an immutable :class:`Segmentation`."""
+    return Segmentation(
+        m.points, m.assignment, m.primitives, m.sigma, m.min_support, m.tolerance
+    )
+
+
+def segment(
+    points: ArrayLike,
+    sigma: float,
+    kinds: Sequence[str] = DEFAULT_KINDS,
+    **settings: object,
+) -> Segmentation:
+    """Segment touch points into primitives by fit and grow.
+
+    Parameters
+    ----------
+    points : (N, 3) array_like
+        Touch points [m]; duplicates (within ``duplicate_distance``) are merged.
+    sigma : float
+        Touch noise standard deviation [m].
+    kinds : sequence of str
+        Primitive kinds to consider.
+    **settings
+        ``gate``, ``seed_size``, ``reach``, ``min_support``, ``tolerance``,
+        ``duplicate_distance`` as for :class:`~tactile_opt.segmentation.MapState`.
+
+    Returns
+    -------
+    Segmentation
+
+    Raises
+    ------
+    InvalidInputError
+        Bad shape, non-finite points or settings.
+    """
+    pts = as_points(points)
+    m = MapState(sigma, kinds=kinds, **settings)  # type: ignore[arg-type]
+    for p in pts:
+        if m._duplicate_of(p) is None:
+            m._append(p)
+    stored = m._pts[: m.n_points]
+    k = m.seed_size
+    if m.n_points >= k:
+        dist = np.linalg.norm(stored[:, None, :] - stored[None, :, :], axis=2)
+        radius = np.sort(dist, axis=1)[:, k - 1]
+        order = np.argsort(radius, kind="stable")
+        for _ in range(2):  # a second pass: seeds whose neighbours were taken may now work
+            for i in order:
+                if m._assign[i] < 0:
+                    m._seed_around(int(i))
+    return snapshot(m)
+
+

@@ -1,0 +1,193 @@
+r"""Identification status of a map, two ways.
+
+*Truth-free* (what a robot in a well can use): a primitive is identified when it has at least
+``min_support`` supporting points, its fit converged and every named dimension ``x`` is known
+to ``tolerance``: the 95 % confidence half-width :math:`1.96\,σ_x \le \mathrm{tol}\cdot|x|`.
+A plane has no dimension: it is identified when the 95 % cone of its normal,
+:math:`1.96\,\sqrt{\operatorname{tr} Σ_n}`, is within ``tolerance`` **radians** (1 % → 0.57°);
+``min_support`` guarantees the spread. The map is identified when every supported primitive is,
+and there is at least one.
+
+*Oracle* (the paper's stopping rule, for evaluation): every ground-truth wall must be matched by
+a mapped primitive of the same kind whose supporting points lie on that wall (median
+``|d_true| <= 3σ``) and whose axis (cylinder, cone, torus) is within ``MAX_AXIS_ANGLE`` of the
+true one; the match must have every dimension within ``tolerance`` relative error (a plane: its
+normal within ``tolerance`` radians).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray, as_positive
+from tactile_opt.errors import InvalidInputError
+from tactile_opt.geometry import Primitive
+from tactile_opt.geometry.frames import axis_angle
+from tactile_opt.segmentation.mapped import MappedPrimitive
+
+__all__ = [
+    "MAX_AXIS_ANGLE",
+    "MapLike",
+    "OracleStatus",
+    "PrimitiveIdentification",
+    "TruthFreeStatus",
+    "oracle_status",
+    "primitive_identification",
+    "truth_free_status",
+]
+
+#: Two-sided 95 % normal quantile.
+Z95 = 1.959963984540054
+#: Largest axis angle [rad] between a mapped primitive and the wall it is matched to (2°; the
+#: junction's axes diverge by 5°).
+MAX_AXIS_ANGLE = np.deg2rad(2.0)
+#: Matched points must lie within this many σ of the true wall (median).
+MATCH_GATE = 3.0
+
+
+class MapLike(Protocol):
+    """What the status functions read: a :class:`MapState` or a :class:`Segmentation`."""
+
+    @property
+    def sigma(self) -> float: ...
+
+    @property
+    def points(self) -> FloatArray: ...
+
+    @property
+    def primitives(self) -> tuple[MappedPrimitive, ...]: ...
+
+    @property
+    def min_support(self) -> int: ...
+
+
+@dataclass(frozen=True)
+class PrimitiveIdentification:
+    """Truth-free status of one primitive.
+
+    Attributes
+    ----------
+    id : int
+    kind : str
+    supported : bool
+        At least ``min_support`` points.
+    identified : bool
+    half_widths : dict of str to float
+        95 % CI half-width of each dimension [m, rad] (``"normal"`` for a plane [rad]).
+    relative : dict of str to float
+        Half-width over the dimension (for a plane, the half-width in radians).
+    """
+
+    id: int
+    kind: str
+    supported: bool
+    identified: bool
+    half_widths: dict[str, float]
+    relative: dict[str, float]
+
+
+@dataclass(frozen=True)
+class TruthFreeStatus:
+    """Truth-free status of a map: ``identified`` and the detail by primitive id."""
+
+    identified: bool
+    per_primitive: dict[int, PrimitiveIdentification]
+
+
+@dataclass(frozen=True)
+class OracleStatus:
+    """Oracle status of a map.
+
+    Attributes
+    ----------
+    identified : bool
+        Every ground-truth wall is matched and within tolerance.
+    per_label : dict
+        ``label -> (matched primitive id or None, {dimension: relative error})`` (a plane's
+        entry is ``{"normal": angle error [rad]}``).
+    """
+
+    identified: bool
+    per_label: dict[str, tuple[int | None, dict[str, float]]]
+
+
+def primitive_identification(
+    mp: MappedPrimitive, tolerance: float, min_support: int
+) -> PrimitiveIdentification:
+    """Truth-free status of one mapped primitive (see the module docstring)."""
+    tol = as_positive(tolerance, "tolerance")
+    supported = mp.n_points >= min_support
+    converged = bool(mp.fit.converged)
+    half: dict[str, float] = {}
+    rel: dict[str, float] = {}
+    if mp.kind == "plane":
+        v = float(np.trace(mp.covariance[3:6, 3:6]))
+        half["normal"] = Z95 * np.sqrt(v) if np.isfinite(v) and v >= 0 else np.inf
+        rel["normal"] = half["normal"]
+    else:
+        dims = mp.primitive.dimensions()
+        for name, value in dims.items():
+            half[name] = Z95 * mp.std.get(name, np.inf)
+            rel[name] = half[name] / abs(value) if value else np.inf
+    ok = supported and converged and all(np.isfinite(r) and r <= tol for r in rel.values())
+    return PrimitiveIdentification(mp.id, mp.kind, supported, bool(ok), half, rel)
+
+
+def truth_free_status(m: MapLike, tolerance: float | None = None) -> TruthFreeStatus:
+    """Truth-free status of a map (default tolerance: the map's own, else 1 %)."""
+    tol = getattr(m, "tolerance", 0.01) if tolerance is None else tolerance
+    per = {mp.id: primitive_identification(mp, tol, m.min_support) for mp in m.primitives}
+    supported = [s for s in per.values() if s.supported]
+    return TruthFreeStatus(bool(supported) and all(s.identified for s in supported), per)
+
+
+def _errors(fitted: Primitive, truth: Primitive) -> dict[str, float]:
+    if truth.kind == "plane":
+        return {"normal": axis_angle(fitted.normal, truth.normal)}  # type: ignore[attr-defined]
+    td, fd = truth.dimensions(), fitted.dimensions()
+    return {k: abs(fd[k] - v) / abs(v) for k, v in td.items()}
+
+
+def _axis(p: Primitive) -> FloatArray | None:
+    return getattr(p, "axis", None)
+
+
+def oracle_status(
+    m: MapLike, ground_truth: Mapping[str, Primitive], tolerance: float = 0.01
+) -> OracleStatus:
+    """Oracle status of a map against the environment's ground truth (``env.ground_truth``).
+
+    Each wall is matched to the best-supported mapped primitive of its kind that lies on it
+    (see the module docstring); a primitive matches at most one wall.
+    """
+    tol = as_positive(tolerance, "tolerance")
+    if not ground_truth:
+        raise InvalidInputError("oracle_status needs at least one ground-truth wall")
+    pts = m.points
+    prims = m.primitives
+    taken: set[int] = set()
+    per: dict[str, tuple[int | None, dict[str, float]]] = {}
+    for label, truth in ground_truth.items():
+        best: MappedPrimitive | None = None
+        for mp in prims:
+            if mp.kind != truth.kind or mp.id in taken:
+                continue
+            d = np.abs(truth.signed_distance(pts[mp.indices]))
+            if float(np.median(d)) > MATCH_GATE * m.sigma:
+                continue
+            ta, fa = _axis(truth), _axis(mp.primitive)
+            if ta is not None and fa is not None and axis_angle(ta, fa) > MAX_AXIS_ANGLE:
+                continue
+            if best is None or mp.n_points > best.n_points:
+                best = mp
+        if best is None:
+            per[label] = (None, {})
+        else:
+            taken.add(best.id)
+            per[label] = (best.id, _errors(best.primitive, truth))
+    ok = all(i is not None and all(e <= tol for e in err.values()) for i, err in per.values())
+    return OracleStatus(bool(ok), per)

@@ -1,0 +1,617 @@
+"""The incremental map: touches added one at a time, segmented by fit and grow.
+
+:class:`MapState` is **mutable and owned by one run** (one exploration loop): ``add`` changes it
+in place; everything it hands out (:class:`MapUpdate`, :class:`MappedPrimitive`, arrays) is an
+immutable snapshot. It is not thread-safe.
+
+One ``add`` does, in order:
+
+1. validate the point (NaN raises :class:`~tactile_opt.errors.InvalidInputError`); a point
+   within ``duplicate_distance`` of a stored one is a *duplicate*: it is not stored again and the
+   update reports the stored point's index (``MapUpdate.duplicate``);
+2. *gate* it against every primitive: explained when ``|d| <= gate·σ`` (``d`` its geometric
+   distance to the surface) **and** within ``reach`` of one of the primitive's supporting points
+   (primitives are infinite surfaces; the proximity test keeps a far wall from being claimed by
+   an intersecting one). Among several, the primitive with the nearest support wins;
+3. if explained, the primitive is refitted warm-started from its previous fit; every time its
+   support has grown by half since the last model choice, every kind is refitted
+   (:func:`~tactile_opt.fitting.fit_best`) and the kind may change; members now farther than
+   ``1.5·gate·σ`` are released; unexplained points the refitted primitive now explains are
+   absorbed; primitives one surface explains are merged (the older id is kept);
+4. if not explained, the point waits with the other unexplained points; when ``seed_size`` of
+   them lie within ``reach`` of it, they form a seed: every kind is fitted and the BIC winner,
+   if consistent with the noise (χ² test), becomes a new primitive that then grows as in 3.
+
+Constrained relations (:mod:`~tactile_opt.segmentation.relations`) are applied lazily, when
+:attr:`MapState.primitives` is read, and cached until their primitives change.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from tactile_opt._validation import FloatArray, as_positive, as_vector3, frozen
+from tactile_opt.errors import InvalidInputError, TactileOptError, UnknownNameError
+from tactile_opt.fitting import (
+    DEFAULT_KINDS,
+    ConstrainedFitResult,
+    FitResult,
+    bic,
+    fit,
+)
+from tactile_opt.fitting.parameterisations import kind_spec
+from tactile_opt.segmentation.mapped import MappedPrimitive, dimension_std
+from tactile_opt.segmentation.relations import RELATIONS, detect_relation
+from tactile_opt.segmentation.seeds import (
+    consistent,
+    nearest_neighbours,
+    seed_fit,
+    simplest_explaining,
+)
+
+__all__ = ["MapState", "MapUpdate"]
+
+_log = logging.getLogger(__name__)
+
+#: Smallest proximity radius of the adaptive ``reach`` [m].
+MIN_REACH = 0.1
+#: The adaptive ``reach`` is this many times the median nearest-neighbour spacing.
+REACH_FACTOR = 3.0
+#: Support growth factor that triggers a new model choice of a primitive.
+RESELECT_GROWTH = 1.5
+#: Members farther than this many gates from their refitted primitive are released.
+RELEASE_FACTOR = 1.5
+#: Largest predicted-distance standard deviation added to the gate, in σ.
+PREDICTION_CAP = 1.0
+#: Seed points are drawn within this many ``reach`` of the seed point.
+SEED_REACH = 3.0
+#: A seed starts from ``seed_size + SEED_EXTRA`` nearest points and is trimmed.
+SEED_EXTRA = 2
+#: A merge may release at most this fraction of the union as outliers.
+MERGE_RELEASE = 0.1
+
+
+@dataclass(frozen=True)
+class MapUpdate:
+    """What one :meth:`MapState.add` did.
+
+    Attributes
+    ----------
+    index : int
+        Index of the point in :attr:`MapState.points` (of the stored twin for a duplicate).
+    primitive_id : int or None
+        Primitive of the point after the update (None: unexplained, an outlier for now).
+    known : bool
+        The point was explained, within the noise gate, by a primitive that existed *before*
+        this add.
+    new_primitive : bool
+        The add created a primitive (a seed grew around the point).
+    compute_time : float
+        Wall time of the add [s].
+    duplicate : bool
+        The point duplicated a stored one and was not stored again.
+    """
+
+    index: int
+    primitive_id: int | None
+    known: bool
+    new_primitive: bool
+    compute_time: float
+    duplicate: bool = False
+
+
+@dataclass(eq=False)
+class _Region:
+    """Internal mutable record of one primitive under construction."""
+
+    id: int
+    fit: FitResult
+    indices: list[int]
+    selected_at: int
+    version: int = 0
+    history: list[str] = field(default_factory=list)
+
+
+def _prediction_std(result: FitResult, pts: FloatArray) -> FloatArray:
+    """Standard deviation of the distance of ``pts`` to the fitted surface, ``√(g Σ gᵀ)`` with
+    ``g = ∂d/∂params`` by central differences, shape (N,) [m] (``inf`` if Σ is not finite)."""
+    cov = result.covariance
+    if not np.all(np.isfinite(cov)):
+        return np.full(pts.shape[0], np.inf)
+    prim = result.primitive
+    theta = prim.to_params()
+    grads = np.empty((pts.shape[0], theta.size))
+    for j in range(theta.size):
+        h = 1e-6 * max(1.0, abs(theta[j]))
+        up, dn = theta.copy(), theta.copy()
+        up[j] += h
+        dn[j] -= h
+        try:
+            grads[:, j] = (
+                type(prim).from_params(up).signed_distance(pts)
+                - type(prim).from_params(dn).signed_distance(pts)
+            ) / (2 * h)
+        except TactileOptError:
+            grads[:, j] = 0.0
+    var = np.einsum("ij,jk,ik->i", grads, cov, grads)
+    return np.sqrt(np.maximum(var, 0.0))
+
+
+def _as_point(point: object) -> FloatArray:
+    from tactile_opt.probing.touch import Touch
+
+    if isinstance(point, Touch):  # the measured point only: never the ground-truth fields
+        return np.array(point.point, dtype=float)
+    return np.array(as_vector3(point, "map point"), dtype=float)  # type: ignore[arg-type]
+
+
+class MapState:
+    """The incremental fit-and-grow map of one exploration run (mutable, owned by the run).
+
+    Parameters
+    ----------
+    sigma : float
+        Touch noise standard deviation [m] (1 mm in the paper's simulations).
+    kinds : sequence of str
+        Primitive kinds the map may use.
+    tolerance : float
+        Default relative tolerance of :meth:`is_identified` (1 %).
+    gate : float
+        Noise gate in standard deviations: a point is explained by a primitive when
+        ``|d| <= gate·σ`` (and near its support).
+    seed_size : int
+        Number of nearby unexplained points that form a seed.
+    reach : float, optional
+        Proximity radius [m]: a point joins a primitive only within ``reach`` of one of its
+        supporting points. Default: adaptive, ``max(0.1 m, 3 × median nearest-neighbour
+        spacing)``.
+    min_support : int
+        Supporting points a primitive needs before the truth-free rule considers it.
+    duplicate_distance : float
+        Points closer than this to a stored point are duplicates and merged [m].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tactile_opt.geometry import Plane
+    >>> pts = Plane([0, 0, 0], [0, 0, 1]).sample(np.random.default_rng(0), 12)
+    >>> m = MapState(sigma=0.001)
+    >>> ups = [m.add(p) for p in pts]
+    >>> [p.kind for p in m.primitives], ups[-1].known
+    (['plane'], True)
+    """
+
+    def __init__(
+        self,
+        sigma: float,
+        *,
+        kinds: Sequence[str] = DEFAULT_KINDS,
+        tolerance: float = 0.01,
+        gate: float = 3.0,
+        seed_size: int = 8,
+        reach: float | None = None,
+        min_support: int = 10,
+        duplicate_distance: float = 1e-6,
+    ) -> None:
+        self.sigma = as_positive(sigma, "MapState sigma")
+        kinds = tuple(kinds)
+        if not kinds:
+            raise InvalidInputError("MapState kinds must name at least one primitive kind")
+        for k in kinds:
+            kind_spec(k)
+        self.kinds = kinds
+        self.tolerance = as_positive(tolerance, "MapState tolerance")
+        self.gate = as_positive(gate, "MapState gate")
+        if int(seed_size) != seed_size or seed_size < 4:
+            raise InvalidInputError(f"MapState seed_size must be an integer >= 4, got {seed_size}")
+        self.seed_size = int(seed_size)
+        self._reach = None if reach is None else as_positive(reach, "MapState reach")
+        if int(min_support) != min_support or min_support < 1:
+            raise InvalidInputError(
+                f"MapState min_support must be a positive integer, got {min_support}"
+            )
+        self.min_support = int(min_support)
+        self.duplicate_distance = float(duplicate_distance)
+        if not np.isfinite(self.duplicate_distance) or self.duplicate_distance < 0:
+            raise InvalidInputError(
+                f"MapState duplicate_distance must be finite and >= 0, got {duplicate_distance}"
+            )
+        self._pts = np.empty((16, 3))
+        self._assign = np.full(16, -1, dtype=np.int64)
+        self._nn = np.full(16, np.inf)
+        self._n = 0
+        self._regions: dict[int, _Region] = {}
+        self._next_id = 0
+        self._mapped: dict[int, tuple[int, MappedPrimitive]] = {}
+        self._joint: dict[tuple, ConstrainedFitResult | None] = {}
+
+    # -- read access ---------------------------------------------------------------------------
+    @property
+    def n_points(self) -> int:
+        """Number of stored points."""
+        return self._n
+
+    @property
+    def points(self) -> FloatArray:
+        """Stored touch points, shape (N, 3) [m] (a read-only copy)."""
+        return frozen(self._pts[: self._n].copy())
+
+    @property
+    def assignment(self) -> np.ndarray:
+        """Primitive id of every point, -1 for unexplained points, shape (N,) (a copy)."""
+        out = self._assign[: self._n].copy()
+        out.setflags(write=False)
+        return out
+
+    @property
+    def reach(self) -> float:
+        """Current proximity radius [m] (fixed, or adaptive to the point spacing)."""
+        if self._reach is not None:
+            return self._reach
+        nn = self._nn[: self._n]
+        nn = nn[np.isfinite(nn)]
+        if nn.size == 0:
+            return MIN_REACH
+        return max(MIN_REACH, REACH_FACTOR * float(np.median(nn)))
+
+    @property
+    def primitives(self) -> tuple[MappedPrimitive, ...]:
+        """The mapped primitives, by increasing id (relations applied; cached snapshots)."""
+        base = {rid: self._mapped_base(r) for rid, r in sorted(self._regions.items())}
+        return tuple(self._with_relations(base).values())
+
+    def primitive(self, id: int) -> MappedPrimitive:
+        """The primitive ``id`` (:class:`~tactile_opt.errors.UnknownNameError` if none)."""
+        for mp in self.primitives:
+            if mp.id == id:
+                return mp
+        raise UnknownNameError("primitive id", id, [str(i) for i in sorted(self._regions)])
+
+    def primitive_of_point(self, index: int) -> MappedPrimitive | None:
+        """The primitive point ``index`` supports, None if it is unexplained."""
+        if not (-self._n <= int(index) < self._n):
+            raise InvalidInputError(
+                f"point index {index} out of range for a map of {self._n} points"
+            )
+        rid = int(self._assign[int(index) % self._n])
+        return None if rid < 0 else self.primitive(rid)
+
+    def explains(self, point: ArrayLike) -> MappedPrimitive | None:
+        """Which existing primitive explains ``point`` (the gate of ``add``; no update)."""
+        rid = self._best_region(_as_point(point))
+        return None if rid is None else self.primitive(rid)
+
+    def is_identified(self, id: int, tolerance: float | None = None) -> bool:
+        """Truth-free identification of primitive ``id``; see
+        :func:`~tactile_opt.segmentation.identification.primitive_identification`."""
+        from tactile_opt.segmentation.identification import primitive_identification
+
+        tol = self.tolerance if tolerance is None else as_positive(tolerance, "tolerance")
+        return primitive_identification(self.primitive(id), tol, self.min_support).identified
+
+    # -- updates -------------------------------------------------------------------------------
+    def add(self, point: ArrayLike) -> MapUpdate:
+        """Add one touch and update the segmentation (see the module docstring).
+
+        Parameters
+        ----------
+        point : (3,) array_like or Touch
+            Measured tip position [m]; of a :class:`~tactile_opt.probing.Touch` only
+            ``touch.point`` is read.
+
+        Raises
+        ------
+        InvalidInputError
+            Wrong shape or a non-finite coordinate.
+        """
+        t0 = time.perf_counter()
+        p = _as_point(point)
+        dup = self._duplicate_of(p)
+        if dup is not None:
+            rid = int(self._assign[dup])
+            return MapUpdate(dup, None if rid < 0 else rid, rid >= 0, False,
+                             time.perf_counter() - t0, duplicate=True)
+        idx = self._append(p)
+        rid = self._best_region(p)
+        known = rid is not None
+        new = False
+        try:
+            if rid is not None:
+                self._assign[idx] = rid
+                self._regions[rid].indices.append(idx)
+                self._update(rid)
+            else:
+                new = self._seed_around(idx) is not None
+        except TactileOptError as exc:  # never crash a sweep: leave the point unexplained
+            _log.warning("map update for point %d failed: %s", idx, exc)
+        out = int(self._assign[idx])
+        return MapUpdate(idx, None if out < 0 else out, known, new, time.perf_counter() - t0)
+
+    def extend(self, points: ArrayLike) -> list[MapUpdate]:
+        """``add`` every row of ``points`` (N, 3) in order."""
+        arr = np.asarray(points, dtype=float)
+        if arr.ndim != 2 or arr.shape[1:] != (3,):
+            raise InvalidInputError(f"points must have shape (N, 3), got {arr.shape}")
+        return [self.add(p) for p in arr]
+
+    # -- internals: storage --------------------------------------------------------------------
+    def _append(self, p: FloatArray) -> int:
+        if self._n == self._pts.shape[0]:
+            size = 2 * self._n
+            self._pts = np.resize(self._pts, (size, 3))
+            self._assign = np.concatenate([self._assign, np.full(self._n, -1, dtype=np.int64)])
+            self._nn = np.concatenate([self._nn, np.full(self._n, np.inf)])
+        idx = self._n
+        self._pts[idx] = p
+        self._assign[idx] = -1
+        if idx:
+            d = np.linalg.norm(self._pts[:idx] - p, axis=1)
+            self._nn[idx] = float(d.min())
+            np.minimum(self._nn[:idx], d, out=self._nn[:idx])
+        else:
+            self._nn[idx] = np.inf
+        self._n += 1
+        return idx
+
+    def _duplicate_of(self, p: FloatArray) -> int | None:
+        if self._n == 0:
+            return None
+        d = np.linalg.norm(self._pts[: self._n] - p, axis=1)
+        i = int(np.argmin(d))
+        return i if d[i] <= self.duplicate_distance else None
+
+    def _unexplained(self) -> np.ndarray:
+        return np.flatnonzero(self._assign[: self._n] < 0)
+
+    # -- internals: gating ---------------------------------------------------------------------
+    def _gated(
+        self, region: _Region, pts: FloatArray, reach: float
+    ) -> tuple[np.ndarray, FloatArray]:
+        """Mask of ``pts`` explained by ``region`` and their distance to its nearest support.
+
+        The gate is ``gate·√(σ² + s²)``, ``s`` the standard deviation of the predicted surface
+        distance at the point (from the fit's covariance; at most ``PREDICTION_CAP·σ``) — a small
+        region's surface is uncertain far from its points.
+        """
+        d = np.abs(region.fit.primitive.signed_distance(pts))
+        sup = self._pts[region.indices]
+        near = np.min(np.linalg.norm(pts[:, None, :] - sup[None, :, :], axis=2), axis=1)
+        ok = near <= reach
+        lim = np.full(d.shape, self.gate * self.sigma)
+        loose = ok & (d <= self.gate * self.sigma * np.hypot(1.0, PREDICTION_CAP))
+        if np.any(loose & (d > lim)):
+            s = np.minimum(_prediction_std(region.fit, pts), PREDICTION_CAP * self.sigma)
+            lim = self.gate * np.sqrt(self.sigma**2 + s * s)
+        return ok & (d <= lim), near
+
+    def _best_region(self, p: FloatArray) -> int | None:
+        reach = self.reach
+        best, best_near = None, np.inf
+        for rid, region in self._regions.items():
+            ok, near = self._gated(region, p[None, :], reach)
+            if ok[0] and near[0] < best_near:
+                best, best_near = rid, float(near[0])
+        return best
+
+    # -- internals: fit and grow ---------------------------------------------------------------
+    def _new_region(self, indices: np.ndarray, result: FitResult) -> int:
+        rid = self._next_id
+        self._next_id += 1
+        self._regions[rid] = _Region(rid, result, [int(i) for i in indices], len(indices))
+        self._assign[indices] = rid
+        return rid
+
+    def _seed_around(self, idx: int) -> int | None:
+        """Try a seed of the unexplained points nearest point ``idx``; grow it if accepted."""
+        pool = self._unexplained()
+        if pool.size < self.seed_size:
+            return None
+        near = np.linalg.norm(self._pts[pool] - self._pts[idx], axis=1) <= SEED_REACH * self.reach
+        pool = pool[near]
+        if pool.size < self.seed_size:
+            return None
+        group = nearest_neighbours(self._pts, idx, pool, self.seed_size + SEED_EXTRA)
+        seeded = seed_fit(self._pts[group], self.kinds, self.sigma, self.seed_size - 1)
+        if seeded is None:
+            return None
+        result, kept = seeded
+        rid = self._new_region(group[kept], result)
+        self._update(rid)
+        return rid if rid in self._regions else None
+
+    def _refit(self, region: _Region) -> None:
+        pts = self._pts[region.indices]
+        n = len(region.indices)
+        try:
+            if n >= RESELECT_GROWTH * region.selected_at:
+                region.selected_at = n
+                chosen = simplest_explaining(
+                    pts, self.kinds, self.sigma, max_release=MERGE_RELEASE,
+                    initial={region.fit.kind: region.fit},
+                )
+                if chosen is None:
+                    result = fit(pts, region.fit.kind, sigma=self.sigma, initial=region.fit)
+                else:
+                    result, kept = chosen
+                    if kept.size < n:  # release the points the simpler kind does not explain
+                        idx = np.asarray(region.indices)
+                        self._assign[np.setdiff1d(idx, idx[kept])] = -1
+                        region.indices = [int(i) for i in idx[kept]]
+            else:
+                result = fit(pts, region.fit.kind, sigma=self.sigma, initial=region.fit)
+        except TactileOptError as exc:
+            _log.debug("refit of primitive %d failed: %s", region.id, exc)
+            return
+        if result.kind != region.fit.kind:
+            region.history.append(f"{region.fit.kind}->{result.kind}@{n}")
+        region.fit = result
+        region.version += 1
+
+    def _release(self, region: _Region) -> bool:
+        res = np.abs(region.fit.primitive.signed_distance(self._pts[region.indices]))
+        bad = res > RELEASE_FACTOR * self.gate * self.sigma
+        if not bad.any():
+            return False
+        idx = np.asarray(region.indices)
+        self._assign[idx[bad]] = -1
+        region.indices = [int(i) for i in idx[~bad]]
+        return True
+
+    def _absorb(self, region: _Region) -> bool:
+        pool = self._unexplained()
+        if pool.size == 0:
+            return False
+        ok, _ = self._gated(region, self._pts[pool], self.reach)
+        if not ok.any():
+            return False
+        take = pool[ok]
+        self._assign[take] = region.id
+        region.indices.extend(int(i) for i in take)
+        return True
+
+    def _dissolve(self, region: _Region) -> None:
+        self._assign[np.asarray(region.indices, dtype=np.int64)] = -1
+        del self._regions[region.id]
+
+    def _update(self, rid: int) -> None:
+        """Refit, release, absorb until stable; then merge around ``rid``."""
+        region = self._regions[rid]
+        for _ in range(8):
+            self._refit(region)
+            released = self._release(region)
+            if len(region.indices) <= kind_spec(region.fit.kind).dof:
+                self._dissolve(region)
+                return
+            absorbed = self._absorb(region)
+            if not (released or absorbed):
+                break
+        self._merge_around(rid)
+
+    def _merge_candidates(self, a: _Region, b: _Region) -> bool:
+        pa, pb = self._pts[a.indices], self._pts[b.indices]
+        lim = self.gate * self.sigma
+        fa = np.mean(np.abs(a.fit.primitive.signed_distance(pb)) <= lim)
+        fb = np.mean(np.abs(b.fit.primitive.signed_distance(pa)) <= lim)
+        return bool(max(fa, fb) >= 0.5)
+
+    def _try_merge(self, a: _Region, b: _Region) -> tuple[FitResult, list[int]] | None:
+        """The union fit of two regions (and the points it keeps) if one surface explains
+        them, allowing up to ``MERGE_RELEASE`` of the points to be released."""
+        idx = np.asarray(a.indices + b.indices)
+        lim = self.gate * self.sigma
+        best: tuple[FitResult, list[int]] | None = None
+        for start in (a.fit, b.fit):
+            keep = idx
+            try:
+                res = fit(self._pts[keep], start.kind, sigma=self.sigma, initial=start)
+                out = np.abs(res.residuals) > lim
+                if out.any() and out.mean() <= MERGE_RELEASE:
+                    keep = keep[~out]
+                    res = fit(self._pts[keep], start.kind, sigma=self.sigma, initial=res)
+            except TactileOptError:
+                continue
+            if not consistent(res, self.sigma, keep.size - res.dof):
+                continue
+            if keep.size < (1.0 - MERGE_RELEASE) * idx.size:
+                continue
+            if best is None or (keep.size, -bic(res, self.sigma)) > (
+                len(best[1]), -bic(best[0], self.sigma)
+            ):
+                best = (res, [int(i) for i in keep])
+        return best
+
+    def _merge_around(self, rid: int) -> None:
+        merged = True
+        while merged and rid in self._regions:
+            merged = False
+            a = self._regions[rid]
+            for oid in sorted(self._regions):
+                if oid == rid:
+                    continue
+                b = self._regions[oid]
+                if not self._merge_candidates(a, b):
+                    continue
+                merged_fit = self._try_merge(a, b)
+                if merged_fit is None:
+                    continue
+                res, kept = merged_fit
+                keep, drop = (a, b) if a.id < b.id else (b, a)
+                self._assign[np.asarray(keep.indices + drop.indices)] = -1
+                keep.indices = kept
+                keep.fit = res
+                keep.selected_at = max(keep.selected_at, drop.selected_at)
+                keep.version += 1
+                keep.history.append(f"merged {drop.id}")
+                self._assign[np.asarray(kept)] = keep.id
+                del self._regions[drop.id]
+                rid = keep.id
+                merged = True
+                break
+
+    # -- internals: snapshots and relations ----------------------------------------------------
+    def _mapped_base(self, region: _Region) -> MappedPrimitive:
+        cached = self._mapped.get(region.id)
+        if cached is not None and cached[0] == region.version and len(
+            cached[1].indices
+        ) == len(region.indices):
+            return cached[1]
+        f = region.fit
+        pts = self._pts[region.indices]
+        res = f.primitive.signed_distance(pts)
+        mp = MappedPrimitive(
+            id=region.id,
+            kind=f.kind,
+            primitive=f.primitive,
+            covariance=f.covariance,
+            std=f.std,
+            indices=np.sort(np.asarray(region.indices, dtype=np.int64)),
+            rms=float(np.sqrt(np.mean(res * res))),
+            fit=f,
+        )
+        self._mapped[region.id] = (region.version, mp)
+        return mp
+
+    def _with_relations(self, base: dict[int, MappedPrimitive]) -> dict[int, MappedPrimitive]:
+        out = dict(base)
+        used: set[int] = set()
+        for rel in RELATIONS:
+            for ia, a in base.items():
+                for ib, b in base.items():
+                    if ia == ib or ia in used or ib in used:
+                        continue
+                    if (a.kind, b.kind) != rel.kinds:
+                        continue
+                    if rel.kinds[0] == rel.kinds[1] and ia > ib:
+                        continue
+                    assert isinstance(a.fit, FitResult) and isinstance(b.fit, FitResult)
+                    key = (rel.name, ia, self._regions[ia].version, len(a.indices),
+                           ib, self._regions[ib].version, len(b.indices))
+                    if key not in self._joint:
+                        self._joint[key] = detect_relation(
+                            rel, a.fit, b.fit, self._pts[a.indices], self._pts[b.indices],
+                            self.sigma,
+                        )
+                    joint = self._joint[key]
+                    if joint is None:
+                        continue
+                    used.update((ia, ib))
+                    for j, (mp, partner) in enumerate(((a, ib), (b, ia))):
+                        cov = joint.covariances[j]
+                        out[mp.id] = MappedPrimitive(
+                            id=mp.id,
+                            kind=mp.kind,
+                            primitive=joint.primitives[j],
+                            covariance=cov,
+                            std=dimension_std(mp.kind, cov),
+                            indices=mp.indices,
+                            rms=float(np.sqrt(np.mean(joint.residuals[j] ** 2))),
+                            fit=joint,
+                            relations=(f"{rel.name}:{partner}",),
+                        )
+        return out

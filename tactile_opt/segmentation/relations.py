@@ -1,0 +1,128 @@
+"""Relations between mapped primitives and the constrained joint fits that enforce them.
+
+A relation is applied when the unconstrained fits already agree with it within their
+uncertainty (3 standard deviations, plus 3σ of touch noise for positions) *and* the joint fit
+is consistent with the noise (χ² test of :mod:`~tactile_opt.segmentation.seeds`):
+
+============================== ==================== =========================================
+name                           kinds                detected when
+============================== ==================== =========================================
+``sphere-tangent-cylinder``    sphere, cylinder     equal radii; sphere centre on the axis
+``intersecting-cylinders``     cylinder, cylinder   axes not parallel; axis lines meet
+``plane-perpendicular-cylinder`` plane, cylinder    plane normal parallel to the axis
+============================== ==================== =========================================
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray
+from tactile_opt.errors import TactileOptError
+from tactile_opt.fitting import (
+    ConstrainedFitResult,
+    FitResult,
+    fit_intersecting_cylinders,
+    fit_plane_perpendicular,
+    fit_sphere_tangent_cylinder,
+)
+from tactile_opt.fitting.parameterisations import kind_spec
+from tactile_opt.geometry import Cylinder, Plane, Sphere
+from tactile_opt.geometry.frames import axis_angle
+from tactile_opt.segmentation.seeds import consistent
+
+__all__ = ["RELATIONS", "Relation", "detect_relation"]
+
+#: Number of standard deviations within which a relation is "supported by the data".
+N_STD = 3.0
+
+
+@dataclass(frozen=True)
+class Relation:
+    """A constraint between two primitive kinds (in the order of the joint fit)."""
+
+    name: str
+    kinds: tuple[str, str]
+    n_constraints: int
+    detect: Callable[[FitResult, FitResult, float], bool]
+    fit: Callable[..., ConstrainedFitResult]
+
+
+def _trace(cov: FloatArray, sl: slice) -> float:
+    v = float(np.trace(cov[sl, sl]))
+    return v if np.isfinite(v) else np.inf
+
+
+def _tangent(s: FitResult, c: FitResult, sigma: float) -> bool:
+    sph: Sphere = s.primitive  # type: ignore[assignment]
+    cyl: Cylinder = c.primitive  # type: ignore[assignment]
+    dr = abs(sph.radius - cyl.radius)
+    if dr > N_STD * np.hypot(s.std["radius"], c.std["radius"]) + N_STD * sigma:
+        return False
+    q = sph.center - cyl.point
+    off = float(np.linalg.norm(q - (q @ cyl.axis) * cyl.axis))
+    spread = np.sqrt(_trace(s.covariance, slice(0, 3)) + _trace(c.covariance, slice(0, 3)))
+    return bool(off <= N_STD * (spread + sigma))
+
+
+def _intersecting(a: FitResult, b: FitResult, sigma: float) -> bool:
+    ca: Cylinder = a.primitive  # type: ignore[assignment]
+    cb: Cylinder = b.primitive  # type: ignore[assignment]
+    ang_std = np.sqrt(_trace(a.covariance, slice(3, 6)) + _trace(b.covariance, slice(3, 6)))
+    cross = np.cross(ca.axis, cb.axis)
+    sin = float(np.linalg.norm(cross))
+    if axis_angle(ca.axis, cb.axis) <= N_STD * ang_std or sin < 1e-9:
+        return False  # parallel within the uncertainty: "intersecting" is meaningless
+    gap = abs(float((cb.point - ca.point) @ cross)) / sin
+    spread = np.sqrt(_trace(a.covariance, slice(0, 3)) + _trace(b.covariance, slice(0, 3)))
+    return bool(gap <= N_STD * (spread + sigma))
+
+
+def _perpendicular(p: FitResult, c: FitResult, sigma: float) -> bool:
+    pl: Plane = p.primitive  # type: ignore[assignment]
+    cyl: Cylinder = c.primitive  # type: ignore[assignment]
+    ang_std = np.sqrt(_trace(p.covariance, slice(3, 6)) + _trace(c.covariance, slice(3, 6)))
+    return bool(axis_angle(pl.normal, cyl.axis) <= N_STD * ang_std + 1e-9)
+
+
+#: The relations tried, in priority order (a primitive takes part in at most one).
+RELATIONS: tuple[Relation, ...] = (
+    Relation("sphere-tangent-cylinder", ("sphere", "cylinder"), 3, _tangent,
+             fit_sphere_tangent_cylinder),
+    Relation("intersecting-cylinders", ("cylinder", "cylinder"), 1, _intersecting,
+             fit_intersecting_cylinders),
+    Relation("plane-perpendicular-cylinder", ("plane", "cylinder"), 2, _perpendicular,
+             fit_plane_perpendicular),
+)
+
+
+def detect_relation(
+    relation: Relation,
+    first: FitResult,
+    second: FitResult,
+    first_points: FloatArray,
+    second_points: FloatArray,
+    sigma: float,
+) -> ConstrainedFitResult | None:
+    """The joint fit of ``relation`` on two point groups if the unconstrained fits support it
+    and the joint fit is consistent with the noise ``sigma`` [m]; None otherwise (never
+    raises on a failed fit)."""
+    if (first.kind, second.kind) != relation.kinds:
+        return None
+    if not (first.converged and second.converged):
+        return None
+    if not relation.detect(first, second, sigma):
+        return None
+    try:
+        joint = relation.fit(
+            first_points, second_points, sigma=sigma,
+            initial=(first.primitive, second.primitive),
+        )
+    except TactileOptError:
+        return None
+    n = first_points.shape[0] + second_points.shape[0]
+    dof = kind_spec(first.kind).dof + kind_spec(second.kind).dof - relation.n_constraints
+    return joint if consistent(joint, sigma, n - dof) else None
