@@ -494,6 +494,13 @@ class MapState:
         self._merge_around(rid)
 
     def _merge_candidates(self, a: _Region, b: _Region) -> bool:
+        if a.fit.kind == b.fit.kind and a.fit.kind != "plane":
+            da, db = a.fit.primitive.dimensions(), b.fit.primitive.dimensions()
+            sa, sb = a.fit.std, b.fit.std
+            if all(
+                abs(da[k] - db[k]) <= 3.0 * (np.hypot(sa[k], sb[k]) + self.sigma) for k in da
+            ):
+                return True  # same kind and size: worth a union fit even if far apart
         pa, pb = self._pts[a.indices], self._pts[b.indices]
         lim = self.gate * self.sigma
         fa = np.mean(np.abs(a.fit.primitive.signed_distance(pb)) <= lim)
