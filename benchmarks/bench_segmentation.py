@@ -90,7 +90,8 @@ def main() -> None:
         )
         confusion[env.name] = Counter((r.oracle, r.truth_free) for r in rows)
         failures += [
-            f"{r.case_id}: found {list(r.found_kinds)}, walls {list(r.expected_kinds)}"
+            f"{r.case_id}: found {list(r.found_kinds)}, walls with >= 8 touches "
+            f"{list(r.supported_kinds)}"
             for r in rows if not r.correct_supported
         ]
     lines += ["", "## Oracle vs truth-free identification (tolerance 1 %)", ""]
