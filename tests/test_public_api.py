@@ -16,6 +16,7 @@ PACKAGES = [
     "tactile_opt.plotting",
     "tactile_opt.exploration",
     "tactile_opt.fitting",
+    "tactile_opt.segmentation",
 ]
 
 
@@ -31,7 +32,7 @@ def test_import_does_not_load_heavy_dependencies() -> None:
     code = (
         "import sys, tactile_opt, tactile_opt.geometry, tactile_opt.environments, "
         "tactile_opt.probing, tactile_opt.exploration, tactile_opt.plotting, tactile_opt.fitting, "
-        "tactile_opt.cli\n"
+        "tactile_opt.segmentation, tactile_opt.cli\n"
         "heavy = [m for m in ('casadi', 'cvxpy', 'jax', 'mujoco', 'matplotlib')\n"
         "         if m in sys.modules]\n"
         "print(','.join(heavy))"
