@@ -19,6 +19,7 @@ __all__ = [
     "NoContactError",
     "OutsideFreeSpaceError",
     "OutsideWorkspaceError",
+    "SimulationError",
     "TactileOptError",
     "TooFewPointsError",
     "UnknownNameError",
@@ -88,3 +89,8 @@ class EnvironmentFileError(ConfigError):
 
 class OutsideWorkspaceError(InvalidInputError):
     """A point that must be reachable by the arm lies outside its workspace."""
+
+
+class SimulationError(TactileOptError, RuntimeError):
+    """A physics simulation became unstable (non-finite state, runaway joint speeds); the
+    message gives the simulated time and what blew up."""

@@ -1,0 +1,557 @@
+"""The MuJoCo arm as a probe: the :class:`~tactile_opt.probing.protocol.Prober` protocol on a
+simulated arm with impedance control and encoder-only contact detection.
+
+Each motion is planned (reach and joint limits checked along the path; where it fails the
+motion ends with status ``"workspace"``), the wall tiles are moved onto the wall within a
+corridor around the path (:func:`~tactile_opt.sim.walls.corridor_tiles`), and the closed loop
+runs: encoders → backlash compensation → forward kinematics → impedance torques → MuJoCo steps.
+The detector sees only encoder-derived quantities and the commanded torques. On a touch the tip
+backs off by ``retract`` along the path. MuJoCo's own contacts are recorded only for evaluation
+(:attr:`MujocoProber.evaluations`), and give the touch's ground-truth fields. Motion time is
+simulated time (:attr:`MujocoProber.elapsed`).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from tactile_opt._validation import FloatArray, as_positive, as_unit_vector3, as_vector3
+from tactile_opt.errors import (
+    InvalidInputError,
+    OutsideFreeSpaceError,
+    OutsideWorkspaceError,
+    SimulationError,
+)
+from tactile_opt.probing.touch import ProbeResult, ProbeStatus, Touch
+from tactile_opt.probing.workspace import Workspace
+from tactile_opt.sim.arm import ArmKinematics
+from tactile_opt.sim.contact import ContactDetector, EncoderModel
+from tactile_opt.sim.controller import (
+    ArcPath,
+    ImpedanceGains,
+    LinePath,
+    SpeedProfile,
+)
+from tactile_opt.sim.mjcf import ModelOptions, arm_mjcf, parked_positions
+from tactile_opt.sim.walls import corridor_tiles, quaternion_from_matrix
+
+if TYPE_CHECKING:
+    from tactile_opt.environments.environment import Environment
+
+__all__ = ["ContactEvaluation", "MujocoProber"]
+
+_log = logging.getLogger(__name__)
+
+#: Joint speeds above this [rad/s or m/s] are treated as a numerical blow-up.
+_MAX_JOINT_SPEED = 50.0
+#: Step [m] at which a path is checked for reach and joint limits.
+_CHECK_STEP = 0.004
+#: Margin kept from the joint limits when planning [rad].
+_LIMIT_MARGIN = 0.02
+
+
+@dataclass(frozen=True, eq=False)
+class ContactEvaluation:
+    """Ground truth of one motion's contact, for evaluation only (never seen by a strategy).
+
+    Parameters
+    ----------
+    detected : bool
+        Whether the encoder-only detector declared a touch.
+    estimate : (3,) ndarray or None
+        Encoder-only tip-centre estimate at detection [m].
+    true_center : (3,) ndarray or None
+        True tip centre at detection, when MuJoCo has the tip in contact then [m].
+    first_center : (3,) ndarray or None
+        True tip centre at MuJoCo's first contact of the motion [m] (None: no contact).
+    first_contact_time : float
+        Simulated time from the motion's start to the first true contact [s] (NaN if none).
+    detection_delay : float
+        Detection time minus first-contact time [s] (NaN if either is missing).
+    error : float
+        Encoder-only error ``|estimate - true_center|`` [m] (NaN if either is missing).
+    slide : float
+        How far the tip moved on the wall between first contact and detection,
+        ``|true_center - first_center|`` [m].
+    wall_distance : float
+        Distance of the estimate from the tip-centre surface of the geometric wall
+        (the environment eroded by the tip radius) [m]: what a map fitted to the touches sees.
+    """
+
+    detected: bool
+    estimate: FloatArray | None
+    true_center: FloatArray | None
+    first_center: FloatArray | None
+    first_contact_time: float
+    detection_delay: float
+    error: float
+    slide: float
+    wall_distance: float
+
+
+class MujocoProber:
+    """A probe driven by the simulated arm (see the module docstring).
+
+    Parameters
+    ----------
+    env : Environment
+        The walls to touch and the arm's workspace (base pose, links, stroke).
+    rng : numpy.random.Generator
+        Source of the encoder noise.
+    tip_radius : float
+        Radius of the ball tip [m]; touches report the tip *centre*.
+    speed, accel : float
+        Cruise speed [m/s] and acceleration [m/s²] of the set point.
+    gains : ImpedanceGains, optional
+    encoder : EncoderModel, optional
+    detector : ContactDetector, optional
+    options : ModelOptions, optional
+        Physics options (``tip_radius`` is taken from the argument above).
+    control_period : float
+        Controller period [s], a multiple of the physics step.
+    retract : float
+        Back-off after a touch [m].
+    corridor : float
+        Wall tiles are placed within ``tip_radius + corridor`` of the path [m].
+    reach_offset : float
+        The 4-DOF arm keeps its shoulder this far behind the set point along the stroke [m].
+    settle : float
+        Time the set point rests at the end of a motion before it is declared contact-free [s].
+    start : (3,) array_like, optional
+        Initial tip position; default ``env.start``.
+    """
+
+    def __init__(
+        self,
+        env: Environment,
+        *,
+        rng: np.random.Generator,
+        tip_radius: float = 0.005,
+        speed: float = 0.03,
+        accel: float = 0.3,
+        gains: ImpedanceGains | None = None,
+        encoder: EncoderModel | None = None,
+        detector: ContactDetector | None = None,
+        options: ModelOptions | None = None,
+        control_period: float = 0.004,
+        retract: float = 0.002,
+        corridor: float = 0.01,
+        reach_offset: float = 0.2,
+        settle: float = 0.05,
+        start: ArrayLike | None = None,
+    ) -> None:
+        import dataclasses
+
+        import mujoco
+
+        from tactile_opt.environments.environment import Environment
+
+        if not isinstance(env, Environment):
+            raise InvalidInputError(f"env must be an Environment, got {type(env).__name__}")
+        if not isinstance(rng, np.random.Generator):
+            raise InvalidInputError(
+                f"rng must be a numpy.random.Generator, got {type(rng).__name__}"
+            )
+        self.env = env
+        self.rng = rng
+        self.tip_radius = as_positive(tip_radius, "tip_radius")
+        self.speed = as_positive(speed, "speed")
+        self.accel = as_positive(accel, "accel")
+        self.gains = gains or ImpedanceGains()
+        self.encoder = encoder or EncoderModel()
+        self.detector = detector or ContactDetector()
+        opt = dataclasses.replace(options or ModelOptions(), tip_radius=self.tip_radius)
+        self.options = opt
+        self.retract = as_positive(retract, "retract")
+        self.corridor = as_positive(corridor, "corridor")
+        self.reach_offset = float(reach_offset)
+        self.settle = as_positive(settle, "settle")
+        ratio = as_positive(control_period, "control_period") / opt.timestep
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise InvalidInputError(
+                f"control_period {control_period} s must be a multiple of the timestep "
+                f"{opt.timestep} s"
+            )
+        self._substeps = round(ratio)
+        self.control_period = self._substeps * opt.timestep
+        self.arm = ArmKinematics.from_workspace(env.workspace)
+        self._free = env.eroded(self.tip_radius)
+        self._mj = mujoco
+        self.model = mujoco.MjModel.from_xml_string(arm_mjcf(self.arm, opt))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._tile_ids = np.array([m.geom(f"tile{i}").id for i in range(opt.n_tiles)])
+        self._tip_geom = m.geom("tip").id
+        self._tip_site = m.site("tip").id
+        self._parked = parked_positions(opt.n_tiles)
+        m.geom_sameframe[self._tile_ids] = 0  # poses are set at run time
+        self._tile_labels: tuple[str, ...] = ()
+        self._tile_normals = np.zeros((0, 3))
+        self._check_gains()
+        self.elapsed = 0.0  # simulated motion time [s]
+        self.evaluations: list[ContactEvaluation] = []
+        self._tau = np.zeros(self.arm.n_joints)
+        self.reset(start)
+
+    # -- set-up ------------------------------------------------------------------------------
+    def _check_gains(self) -> None:
+        """Reject gains that the explicit control loop cannot hold stable.
+
+        A discrete PD on an inertia ``m`` sampled every ``T`` is stable only for
+        ``K T² / m < 1`` (well inside the ``< 4`` limit of the undamped case) and
+        ``D T / m < 1``; ``m`` is the smallest tip inertia over a few poses.
+        """
+        mj, m = self._mj, self.model
+        d = mj.MjData(m)
+        t = self.control_period
+        m_eff = np.inf
+        for q2, q3 in ((0.3, 0.5), (1.2, 1.0), (0.6, 2.0)):
+            q = np.zeros(self.arm.n_joints)
+            q[-2:] = (q2, q3)
+            d.qpos[:] = q
+            mj.mj_forward(m, d)
+            full = np.zeros((m.nv, m.nv))
+            mj.mj_fullM(m, d, full)
+            j = self.arm.jacobian(q)
+            lam = np.linalg.inv(j @ np.linalg.solve(full, j.T))  # tip inertia
+            m_eff = min(m_eff, float(np.linalg.eigvalsh(lam)[0]))
+        k, c = self.gains.stiffness, self.gains.damping
+        if k * t * t / m_eff >= 1.0 or c * t / m_eff >= 1.0:
+            raise InvalidInputError(
+                f"unstable gains: stiffness {k} N/m and damping {c} N·s/m at a "
+                f"{t * 1e3:g} ms control period need K·T²/m < 1 and D·T/m < 1 for the tip "
+                f"inertia m = {m_eff:.3g} kg (got {k * t * t / m_eff:.3g} and {c * t / m_eff:.3g})"
+            )
+
+    def _stroke_for(self, x: FloatArray) -> float:
+        if not self.arm.prismatic:
+            return 0.0
+        axial = float((x - self.arm.shoulder) @ self.arm.stroke_axis)
+        return min(max(axial - self.reach_offset, 0.0), self.arm.stroke)
+
+    def _ik(self, x: FloatArray, q_ref: FloatArray | None) -> FloatArray:
+        return self.arm.inverse(x, s=self._stroke_for(x), q_ref=q_ref, margin=_LIMIT_MARGIN)
+
+    def reset(self, start: ArrayLike | None = None) -> None:
+        """Put the arm at rest with the tip at ``start`` (default the environment's start)."""
+        p = np.array(self.env.start if start is None else as_vector3(start, "start"))
+        if not self._free.contains(p[None, :])[0]:
+            raise OutsideFreeSpaceError(
+                f"tip position {p.tolist()} is not in the free space of {self.env.name!r} "
+                f"(eroded by the tip radius {self.tip_radius} m)"
+            )
+        if not self.workspace.contains(p[None, :])[0]:
+            raise OutsideWorkspaceError(
+                f"tip position {p.tolist()} is outside the workspace of {self.env.name!r}"
+            )
+        q = self._ik(p, None)
+        d = self.data
+        self._mj.mj_resetData(self.model, d)
+        d.qpos[:] = q
+        self._mj.mj_forward(self.model, d)
+        self._park_tiles()
+        self._tau = self.arm.gravity_torque(q)
+        self._q_hat = self._read_encoders()
+        self._qd_hat = np.zeros(self.arm.n_joints)
+
+    # -- state -------------------------------------------------------------------------------
+    @property
+    def workspace(self) -> Workspace:
+        """The arm's workspace."""
+        return self.env.workspace
+
+    @property
+    def position(self) -> FloatArray:
+        """Tip-centre position as the robot knows it: forward kinematics of the compensated
+        encoder angles, shape (3,) [m]."""
+        return self.arm.forward(self._q_hat)
+
+    @property
+    def true_position(self) -> FloatArray:
+        """The simulator's tip-centre position (ground truth), shape (3,) [m]."""
+        return self.data.site_xpos[self._tip_site].copy()
+
+    def _read_encoders(self) -> FloatArray:
+        d = self.data
+        q = d.qpos.copy()
+        transmitted = self._tau - self.options.armature * d.qacc
+        reading = self.encoder.measure(
+            q, transmitted, prismatic=self.arm.prismatic, rng=self.rng
+        )
+        return self.encoder.compensate(reading, self._tau, prismatic=self.arm.prismatic)
+
+    # -- tiles -------------------------------------------------------------------------------
+    def _park_tiles(self) -> None:
+        self.model.geom_pos[self._tile_ids] = self._parked
+        self.model.geom_quat[self._tile_ids] = (0.0, 1.0, 0.0, 0.0)
+        self.model.geom_conaffinity[self._tile_ids] = 0  # parked tiles leave the broad phase
+        self._tile_labels = ()
+        self._tile_normals = np.zeros((0, 3))
+
+    def _place_tiles(self, path_points: FloatArray, focus: FloatArray) -> int:
+        walls = tuple(s.label for s in self.env.walls)
+        tiles = corridor_tiles(
+            self.env.solid,
+            walls,
+            path_points,
+            reach=self.tip_radius + self.corridor,
+            spacing=self.options.tile_half_size,
+            half_thickness=self.options.tile_half_thickness,
+        )
+        n = len(tiles)
+        order = np.arange(n)
+        pool = self.options.n_tiles
+        if n > pool:
+            _log.warning("corridor needs %d tiles, pool has %d: keeping the nearest", n, pool)
+            order = np.argsort(np.linalg.norm(tiles.wall_points - focus, axis=1))[:pool]
+        self._park_tiles()
+        ids = self._tile_ids[: order.size]
+        self.model.geom_pos[ids] = tiles.centers[order]
+        self.model.geom_quat[ids] = quaternion_from_matrix(tiles.rotations[order])
+        self.model.geom_conaffinity[ids] = 1
+        self._tile_labels = tuple(tiles.labels[i] for i in order)
+        self._tile_normals = tiles.normals[order]
+        return int(order.size)
+
+    # -- planning ------------------------------------------------------------------------------
+    def _reachable_length(self, path: LinePath | ArcPath) -> tuple[float, bool]:
+        """Longest prefix of ``path`` reachable within the joint limits; whether it is all."""
+        q = self._q_hat.copy()
+        n = max(1, math.ceil(path.length / _CHECK_STEP))
+        last = 0.0
+        for s in np.linspace(0.0, path.length, n + 1)[1:]:
+            x = path.point(float(s))
+            if not self.workspace.contains(x[None, :])[0]:
+                return last, False
+            try:
+                q_new = self._ik(x, q)
+            except OutsideWorkspaceError:
+                return last, False
+            if np.max(np.abs(q_new - q)[-2:]) > 0.5:  # an elbow flip: not a continuous motion
+                return last, False
+            q, last = q_new, float(s)
+        return path.length, True
+
+    # -- the closed loop -----------------------------------------------------------------------
+    def _run(
+        self, path: LinePath | ArcPath, *, detect: bool
+    ) -> tuple[bool, list[FloatArray], ContactEvaluation | None, Any]:
+        mj, m, d = self._mj, self.model, self.data
+        arm, gains, det, _enc = self.arm, self.gains, self.detector, self.encoder
+        prof = SpeedProfile(path.length, self.speed, self.accel)
+        dt = self.control_period
+        total = prof.duration + self.settle
+        n_ticks = math.ceil(total / dt)
+        hold_ticks = max(1, math.ceil(det.hold / dt))
+        alpha = min(1.0, dt / 0.008)  # velocity filter, 8 ms time constant
+        prismatic = arm.prismatic
+        off = 1 if prismatic else 0
+        trace = [self.position]
+        first_contact_t, first_center, true_center = math.nan, None, None
+        label, normal = None, None
+        streak = 0
+        estimate = None
+        detected_t = math.nan
+        t = 0.0
+        gear = self.options.gear
+        kx, dx = gains.stiffness, gains.damping
+        kp, dp = gains.posture_stiffness, gains.posture_damping
+        yaw_i = off
+        rot = arm.base_rotation
+        l1, l2 = arm.link_lengths
+        tip_geom, tile_ids, n_tiles = self._tip_geom, self._tile_ids, len(self._tile_labels)
+        for _ in range(n_ticks):
+            q_hat, qd_hat = self._q_hat, self._qd_hat
+            x, jac, grav = arm.state(q_hat)
+            xdot = jac @ qd_hat
+            s, v = prof.at(t)
+            x_d = path.point(s)
+            tangent = path.tangent(s)
+            f = kx * (x_d - x) + dx * (v * tangent - xdot)
+            tau = jac.T @ f + grav
+            # weak yaw posture: steers the arm's plane towards the set point (J loses the yaw
+            # direction when the tip is on the yaw axis)
+            p_b = rot.T @ (x_d - arm.shoulder_at(q_hat[0] if prismatic else 0.0))
+            if p_b[0] * p_b[0] + p_b[1] * p_b[1] > 1e-8:
+                yaw_err = math.atan2(p_b[1], p_b[0]) - q_hat[yaw_i]
+                q2, q3 = q_hat[yaw_i + 1], q_hat[yaw_i + 2]
+                if l1 * math.sin(q2) + l2 * math.sin(q2 + q3) < 0:  # the arm reaches backwards
+                    yaw_err += math.pi
+                yaw_err = (yaw_err + math.pi) % (2 * math.pi) - math.pi
+                tau[yaw_i] += kp * yaw_err
+            tau[off:] -= dp * qd_hat[off:]
+            if prismatic:
+                tau[0] = (
+                    gains.stroke_stiffness * (self._stroke_for(x_d) - q_hat[0])
+                    - gains.stroke_damping * qd_hat[0]
+                    + grav[0]
+                )
+            self._tau = tau
+            d.ctrl[:] = tau / gear
+            mj.mj_step(m, d, nstep=self._substeps)
+            t += dt
+            qvel = d.qvel
+            if not (np.all(np.isfinite(d.qpos)) and np.max(np.abs(qvel)) < _MAX_JOINT_SPEED):
+                raise SimulationError(
+                    f"simulation unstable at t = {self.elapsed + t:.3f} s (joint speeds "
+                    f"{np.asarray(qvel).tolist()}); lower the gains or the timestep"
+                )
+            q_new = self._read_encoders()
+            self._qd_hat = (1 - alpha) * qd_hat + alpha * (q_new - q_hat) / dt
+            self._q_hat = q_new
+            # ground truth, evaluation only: never used by the controller or the detector
+            in_contact = False
+            for c in d.contact[: d.ncon]:
+                g0, g1 = int(c.geom[0]), int(c.geom[1])
+                if tip_geom in (g0, g1) and c.dist < 0.0:
+                    k = int(np.searchsorted(tile_ids, g1 if g0 == tip_geom else g0))
+                    if k < n_tiles:
+                        label, normal = self._tile_labels[k], self._tile_normals[k]
+                    in_contact = True
+                    break
+            if in_contact and first_center is None:
+                first_center = self.true_position
+                first_contact_t = t
+            if len(trace) < 1 + int(t / 0.02):
+                trace.append(self.position)
+            if not detect:
+                continue
+            xdot_new = jac @ self._qd_hat
+            f_along = float(tangent @ f)
+            f_across = float(np.linalg.norm(f - f_along * tangent))
+            if det.stalled(f_along, f_across, float(tangent @ xdot_new), v):
+                streak += 1
+            else:
+                streak = 0
+            if streak >= hold_ticks:
+                estimate = self.position
+                true_center = self.true_position
+                detected_t = t
+                break
+        self.elapsed += t
+        trace.append(self.position)
+        detected = estimate is not None
+        evaluation = None
+        if detect:
+            err = (
+                float(np.linalg.norm(estimate - true_center))
+                if detected and true_center is not None
+                else math.nan
+            )
+            slide = (
+                float(np.linalg.norm(true_center - first_center))
+                if true_center is not None and first_center is not None
+                else math.nan
+            )
+            wall = (
+                abs(float(self._free.signed_distance(estimate[None, :])[0]))
+                if detected
+                else math.nan
+            )
+            evaluation = ContactEvaluation(
+                detected, estimate, true_center, first_center, first_contact_t,
+                detected_t - first_contact_t, err, slide, wall,
+            )  # fmt: skip
+        return detected, trace, evaluation, (label, normal, true_center, estimate)
+
+    def _motion(self, path: LinePath | ArcPath, status: ProbeStatus) -> ProbeResult:
+        if path.length <= 0.0:
+            p = self.position
+            return ProbeResult(status, None, np.vstack([p, p]), 0.0, p)
+        focus = self._focus(path)
+        self._place_tiles(path.polyline(0.004), focus)
+        detected, trace, evaluation, truth = self._run(path, detect=True)
+        assert evaluation is not None
+        self.evaluations.append(evaluation)
+        touch = None
+        if detected:
+            label, normal, true_center, estimate = truth
+            tangent = path.tangent(0.0) if isinstance(path, LinePath) else None
+            approach = tangent if tangent is not None else self._arc_tangent_at(path, estimate)
+            if true_center is None:  # a false detection: no true contact
+                true_center = self.true_position
+                normal = approach
+            touch = Touch(estimate, true_center, approach, label, normal, self.tip_radius)
+            back = LinePath(self.position, -approach, self.retract)
+            _, trace_back, _, _ = self._run(back, detect=False)
+            trace += trace_back[1:]
+            status = "contact"
+        pts = np.vstack(trace)
+        length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+        self._park_tiles()
+        return ProbeResult(status, touch, pts, length, self.position)
+
+    def _focus(self, path: LinePath | ArcPath) -> FloatArray:
+        """Where the wall is expected along the path (for tile priority when the pool is
+        short): the geometric first contact, else the path's end."""
+        if isinstance(path, LinePath):
+            hits = self._free.cast_rays(path.start[None, :], path.direction[None, :],
+                                        max_distance=path.length + 0.01)  # fmt: skip
+        else:
+            hits = self._free.cast_arcs(path.start[None, :], path.center, path.axis,
+                                        max_angle=min(path.angle + 0.1, 2 * math.pi))  # fmt: skip
+        if bool(hits.hit[0]):
+            return np.asarray(hits.points[0])
+        return path.point(path.length)
+
+    @staticmethod
+    def _arc_tangent_at(path: ArcPath, x: FloatArray) -> FloatArray:
+        q = x - path._foot  # type: ignore[attr-defined]
+        th = math.atan2(float(q @ path._e2), float(q @ path._e1))  # type: ignore[attr-defined]
+        return path.tangent((th % (2 * math.pi)) * path.radius)  # type: ignore[attr-defined]
+
+    # -- the protocol ----------------------------------------------------------------------------
+    def move_line(self, direction: ArrayLike, *, max_travel: float | None = None) -> ProbeResult:
+        """Move straight along ``direction`` until a touch, the reach of the arm (workspace or
+        joint limits) or ``max_travel`` [m]."""
+        dvec = np.asarray(as_unit_vector3(direction, "direction"))
+        p0 = self.position
+        t_ws = float(self.workspace.exit_distance(p0[None, :], dvec[None, :])[0])
+        limit, status = max(t_ws - 1e-6, 0.0), "workspace"
+        if max_travel is not None:
+            max_travel = as_positive(max_travel, "max_travel")
+            if max_travel < limit:
+                limit, status = max_travel, "max_travel"
+        path = LinePath(p0, dvec, limit)
+        # stop planning a little past the geometric wall: the tip cannot go further
+        hits = self._free.cast_rays(p0[None, :], dvec[None, :], max_distance=max(limit, 1e-9))
+        plan = LinePath(p0, dvec, min(limit, float(hits.t[0]) + 0.02)) if hits.hit[0] else path
+        reach, whole = self._reachable_length(plan)
+        if not whole:
+            return self._motion(LinePath(p0, dvec, reach), "workspace")
+        return self._motion(path if not hits.hit[0] else plan, status)  # type: ignore[arg-type]
+
+    def move_to(self, target: ArrayLike) -> ProbeResult:
+        """Move straight towards ``target``, stopping early on a touch."""
+        tgt = np.asarray(as_vector3(target, "target"))
+        delta = tgt - self.position
+        dist = float(np.linalg.norm(delta))
+        if dist < 1e-9:
+            p = self.position
+            return ProbeResult("max_travel", None, np.vstack([p, p]), 0.0, p)
+        return self.move_line(delta / dist, max_travel=dist)
+
+    def move_arc(
+        self, center: ArrayLike, axis: ArrayLike, *, max_angle: float = 2.0 * math.pi
+    ) -> ProbeResult:
+        """Rotate the tip right-handedly about (``center``, ``axis``) until a touch, the reach
+        of the arm or ``max_angle`` [rad] (at most one turn)."""
+        max_angle = min(as_positive(max_angle, "max_angle"), 2.0 * math.pi)
+        full = ArcPath(self.position, as_vector3(center, "center"), axis, max_angle)
+        hits = self._free.cast_arcs(full.start[None, :], full.center, full.axis,
+                                    max_angle=max_angle)  # fmt: skip
+        angle, status = max_angle, "max_travel"
+        if bool(hits.hit[0]):
+            angle = min(max_angle, float(hits.angle[0]) + 0.02 / full.radius)  # type: ignore[attr-defined]
+        plan = ArcPath(full.start, full.center, full.axis, angle)
+        reach, whole = self._reachable_length(plan)
+        if not whole:
+            cut = ArcPath(full.start, full.center, full.axis, reach / full.radius)  # type: ignore[attr-defined]
+            return self._motion(cut, "workspace")
+        return self._motion(plan, status)  # type: ignore[arg-type]
