@@ -105,7 +105,7 @@ def parked_positions(n: int) -> np.ndarray:
 
 
 def _fmt(v: object) -> str:
-    return " ".join(f"{float(x):.9g}" for x in np.ravel(v))
+    return " ".join(f"{float(x):.17g}" for x in np.ravel(v))
 
 
 def arm_mjcf(arm: ArmKinematics, options: ModelOptions | None = None) -> str:

@@ -125,6 +125,8 @@ class MujocoProber:
         Time the set point rests at the end of a motion before it is declared contact-free [s].
     start : (3,) array_like, optional
         Initial tip position; default ``env.start``.
+    limits : (n, 2) array_like, optional
+        Joint limits of the arm (see :class:`~tactile_opt.sim.arm.ArmKinematics`).
     """
 
     def __init__(
@@ -145,6 +147,7 @@ class MujocoProber:
         reach_offset: float = 0.2,
         settle: float = 0.05,
         start: ArrayLike | None = None,
+        limits: ArrayLike | None = None,
     ) -> None:
         import dataclasses
 
@@ -180,7 +183,9 @@ class MujocoProber:
             )
         self._substeps = round(ratio)
         self.control_period = self._substeps * opt.timestep
-        self.arm = ArmKinematics.from_workspace(env.workspace)
+        self.arm = ArmKinematics.from_workspace(
+            env.workspace, limits=None if limits is None else np.asarray(limits, dtype=float)
+        )
         self._free = env.eroded(self.tip_radius)
         self._mj = mujoco
         self.model = mujoco.MjModel.from_xml_string(arm_mjcf(self.arm, opt))
