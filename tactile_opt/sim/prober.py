@@ -479,8 +479,8 @@ class MujocoProber:
             label, normal, true_center, estimate = truth
             tangent = path.tangent(0.0) if isinstance(path, LinePath) else None
             approach = tangent if tangent is not None else self._arc_tangent_at(path, estimate)
-            if true_center is None:  # a false detection: no true contact
-                true_center = self.true_position
+            if normal is None:  # a false detection: MuJoCo had no contact in this motion
+                _log.warning("touch detected without a true contact at %s", estimate.tolist())
                 normal = approach
             touch = Touch(estimate, true_center, approach, label, normal, self.tip_radius)
             back = LinePath(self.position, -approach, self.retract)
