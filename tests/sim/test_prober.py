@@ -54,19 +54,24 @@ def test_cylinder_touch_off_the_normal():
     assert r.touch.label == "body"
 
 
-def test_irregular_wall_touches(wavy_env):
-    """On a wall with 1.5 mm bumps the detector still fires, and the estimate is where MuJoCo's
-    tip touches the *wavy* wall."""
-    env, wavy = wavy_env
-    pr = MujocoProber(env, rng=np.random.default_rng(0), start=(0.07, 0.0, 0.05))
+def test_irregular_wall_touches():
+    """On a wall with 1.3 % (1.5 mm) bumps the detector still fires, and the estimate is where
+    MuJoCo's tip touches the *perturbed* wall, not the ideal cylinder."""
+    env = generic().with_irregular_walls(0.013, correlation_length=0.05, seed=3)
+    start = (0.07, 0.0, 0.05)
+    pr = MujocoProber(env, rng=np.random.default_rng(0), start=start)
+    ideal = env.ground_truth["body"]
+    off_ideal = []
     for d in ([1.0, 0.0, 0.0], [0.6, 0.8, 0.0], [1.0, -0.5, 0.2]):
-        pr.reset((0.07, 0.0, 0.05))
+        pr.reset(start)
         r = pr.move_line(d)
         assert r.status == "contact"
         assert np.linalg.norm(r.touch.point - r.touch.true_point) < TOUCH_TOL
-        # the ball touches the wavy wall: centre one radius inside it (bumps are smooth)
-        sd = float(wavy._signed_distance(r.touch.point[None])[0])
+        # the ball touches the perturbed wall: its centre is one radius inside it
+        sd = float(env.signed_distance(r.touch.point[None])[0])
         assert sd == pytest.approx(-pr.tip_radius, abs=5e-4)
+        off_ideal.append(abs(float(ideal.signed_distance(r.touch.point[None])[0]) + pr.tip_radius))
+    assert max(off_ideal) > 5e-4  # the bumps are really there
 
 
 def test_perturbed_environment_touches():
