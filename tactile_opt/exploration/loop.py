@@ -111,8 +111,23 @@ def explore(
     world = MapState(sigma=sigma if sigma is not None else max(noise, 1e-4), tolerance=tolerance)
     truth = env.ground_truth
 
+    cache: dict[str, Any] = {"n": -1, "ids": frozenset()}
+
+    def identified(pid: int) -> bool:
+        if stop == "confidence":
+            return bool(world.is_identified(pid, tolerance))
+        if cache["n"] != world.n_points:  # the oracle's verdicts change only with the map
+            status = oracle_status(world, truth, tolerance)
+            cache["n"] = world.n_points
+            cache["ids"] = frozenset(
+                d[0]
+                for d in status.per_label.values()
+                if d[0] is not None and all(abs(e) <= tolerance for e in d[1].values())
+            )
+        return pid in cache["ids"]
+
     def view() -> View:
-        return View(world, prober.position, prober.workspace, tolerance)
+        return View(world, prober.position, prober.workspace, tolerance, identified)
 
     def done() -> bool:
         if stop == "oracle":

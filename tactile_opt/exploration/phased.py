@@ -11,9 +11,11 @@ The paper's Best Cone search (Sec. II-B) and its semi-random baseline share one 
 They differ only in the jump direction (:meth:`PhasedStrategy.jump_direction`). USD alone is
 the same loop where the lattice grows until it is exhausted and jumps only then.
 
-"Identified" is the map's truth-free test (every dimension's 95 % confidence interval within
-the tolerance), the only one a robot in a well could apply; the ground-truth oracle decides
-when the *run* stops, as in the paper.
+"Identified" follows the run's rule (:attr:`View.identified`): with the paper's oracle stop,
+a primitive is identified when it matches a ground-truth wall within the tolerance (how the
+paper's simulations decide "identified to a desired accuracy"); with the confidence stop, when
+every dimension's 95 % confidence interval is within the tolerance (what a robot in a well can
+apply).
 """
 
 from __future__ import annotations
@@ -104,7 +106,7 @@ class PhasedStrategy(Strategy):
         if not self.jump_after_usd:
             return False
         pid = current_primitive(view, lat)
-        return pid is not None and view.map.is_identified(pid, view.tolerance)
+        return pid is not None and view.identified(pid)
 
     def observe(self, outcome: Outcome, view: View) -> None:
         hit = outcome.touch_result
@@ -120,11 +122,7 @@ class PhasedStrategy(Strategy):
         if hit is None:
             return  # a jump that touched nothing: jump again from where the tip stopped
         assert upd is not None
-        known = (
-            upd.known
-            and upd.primitive_id is not None
-            and view.map.is_identified(upd.primitive_id, view.tolerance)
-        )
+        known = upd.known and upd.primitive_id is not None and view.identified(upd.primitive_id)
         if self.phase == "start" or not known or not self.jump_after_usd:
             if self.phase == "jump" and not self.jump_after_usd and self._near_lattice(hit):
                 return

@@ -86,7 +86,7 @@ class BestConeSearch(PhasedStrategy):
     min_travel : float
         When the widest empty cone's axis leaves the workspace within this distance [m] (the
         tip is at the workspace boundary), the cone is re-solved within ``inward_half_angle``
-        [rad] of the direction into the workspace.
+        [rad] of the bisector of the direction into the workspace and the wall's free side.
     inward_half_angle : float
         Half-angle of that workspace cap [rad].
     """
@@ -101,7 +101,7 @@ class BestConeSearch(PhasedStrategy):
         max_usd_points: int = 40,
         allowed_half_angle: float | None = 1.3962634015954636,
         min_travel: float = 0.02,
-        inward_half_angle: float = 1.2,
+        inward_half_angle: float = 1.0,
     ) -> None:
         super().__init__(rng=rng, spacing=spacing, max_usd_points=max_usd_points)
         self.allowed_half_angle = allowed_half_angle
@@ -126,8 +126,13 @@ class BestConeSearch(PhasedStrategy):
         cone = self.solver.solve(view.position, points[far], allowed=allowed)
         if self._room(view, cone.direction) < self.min_travel:
             # the widest empty cone leaves the workspace at once (the tip is at its boundary):
-            # restrict the choice to directions into the workspace (the paper's workspace cap)
-            inward = AllowedCone(_inward(view), self.inward_half_angle)
+            # choose within a cap between the direction into the workspace and the free side
+            # of the wall, so the jump neither leaves the workspace nor re-enters the wall
+            axis = _inward(view)
+            if away is not None:
+                both = axis + away
+                axis = both / np.linalg.norm(both) if np.linalg.norm(both) > 1e-9 else away
+            inward = AllowedCone(axis, self.inward_half_angle)
             cone = self.solver.solve(view.position, points[far], allowed=inward)
             if self._room(view, cone.direction) < self.min_travel:
                 return self.random_direction(away, view=view)

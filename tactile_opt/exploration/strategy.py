@@ -9,7 +9,7 @@ environment's ground truth.
 from __future__ import annotations
 
 import abc
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -40,12 +40,17 @@ class View:
         The arm's reachable set.
     tolerance : float
         Relative tolerance of identification (0.01 = 1 %).
+    identified : callable
+        ``identified(primitive_id) -> bool``: whether a mapped primitive counts as identified
+        under the run's rule (the per-primitive oracle when the run stops by the oracle, as in
+        the paper's simulations; the map's 95 % confidence otherwise).
     """
 
     map: MapState
     position: FloatArray
     workspace: Workspace
     tolerance: float
+    identified: Callable[[int], bool]
 
 
 @dataclass(frozen=True, eq=False)
