@@ -1,0 +1,182 @@
+"""What one case does: build its environment, run :func:`~tactile_opt.exploration.explore`,
+and return JSON-ready results.
+
+:func:`run_case` is top level (picklable), so process pools and Dask workers can run it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from tactile_opt.environments.environment import Environment
+from tactile_opt.errors import ConfigError
+
+if TYPE_CHECKING:
+    from tactile_opt.exploration import RunRecord
+    from tactile_opt.geometry import Primitive
+    from tactile_opt.studies.plan import Case
+
+__all__ = ["EvaluatedEnvironment", "build_environment", "elliptic_wall_label", "run_case"]
+
+#: Spawn key of the irregular walls' stream under a case's seed (``explore`` uses 0 and 1).
+_WALL_STREAM = 2
+
+
+@dataclass(frozen=True, eq=False)
+class EvaluatedEnvironment(Environment):
+    """An environment judged against a different ground truth than its walls.
+
+    The probe touches the real walls (e.g. an elliptic bore); the oracle compares the map with
+    ``evaluation_truth`` (e.g. the circular cylinder of the ellipse's mean radius), label by label.
+    """
+
+    evaluation_truth: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        unknown = sorted(set(self.evaluation_truth) - {s.label for s in self.walls})
+        if unknown:
+            raise ConfigError(f"evaluation_truth names walls {unknown} not in {self.name!r}")
+        object.__setattr__(self, "evaluation_truth", dict(self.evaluation_truth))
+
+    @property
+    def ground_truth(self) -> dict[str, Primitive]:
+        """The walls' primitives, with those of ``evaluation_truth`` replaced."""
+        truth = {s.label: s.primitive for s in self.walls}
+        truth.update(self.evaluation_truth)
+        return truth
+
+    @classmethod
+    def wrap(cls, env: Environment, truth: Mapping[str, Any]) -> EvaluatedEnvironment:
+        """``env`` judged against ``truth`` for the labels it names."""
+        fields = {f.name: getattr(env, f.name) for f in dataclasses.fields(env) if f.init}
+        fields.pop("evaluation_truth", None)
+        return cls(**fields, evaluation_truth=truth)
+
+
+def elliptic_wall_label(env: Environment, requested: str = "auto") -> str:
+    """The wall made elliptic: ``requested``, or for ``"auto"`` ``main_bore`` if present, else
+    the first cylindrical wall."""
+    if requested != "auto":
+        return requested
+    if "main_bore" in env.labels:
+        return "main_bore"
+    for s in env.walls:
+        if s.primitive.kind == "cylinder":
+            return s.label
+    raise ConfigError(f"environment {env.name!r} has no cylindrical wall to make elliptic")
+
+
+def build_environment(case: Case) -> Environment:
+    """The environment of ``case``: the named one, with irregular walls and an elliptic bore as
+    the case says. With an eccentricity > 0 the result is an :class:`EvaluatedEnvironment`
+    judged against the circular cylinder of the ellipse's mean radius (the original bore)."""
+    from tactile_opt.environments import get
+    from tactile_opt.geometry import Cylinder
+
+    env = get(case.env)
+    if case.irregularity > 0:
+        wall_seed = np.random.SeedSequence(case.seed, spawn_key=(_WALL_STREAM,))
+        env = env.with_irregular_walls(
+            case.irregularity,
+            correlation_length=case.correlation_length,
+            seed=int(wall_seed.generate_state(1)[0]),
+        )
+    if case.eccentricity > 0:
+        label = elliptic_wall_label(env, case.elliptic_wall)
+        circle = env.surface_spec(label).primitive
+        if not isinstance(circle, Cylinder):
+            raise ConfigError(f"wall {label!r} of {env.name!r} is a {circle.kind}, not a cylinder")
+        env = EvaluatedEnvironment.wrap(
+            env.with_elliptic_bore(label, case.eccentricity), {label: circle}
+        )
+    return env
+
+
+def _wall_report(record: RunRecord, truth: Mapping[str, Primitive]) -> dict[str, Any]:
+    """Per ground-truth wall: matched or not, worst relative error, identified within tolerance."""
+    from tactile_opt.geometry.frames import axis_angle
+
+    out: dict[str, Any] = {}
+    for label, true in truth.items():
+        match = next((p for p in record.primitives if p.matched_label == label), None)
+        entry: dict[str, Any] = {"kind": true.kind, "matched": match is not None}
+        if match is not None:
+            if true.kind == "plane":
+                fitted = match.primitive()
+                err = float(axis_angle(fitted.normal, true.normal))
+            else:
+                td = true.dimensions()
+                err = max(abs(match.dimensions[k] - v) / abs(v) for k, v in td.items())
+            entry["max_error"] = float(err)
+            entry["identified"] = bool(err <= record.tolerance)
+        else:
+            entry["max_error"] = None
+            entry["identified"] = False
+        out[label] = entry
+    return out
+
+
+def run_case(case: Case) -> dict[str, Any]:
+    """Run one case.
+
+    Returns
+    -------
+    dict
+        JSON-ready: ``metrics`` (:meth:`RunRecord.summary` without timing, plus
+        ``touches_to_identify``, ``motions``, per-wall ``walls`` verdicts and, for an elliptic
+        bore (also at e = 0), ``cylinder_identified``: that wall matched by a cylinder of the
+        mean radius within tolerance), ``record`` (touch points, labels and the final map, for
+        Figure 8-style maps) and ``timing`` (compute times, which vary from run to run).
+    """
+    from tactile_opt.exploration import explore
+
+    env = build_environment(case)
+    record = explore(
+        env,
+        case.strategy,
+        seed=case.seed,
+        noise=case.noise,
+        tolerance=case.tolerance,
+        stop=case.stop,
+        max_touches=case.max_touches,
+        max_path=case.max_path,
+    )
+    metrics = record.summary()
+    median_compute = metrics.pop("median_compute_s")
+    walls = _wall_report(record, env.ground_truth)
+    metrics.update(
+        {
+            "touches_to_identify": record.touches_to_identify,
+            "motions": int(record.extra.get("motions", 0)),
+            "n_primitives": len(record.primitives),
+            "primitive_kinds": sorted(p.kind for p in record.primitives),
+            "walls": walls,
+        }
+    )
+    if isinstance(env, EvaluatedEnvironment):
+        (label,) = env.evaluation_truth
+    else:
+        try:
+            label = elliptic_wall_label(env, case.elliptic_wall)
+        except ConfigError:
+            label = None
+    if label in walls:  # the bore an eccentricity study makes elliptic (even at e = 0)
+        metrics["elliptic_wall"] = label
+        metrics["cylinder_identified"] = bool(walls[label]["identified"])
+    full = record.to_dict(include_path=False)
+    stored = {
+        k: full[k] for k in ("touch_points", "true_points", "touch_labels", "primitives")
+    }
+    ct = np.asarray(record.compute_times)
+    timing = {
+        "median_compute_s": median_compute,
+        "total_compute_s": float(ct.sum()) if ct.size else 0.0,
+    }
+    return {"metrics": metrics, "record": stored, "timing": timing}
+

@@ -1,0 +1,76 @@
+"""The paper's studies, as configs: ``fig5``, ``irregular``, ``eccentricity``, ``table1``.
+
+Each is reproduced by ``tactile-opt study NAME`` (or ``python studies/NAME.py``); ``all`` runs
+the four in order. Trial counts follow the paper where it gives one (Figure 5: 20); the
+irregularity and eccentricity sweeps use 20 per level, Table 1 (one run per strategy in the paper)
+10, so that a mean and a spread can be reported.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from tactile_opt.errors import UnknownNameError
+from tactile_opt.studies.config import StudyConfig, load_config
+
+__all__ = ["STUDIES", "get_study"]
+
+#: The paper's studies by name.
+STUDIES: dict[str, StudyConfig] = {
+    "fig5": StudyConfig(
+        name="fig5",
+        description="Figure 5: path length (mean ± sd) of the four strategies in both "
+        "environments, 1 mm noise, 1 % tolerance.",
+        environments=("junction", "generic"),
+        strategies=("usd", "random", "semi-random", "best-cone"),
+        noises=(0.001,),
+        trials=20,
+        seed=5,
+    ),
+    "irregular": StudyConfig(
+        name="irregular",
+        description="Best Cone on junction walls with random variation 0.1-5 % of the radius: "
+        "touches and convergence rate (paper: 39/51/59 touches at 0.1/1/2 %).",
+        environments=("junction",),
+        strategies=("best-cone",),
+        irregularities=(0.001, 0.01, 0.02, 0.03, 0.05),
+        trials=20,
+        seed=6,
+    ),
+    "eccentricity": StudyConfig(
+        name="eccentricity",
+        description="Best Cone in the generic shape with an elliptic body (eccentricity 0-0.8): "
+        "fraction identified as the mean-radius cylinder (paper: 90 % at e = 0.5).",
+        environments=("generic",),
+        strategies=("best-cone",),
+        eccentricities=(0.0, 0.2, 0.4, 0.5, 0.6, 0.7, 0.8),
+        trials=20,
+        seed=7,
+    ),
+    "table1": StudyConfig(
+        name="table1",
+        description="Table I: the laboratory junction, stop when both radii are within 2 %: "
+        "touches, distance and time of USD, Best Cone and Semi-random.",
+        environments=("lab_tank",),
+        strategies=("usd", "best-cone", "semi-random"),
+        tolerance=0.02,
+        trials=10,
+        seed=1,
+    ),
+}
+
+
+def get_study(name_or_path: str | Path) -> StudyConfig:
+    """A study of :data:`STUDIES` by name, or a study config read from a ``.toml`` file.
+
+    Raises
+    ------
+    UnknownNameError
+        For an unknown name (the message lists the studies).
+    """
+    text = str(name_or_path)
+    if text.endswith(".toml"):
+        return load_config(text)
+    if text not in STUDIES:
+        raise UnknownNameError("study", text, [*STUDIES, "FILE.toml"])
+    return STUDIES[text]

@@ -1,0 +1,128 @@
+"""Every study figure and table, drawn from the results store only (``tactile-opt figures``).
+
+Writes, for each paper study present in the store: ``fig5_path_length.png`` and
+``fig5_touches.png`` (bars, mean ± sd per strategy and environment), ``irregular_convergence.png``
+and ``irregular_touches.png``, ``eccentricity.png`` (rates with 95 % Wilson bands),
+``table1.md``, and ``results.md`` with every table.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+
+from tactile_opt.studies import report
+from tactile_opt.studies.store import ResultStore
+
+__all__ = ["make_figures"]
+
+logger = logging.getLogger(__name__)
+
+
+def _fig5(store: ResultStore, out: Path) -> list[Path]:
+    from tactile_opt.plotting import plot_grouped_bars
+
+    groups = report.fig5_summary(store)
+    envs = list(dict.fromkeys(g["env"] for g in groups))
+    strategies = list(dict.fromkeys(g["strategy"] for g in groups))
+    by = {(g["env"], g["strategy"]): g for g in groups}
+    written = []
+    for metric, label, name in (
+        ("path_length_m", "end-effector path length [m]", "fig5_path_length.png"),
+        ("touches", "touches", "fig5_touches.png"),
+    ):
+        m = np.full((len(envs), len(strategies)), np.nan)
+        s = np.full_like(m, np.nan)
+        for i, e in enumerate(envs):
+            for j, st in enumerate(strategies):
+                g = by.get((e, st))
+                if g is not None:
+                    m[i, j], s[i, j] = g[f"{metric}_mean"], g[f"{metric}_sd"]
+        written.append(
+            plot_grouped_bars(envs, strategies, m, s, out / name, ylabel=label,
+                              title="Mean ± sd over trials (Figure 5)")
+        )  # fmt: skip
+    return written
+
+
+def _irregular(store: ResultStore, out: Path) -> list[Path]:
+    from tactile_opt.plotting import plot_mean_band, plot_rate_band
+
+    groups = report.irregular_summary(store)
+    x = [100 * g["irregularity"] for g in groups]
+    paper_touches = {100 * k: v for k, v in report.PAPER["irregular_touches"].items()}
+    return [
+        plot_rate_band(
+            x, [g["rate"] for g in groups], [g["rate_lo"] for g in groups],
+            [g["rate_hi"] for g in groups], out / "irregular_convergence.png",
+            xlabel="wall irregularity σ [% of radius]", ylabel="convergence rate",
+            title="Best Cone on irregular walls",
+        ),
+        plot_mean_band(
+            x, [g["touches_mean_ok"] for g in groups], [g["touches_sd_ok"] for g in groups],
+            out / "irregular_touches.png", xlabel="wall irregularity σ [% of radius]",
+            ylabel="touches to identify (converged runs)", title="Best Cone on irregular walls",
+            reference=paper_touches,
+        ),
+    ]  # fmt: skip
+
+
+def _eccentricity(store: ResultStore, out: Path) -> list[Path]:
+    from tactile_opt.plotting import plot_rate_band
+
+    groups = report.eccentricity_summary(store)
+    return [
+        plot_rate_band(
+            [g["eccentricity"] for g in groups], [g["rate"] for g in groups],
+            [g["rate_lo"] for g in groups], [g["rate_hi"] for g in groups],
+            out / "eccentricity.png", xlabel="eccentricity of the body",
+            ylabel="fraction identified as a cylinder", title="Elliptic bore (generic shape)",
+            reference=report.PAPER["eccentricity_rate"],
+        )
+    ]  # fmt: skip
+
+
+def _table1(store: ResultStore, out: Path) -> list[Path]:
+    path = out / "table1.md"
+    path.write_text(report.study_markdown(store, "table1"), encoding="utf-8")
+    return [path]
+
+
+_MAKERS = {"fig5": _fig5, "irregular": _irregular, "eccentricity": _eccentricity,
+           "table1": _table1}  # fmt: skip
+
+
+def make_figures(store: ResultStore | str | Path, out: str | Path) -> list[Path]:
+    """Draw every figure and table the store has results for; returns the files written.
+
+    Parameters
+    ----------
+    store : ResultStore or path
+        The results store (read only).
+    out : str or Path
+        Output folder (created).
+    """
+    owned = not isinstance(store, ResultStore)
+    db = ResultStore(store) if owned else store
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        present = set(db.studies())
+        written: list[Path] = []
+        for name, maker in _MAKERS.items():
+            if name not in present:
+                logger.info("no results of study %r in %s: skipped", name, db.path)
+                continue
+            if db.count(name, "done") == 0:
+                logger.warning("study %r has no finished case: skipped", name)
+                continue
+            written.extend(maker(db, folder))
+        results = folder / "results.md"
+        results.write_text("# Study results\n\n" + report.report_markdown(db), encoding="utf-8")
+        written.append(results)
+        return written
+    finally:
+        if owned:
+            db.close()

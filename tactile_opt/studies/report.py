@@ -1,0 +1,227 @@
+r"""Numbers of the studies, computed from the results store only.
+
+Means and sample standard deviations over the ``'done'`` cases of each group; rates (converged,
+identified as a cylinder) with Wilson score intervals,
+
+.. math:: \frac{\hat p + z^2/2n \pm z\sqrt{\hat p(1-\hat p)/n + z^2/4n^2}}{1 + z^2/n},
+
+and Markdown tables that put the paper's numbers beside ours.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import numpy as np
+
+from tactile_opt.errors import InvalidInputError
+from tactile_opt.studies.store import ResultStore, StoredCase
+
+__all__ = [
+    "PAPER",
+    "Z95",
+    "eccentricity_summary",
+    "fig5_summary",
+    "irregular_summary",
+    "markdown_table",
+    "report_markdown",
+    "table1_summary",
+    "wilson_interval",
+]
+
+#: Two-sided 95 % normal quantile.
+Z95 = 1.959963984540054
+
+#: The paper's reported numbers (Mazzini et al. 2009, section III and Table I).
+PAPER: dict[str, Any] = {
+    "irregular_touches": {0.001: 39, 0.01: 51, 0.02: 59},
+    "irregular_always_converges_up_to": 0.02,
+    "eccentricity_rate": {0.5: 0.90},
+    "table1": {
+        "usd": {"touches": 68, "path_length_m": 8.1, "motion_time_s": 311},
+        "best-cone": {"touches": 29, "path_length_m": 4.5, "motion_time_s": 180},
+        "semi-random": {"touches": 67, "path_length_m": 8.9, "motion_time_s": 382},
+    },
+}
+
+
+def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a binomial rate (``(nan, nan)`` for ``n = 0``).
+
+    >>> lo, hi = wilson_interval(9, 10)
+    >>> round(lo, 3), round(hi, 3)
+    (0.596, 0.982)
+    """
+    if n < 0 or successes < 0 or successes > n:
+        raise InvalidInputError(f"need 0 <= successes <= n, got {successes} of {n}")
+    if n == 0:
+        return (math.nan, math.nan)
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def _mean_sd(values: Iterable[float]) -> tuple[float, float]:
+    v = np.asarray(list(values), dtype=float)
+    if v.size == 0:
+        return (math.nan, math.nan)
+    return (float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else 0.0)
+
+
+def _groups(
+    store: ResultStore, study: str, key: Callable[[StoredCase], tuple]
+) -> dict[tuple, list[StoredCase]]:
+    out: dict[tuple, list[StoredCase]] = defaultdict(list)
+    for row in store.iter_rows(study):
+        out[key(row)].append(row)
+    return dict(sorted(out.items()))
+
+
+def _stats(rows: list[StoredCase], flag: str = "identified") -> dict[str, Any]:
+    done = [r for r in rows if r.status == "done"]
+    k = sum(bool(r.metrics.get(flag)) for r in done)
+    lo, hi = wilson_interval(k, len(done))
+    out: dict[str, Any] = {
+        "n": len(done),
+        "failed": len(rows) - len(done),
+        "successes": k,
+        "rate": k / len(done) if done else math.nan,
+        "rate_lo": lo,
+        "rate_hi": hi,
+    }
+    for metric in ("touches", "path_length_m", "motion_time_s"):
+        out[f"{metric}_mean"], out[f"{metric}_sd"] = _mean_sd(r.metrics[metric] for r in done)
+        ok = [r.metrics[metric] for r in done if r.metrics.get(flag)]
+        out[f"{metric}_mean_ok"], out[f"{metric}_sd_ok"] = _mean_sd(ok)
+    return out
+
+
+def fig5_summary(store: ResultStore, study: str = "fig5") -> list[dict[str, Any]]:
+    """Per environment and strategy: path length and touches (mean, sd), identification rate."""
+    groups = _groups(store, study, lambda r: (r.case.env, r.case.strategy))
+    return [{"env": e, "strategy": s, **_stats(rows)} for (e, s), rows in groups.items()]
+
+
+def irregular_summary(store: ResultStore, study: str = "irregular") -> list[dict[str, Any]]:
+    """Per wall irregularity: convergence rate (Wilson interval) and touches."""
+    groups = _groups(store, study, lambda r: (r.case.irregularity, r.case.strategy))
+    return [{"irregularity": i, "strategy": s, **_stats(rows)} for (i, s), rows in groups.items()]
+
+
+def eccentricity_summary(store: ResultStore, study: str = "eccentricity") -> list[dict[str, Any]]:
+    """Per eccentricity: the fraction of runs whose elliptic wall is identified as the
+    mean-radius cylinder (``cylinder_identified``), with its Wilson interval."""
+    groups = _groups(store, study, lambda r: (r.case.eccentricity, r.case.strategy))
+    return [
+        {"eccentricity": e, "strategy": s, **_stats(rows, "cylinder_identified")}
+        for (e, s), rows in groups.items()
+    ]
+
+
+def table1_summary(store: ResultStore, study: str = "table1") -> list[dict[str, Any]]:
+    """Per strategy: touches, distance and motion time (mean, sd) and the identification rate."""
+    groups = _groups(store, study, lambda r: (r.case.env, r.case.strategy))
+    return [{"env": e, "strategy": s, **_stats(rows)} for (e, s), rows in groups.items()]
+
+
+def markdown_table(header: list[str], rows: list[list[str]]) -> str:
+    """A GitHub Markdown table."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _pm(mean: float, sd: float, fmt: str = ".1f") -> str:
+    return "–" if math.isnan(mean) else f"{mean:{fmt}} ± {sd:{fmt}}"
+
+
+def _rate(g: dict[str, Any]) -> str:
+    if not g["n"]:
+        return "–"
+    return f"{g['successes']}/{g['n']} ({100 * g['rate']:.0f} %, CI {100 * g['rate_lo']:.0f}–" \
+        f"{100 * g['rate_hi']:.0f} %)"
+
+
+def _fig5_md(groups: list[dict[str, Any]]) -> str:
+    rows = [
+        [g["env"], g["strategy"], _pm(g["path_length_m_mean"], g["path_length_m_sd"], ".2f"),
+         _pm(g["touches_mean"], g["touches_sd"]), _rate(g), str(g["failed"])]
+        for g in groups
+    ]  # fmt: skip
+    head = ["environment", "strategy", "path length [m]", "touches", "identified", "failed"]
+    return markdown_table(head, rows)
+
+
+def _irregular_md(groups: list[dict[str, Any]]) -> str:
+    paper = PAPER["irregular_touches"]
+    rows = []
+    for g in groups:
+        i = g["irregularity"]
+        ref = paper.get(i)
+        rows.append([
+            f"{100 * i:g} %", g["strategy"], _rate(g),
+            _pm(g["touches_mean_ok"], g["touches_sd_ok"]), _pm(g["touches_mean"], g["touches_sd"]),
+            "–" if ref is None else str(ref),
+        ])  # fmt: skip
+    head = ["irregularity", "strategy", "converged", "touches (converged)", "touches (all)",
+            "paper touches"]  # fmt: skip
+    return markdown_table(head, rows)
+
+
+def _eccentricity_md(groups: list[dict[str, Any]]) -> str:
+    paper = PAPER["eccentricity_rate"]
+    rows = [
+        [f"{g['eccentricity']:g}", g["strategy"], _rate(g),
+         "–" if g["eccentricity"] not in paper else f"{100 * paper[g['eccentricity']]:.0f} %"]
+        for g in groups
+    ]  # fmt: skip
+    return markdown_table(["eccentricity", "strategy", "identified as a cylinder", "paper"], rows)
+
+
+def _table1_md(groups: list[dict[str, Any]]) -> str:
+    paper = PAPER["table1"]
+    rows = []
+    for g in groups:
+        ref = paper.get(g["strategy"], {})
+        rows.append([
+            g["strategy"],
+            _pm(g["touches_mean"], g["touches_sd"]), str(ref.get("touches", "–")),
+            _pm(g["path_length_m_mean"], g["path_length_m_sd"], ".2f"),
+            str(ref.get("path_length_m", "–")),
+            _pm(g["motion_time_s_mean"], g["motion_time_s_sd"], ".0f"),
+            str(ref.get("motion_time_s", "–")),
+            _rate(g),
+        ])  # fmt: skip
+    head = ["method", "touches", "paper", "distance [m]", "paper", "time [s]", "paper",
+            "identified"]  # fmt: skip
+    return markdown_table(head, rows)
+
+
+#: Markdown section of each study: (title, summary function, table function).
+SECTIONS = {
+    "fig5": ("Figure 5: path length per strategy", fig5_summary, _fig5_md),
+    "irregular": ("Irregular walls (Best Cone, junction)", irregular_summary, _irregular_md),
+    "eccentricity": ("Elliptic bore (Best Cone, generic shape)", eccentricity_summary,
+                     _eccentricity_md),
+    "table1": ("Table I: laboratory junction, 2 % tolerance", table1_summary, _table1_md),
+}  # fmt: skip
+
+
+def study_markdown(store: ResultStore, study: str) -> str:
+    """The Markdown table of one of the paper's studies."""
+    if study not in SECTIONS:
+        raise InvalidInputError(f"no table for study {study!r}; valid: {', '.join(SECTIONS)}")
+    title, summary, table = SECTIONS[study]
+    return f"## {title}\n\n" + table(summary(store, study))
+
+
+def report_markdown(store: ResultStore) -> str:
+    """Markdown tables of every paper study present in the store."""
+    present = set(store.studies())
+    parts = [study_markdown(store, s) for s in SECTIONS if s in present]
+    return "\n".join(parts) if parts else "No study results in the store.\n"

@@ -1,0 +1,387 @@
+"""The runner: execute the pending cases of a study and store each result as it arrives.
+
+Workers only compute; the calling process is the store's single writer and commits one row per
+finished case, so killing the sweep loses at most the cases in flight. A case whose function
+raises is stored as ``'failed'`` with its traceback and the sweep goes on. Executors:
+
+``"process"`` (default)
+    A local :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` processes (spawned,
+    so heavy native libraries are never forked).
+``"dask"``
+    A Dask distributed cluster at ``scheduler`` (an address, or a ``Cluster``/``Client``
+    object), or a new ``LocalCluster`` of ``workers`` processes.
+``"serial"``
+    In this process, one case after another (debugging, tiny sweeps).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import datetime as dt
+import functools
+import importlib.metadata
+import json
+import logging
+import multiprocessing
+import os
+import platform
+import socket
+import subprocess
+import time
+import traceback
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tactile_opt.errors import ConfigError
+from tactile_opt.studies.cases import run_case
+from tactile_opt.studies.config import StudyConfig
+from tactile_opt.studies.plan import Case, plan
+from tactile_opt.studies.store import ResultStore
+
+__all__ = ["EXECUTORS", "SweepSummary", "execute_case", "provenance", "run_study"]
+
+logger = logging.getLogger(__name__)
+
+#: Executor names accepted by :func:`run_study`.
+EXECUTORS = ("process", "dask", "serial")
+
+#: Packages whose versions every row records.
+_PACKAGES = ("tactile_opt", "numpy", "scipy", "casadi", "cvxpy-base", "clarabel", "dask")
+
+CaseFunction = Callable[[Case], Mapping[str, Any]]
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What a sweep did.
+
+    Parameters
+    ----------
+    study : str
+        Study name.
+    total : int
+        Cases in the plan.
+    skipped : int
+        Cases already done in the store (``resume``).
+    done, failed : int
+        Cases run now that finished / failed.
+    wall_s : float
+        Wall time of the sweep [s].
+    failures : tuple of (str, str)
+        Id and last error line of every failed case.
+    """
+
+    study: str
+    total: int
+    skipped: int
+    done: int
+    failed: int
+    wall_s: float
+    failures: tuple[tuple[str, str], ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        """True when no case failed."""
+        return self.failed == 0
+
+    def describe(self) -> str:
+        """One line for the terminal."""
+        return (
+            f"{self.study}: {self.total} cases, {self.skipped} already done, {self.done} run, "
+            f"{self.failed} failed, {self.wall_s:.1f} s"
+        )
+
+
+def _now() -> str:
+    return dt.datetime.now(dt.UTC).isoformat(timespec="milliseconds")
+
+
+@functools.cache
+def provenance() -> dict[str, Any]:
+    """Package versions and the git commit of the running code (``git_commit`` None outside a
+    checkout; ``+dirty`` when the work tree has uncommitted changes)."""
+    versions: dict[str, Any] = {"python": platform.python_version()}
+    for name in _PACKAGES:
+        try:
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = None
+    here = Path(__file__).resolve().parent
+    commit = None
+    try:
+        sha = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10
+        )
+        if sha.returncode == 0:
+            commit = sha.stdout.strip()
+            dirty = subprocess.run(
+                ["git", "status", "--porcelain", "--untracked-files=no"],
+                cwd=here,
+                capture_output=True,
+                text=True,
+                timeout=10,
+            )
+            if dirty.returncode == 0 and dirty.stdout.strip():
+                commit += "+dirty"
+    except (OSError, subprocess.SubprocessError):
+        commit = None
+    return {"versions": versions, "git_commit": commit}
+
+
+def execute_case(case_fn: CaseFunction, case: Case) -> dict[str, Any]:
+    """Run ``case_fn(case)`` and package the outcome (never raises for an ``Exception``).
+
+    Returns
+    -------
+    dict
+        ``status`` (``"done"``/``"failed"``), ``metrics``, ``record``, ``timing``, ``error``
+        (traceback text), ``started_at``, ``finished_at``, ``wall_s``, ``host``, ``pid``.
+    """
+    started, tic = _now(), time.perf_counter()
+    out: dict[str, Any] = {"host": socket.gethostname(), "pid": os.getpid()}
+    try:
+        result = case_fn(case)
+        if not isinstance(result, Mapping) or not isinstance(result.get("metrics"), Mapping):
+            raise TypeError(
+                f"case function must return a mapping with a 'metrics' mapping, "
+                f"got {type(result).__name__}"
+            )
+        payload = {k: result.get(k) for k in ("metrics", "record", "timing")}
+        json.dumps(payload, allow_nan=True)  # refuse what the store could not hold
+        out.update(status="done", error=None, **payload)
+    except Exception:
+        out.update(status="failed", error=traceback.format_exc(), metrics={}, record=None)
+        out["timing"] = None
+    out.update(started_at=started, finished_at=_now(), wall_s=time.perf_counter() - tic)
+    return out
+
+
+def _crashed(exc: BaseException) -> dict[str, Any]:
+    text = "".join(traceback.format_exception(exc))
+    return {"status": "failed", "error": f"worker lost: {text}", "metrics": {}, "record": None}
+
+
+# -- executors ------------------------------------------------------------------------------
+def _serial(case_fn: CaseFunction, cases: Sequence[Case], **_: Any) -> Iterator[tuple]:
+    for case in cases:
+        yield case, execute_case(case_fn, case)
+
+
+def _process(case_fn: CaseFunction, cases: Sequence[Case], *, workers: int, **_: Any) -> Iterator:
+    ctx = multiprocessing.get_context("spawn")
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    try:
+        futures = {pool.submit(execute_case, case_fn, c): c for c in cases}
+        for fut in cf.as_completed(futures):
+            try:
+                outcome = fut.result()
+            except Exception as exc:  # a worker died (BrokenProcessPool) or pickling failed
+                outcome = _crashed(exc)
+            yield futures[fut], outcome
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _dask(
+    case_fn: CaseFunction, cases: Sequence[Case], *, workers: int, scheduler: Any, **_: Any
+) -> Iterator[tuple]:
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError as exc:  # pragma: no cover - dask is a dependency
+        raise ConfigError(f"executor 'dask' needs dask[distributed]: {exc}") from None
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
+        client = Client(cluster)
+    elif isinstance(scheduler, Client):
+        client = scheduler
+    else:
+        client = Client(scheduler)
+    try:
+        futures = [client.submit(execute_case, case_fn, c, pure=False) for c in cases]
+        index = {f.key: c for f, c in zip(futures, cases, strict=True)}
+        for fut in as_completed(futures):
+            try:
+                outcome = fut.result()
+            except Exception as exc:  # the worker died or the task could not be run
+                outcome = _crashed(exc)
+            yield index[fut.key], outcome
+            fut.release()
+    finally:
+        if client is not scheduler:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+_EXECUTORS = {"process": _process, "dask": _dask, "serial": _serial}
+
+
+def _check_resume(store: ResultStore, cases: Sequence[Case], resume: bool) -> dict[str, str]:
+    ids = [c.id for c in cases]
+    stored = store.stored_configs(ids)
+    if stored and not resume:
+        raise ConfigError(
+            f"store {store.path} already holds {len(stored)} of the {len(ids)} cases of study "
+            f"{cases[0].study!r}; resume it (resume=True, --resume) or use another store"
+        )
+    for c in cases:
+        old = stored.get(c.id)
+        if old is not None and old != c.to_dict():
+            diff = sorted(k for k in set(old) | set(c.to_dict()) if old.get(k) != c.to_dict()[k])
+            raise ConfigError(
+                f"store {store.path}: case {c.id} was stored with different settings "
+                f"({', '.join(diff)}); use another store for a changed study"
+            )
+    return store.statuses(cases[0].study) if stored else {}
+
+
+def run_study(
+    study: StudyConfig | Sequence[Case],
+    store: ResultStore | str | Path,
+    *,
+    workers: int = 1,
+    executor: str = "process",
+    scheduler: Any = None,
+    resume: bool = False,
+    retry_failed: bool = True,
+    case_fn: CaseFunction = run_case,
+    progress: bool = False,
+) -> SweepSummary:
+    """Run a study's pending cases and store every result.
+
+    Parameters
+    ----------
+    study : StudyConfig or sequence of Case
+        The study (planned here) or an explicit plan.
+    store : ResultStore or path
+        Where results go (a path is opened and closed here).
+    workers : int
+        Worker processes (``process``; ``dask`` without a scheduler).
+    executor : {"process", "dask", "serial"}
+    scheduler : str or distributed.Client or Cluster, optional
+        Dask scheduler address or object (``dask`` only).
+    resume : bool
+        Skip the cases already ``'done'`` in the store; without it a store that already holds
+        cases of the study is refused (nothing is overwritten).
+    retry_failed : bool
+        With ``resume``, run the ``'failed'`` cases again.
+    case_fn : callable
+        ``case_fn(case) -> {"metrics": {...}, "record": {...}?, "timing": {...}?}``, top level
+        (picklable) for the process and Dask executors. Default :func:`run_case`.
+    progress : bool
+        Show a tqdm progress bar with ETA on stderr.
+
+    Returns
+    -------
+    SweepSummary
+
+    Raises
+    ------
+    ConfigError
+        Before any case runs: a bad executor or worker count, a store holding the study without
+        ``resume``, or stored cases whose settings differ from the plan.
+    """
+    if executor not in EXECUTORS:
+        raise ConfigError(f"unknown executor {executor!r}; valid: {', '.join(EXECUTORS)}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"workers must be an integer >= 1, got {workers!r}")
+    if scheduler is not None and executor != "dask":
+        raise ConfigError("scheduler is only used by executor 'dask'")
+    if isinstance(study, StudyConfig):
+        config: Mapping[str, Any] | None = study.to_dict()
+        cases: Sequence[Case] = plan(study)
+    else:
+        config, cases = None, list(study)
+        if not cases or not all(isinstance(c, Case) for c in cases):
+            raise ConfigError("run_study needs a StudyConfig or a non-empty sequence of Case")
+    names = {c.study for c in cases}
+    if len(names) != 1:
+        raise ConfigError(f"a sweep runs one study at a time, got {sorted(names)}")
+    (name,) = names
+    owned = not isinstance(store, ResultStore)
+    db = ResultStore(store) if owned else store
+    try:
+        return _sweep(
+            name, config, cases, db, executor=executor, workers=workers, scheduler=scheduler,
+            resume=resume, retry_failed=retry_failed, case_fn=case_fn, progress=progress,
+        )  # fmt: skip
+    finally:
+        if owned:
+            db.close()
+
+
+def _sweep(
+    name: str,
+    config: Mapping[str, Any] | None,
+    cases: Sequence[Case],
+    db: ResultStore,
+    *,
+    executor: str,
+    workers: int,
+    scheduler: Any,
+    resume: bool,
+    retry_failed: bool,
+    case_fn: CaseFunction,
+    progress: bool,
+) -> SweepSummary:
+    statuses = _check_resume(db, cases, resume)
+    finished = {"done"} if retry_failed else {"done", "failed"}
+    pending = [c for c in cases if statuses.get(c.id) not in finished]
+    skipped = len(cases) - len(pending)
+    prov = provenance()
+    if config is not None:
+        db.put_study(name, config, _now())
+    logger.info("%s: %d cases, %d pending (%s)", name, len(cases), len(pending), executor)
+    tic = time.perf_counter()
+    done = failed = 0
+    failures: list[tuple[str, str]] = []
+    bar = _progress_bar(len(pending), name, enabled=progress and bool(pending))
+    try:
+        if pending:
+            run = _EXECUTORS[executor]
+            for case, out in run(case_fn, pending, workers=workers, scheduler=scheduler):
+                db.put(
+                    case,
+                    status=out["status"],
+                    metrics=out.get("metrics"),
+                    record=out.get("record"),
+                    error=out.get("error"),
+                    started_at=out.get("started_at"),
+                    finished_at=out.get("finished_at"),
+                    wall_s=out.get("wall_s"),
+                    timing=out.get("timing"),
+                    host=out.get("host"),
+                    pid=out.get("pid"),
+                    versions=prov["versions"],
+                    git_commit=prov["git_commit"],
+                )
+                if out["status"] == "done":
+                    done += 1
+                else:
+                    failed += 1
+                    last = (out.get("error") or "").strip().splitlines() or ["?"]
+                    failures.append((case.id, last[-1]))
+                    logger.warning("case %s failed: %s", case.id, last[-1])
+                if bar is not None:
+                    bar.set_postfix(failed=failed, refresh=False)
+                    bar.update()
+    finally:
+        if bar is not None:
+            bar.close()
+    summary = SweepSummary(
+        name, len(cases), skipped, done, failed, time.perf_counter() - tic, tuple(failures)
+    )
+    logger.info("%s", summary.describe())
+    return summary
+
+
+def _progress_bar(total: int, name: str, *, enabled: bool) -> Any:
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="case", desc=name, dynamic_ncols=True)
+

@@ -1,0 +1,376 @@
+"""The results store: one SQLite file (WAL mode), one row per case.
+
+Each row holds the case's id and full config (JSON), its status (``'done'`` or ``'failed'``),
+metrics and record (JSON), the error text of a failed case, timing, the package versions and
+the git commit that produced it. Every write is one transaction keyed by the case id, so a sweep
+killed at any moment leaves only whole rows and never two rows for one case. A ``manifest`` table
+records the schema version; a ``studies`` table the config of every study run into the store.
+Figures and reports read the store only.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sqlite3
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tactile_opt.errors import ConfigError
+from tactile_opt.studies.plan import Case
+
+__all__ = ["SCHEMA_VERSION", "ResultStore", "StoredCase"]
+
+#: Version of the table layout (stored in the manifest; a store of another version is refused).
+SCHEMA_VERSION = "1"
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS manifest (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS studies (
+    name TEXT PRIMARY KEY, config TEXT NOT NULL, updated_at TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS cases (
+    id TEXT PRIMARY KEY,
+    study TEXT NOT NULL,
+    env TEXT NOT NULL,
+    strategy TEXT NOT NULL,
+    noise REAL NOT NULL,
+    irregularity REAL NOT NULL,
+    eccentricity REAL NOT NULL,
+    trial INTEGER NOT NULL,
+    seed INTEGER NOT NULL,
+    config TEXT NOT NULL,
+    status TEXT NOT NULL CHECK (status IN ('done', 'failed')),
+    metrics TEXT,
+    record TEXT,
+    error TEXT,
+    started_at TEXT,
+    finished_at TEXT,
+    wall_s REAL,
+    timing TEXT,
+    host TEXT,
+    pid INTEGER,
+    versions TEXT,
+    git_commit TEXT
+);
+CREATE INDEX IF NOT EXISTS cases_study ON cases (study, status);
+"""
+
+#: Columns exported to CSV (metrics are flattened into ``metric.<name>`` columns).
+_CSV_COLUMNS = (
+    "id",
+    "study",
+    "env",
+    "strategy",
+    "noise",
+    "irregularity",
+    "eccentricity",
+    "trial",
+    "seed",
+    "status",
+    "error",
+    "started_at",
+    "finished_at",
+    "wall_s",
+    "git_commit",
+)
+
+
+@dataclass(frozen=True)
+class StoredCase:
+    """One row of the store, decoded.
+
+    Parameters
+    ----------
+    case : Case
+        The case (rebuilt from its stored config).
+    status : {"done", "failed"}
+    metrics : dict
+        The case function's metrics (empty for a failed case).
+    record : dict or None
+        Extra per-run data (touch points, final map) when the case function gave it.
+    error : str or None
+        Error text of a failed case (a traceback).
+    started_at, finished_at : str or None
+        ISO 8601 UTC times.
+    wall_s : float or None
+        Wall time of the case [s].
+    timing : dict
+        Timing figures (compute times) [s].
+    host : str or None
+    pid : int or None
+    versions : dict
+        Package versions.
+    git_commit : str or None
+    """
+
+    case: Case
+    status: str
+    metrics: dict[str, Any]
+    record: dict[str, Any] | None
+    error: str | None
+    started_at: str | None
+    finished_at: str | None
+    wall_s: float | None
+    timing: dict[str, Any]
+    host: str | None
+    pid: int | None
+    versions: dict[str, Any]
+    git_commit: str | None
+
+    @property
+    def id(self) -> str:
+        """The case id."""
+        return self.case.id
+
+
+def _dumps(value: Any) -> str | None:
+    return None if value is None else json.dumps(value, sort_keys=True, allow_nan=True)
+
+
+class ResultStore:
+    """A SQLite results store (open with ``ResultStore(path)``; use as a context manager).
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.sqlite`` file (created with its parent folder if missing).
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self._conn = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
+            self._conn.execute("PRAGMA journal_mode=WAL")
+            self._conn.execute("PRAGMA synchronous=FULL")
+            self._conn.executescript(_SCHEMA)
+            version = self._conn.execute(
+                "SELECT value FROM manifest WHERE key = 'schema_version'"
+            ).fetchone()
+        except sqlite3.DatabaseError as exc:
+            raise ConfigError(f"store {self.path}: not a results store ({exc})") from None
+        if version is None:
+            with self._transaction():
+                self._conn.execute(
+                    "INSERT OR IGNORE INTO manifest VALUES ('schema_version', ?)",
+                    (SCHEMA_VERSION,),
+                )
+                self._conn.execute(
+                    "INSERT OR IGNORE INTO manifest VALUES ('format', 'tactile_opt results store')"
+                )
+        elif version[0] != SCHEMA_VERSION:
+            raise ConfigError(
+                f"store {self.path}: schema version {version[0]}, this toolkit writes "
+                f"{SCHEMA_VERSION}"
+            )
+
+    # -- plumbing -------------------------------------------------------------------------
+    def _transaction(self) -> sqlite3.Connection:
+        return _Transaction(self._conn)  # type: ignore[return-value]
+
+    def close(self) -> None:
+        """Close the connection."""
+        self._conn.close()
+
+    def __enter__(self) -> ResultStore:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def journal_mode(self) -> str:
+        """SQLite journal mode (``"wal"``)."""
+        return str(self._conn.execute("PRAGMA journal_mode").fetchone()[0])
+
+    # -- writing --------------------------------------------------------------------------
+    def put_study(self, name: str, config: Mapping[str, Any], updated_at: str) -> None:
+        """Record (or update) the config of a study."""
+        with self._transaction():
+            self._conn.execute(
+                "INSERT INTO studies VALUES (?, ?, ?) ON CONFLICT(name) DO UPDATE SET "
+                "config = excluded.config, updated_at = excluded.updated_at",
+                (name, _dumps(dict(config)), updated_at),
+            )
+
+    def put(
+        self,
+        case: Case,
+        *,
+        status: str,
+        metrics: Mapping[str, Any] | None = None,
+        record: Mapping[str, Any] | None = None,
+        error: str | None = None,
+        started_at: str | None = None,
+        finished_at: str | None = None,
+        wall_s: float | None = None,
+        timing: Mapping[str, Any] | None = None,
+        host: str | None = None,
+        pid: int | None = None,
+        versions: Mapping[str, Any] | None = None,
+        git_commit: str | None = None,
+    ) -> None:
+        """Write the row of ``case`` in one transaction (replacing an earlier row of that id)."""
+        if status not in ("done", "failed"):
+            raise ConfigError(f"store: status must be 'done' or 'failed', got {status!r}")
+        row = (
+            case.id,
+            case.study,
+            case.env,
+            case.strategy,
+            case.noise,
+            case.irregularity,
+            case.eccentricity,
+            case.trial,
+            case.seed,
+            _dumps(case.to_dict()),
+            status,
+            _dumps(dict(metrics or {})),
+            _dumps(None if record is None else dict(record)),
+            error,
+            started_at,
+            finished_at,
+            wall_s,
+            _dumps(dict(timing or {})),
+            host,
+            pid,
+            _dumps(dict(versions or {})),
+            git_commit,
+        )
+        marks = ", ".join("?" * len(row))
+        with self._transaction():
+            self._conn.execute(f"INSERT OR REPLACE INTO cases VALUES ({marks})", row)
+
+    # -- reading --------------------------------------------------------------------------
+    def study_config(self, name: str) -> dict[str, Any] | None:
+        """The stored config of study ``name`` (None if never run here)."""
+        row = self._conn.execute("SELECT config FROM studies WHERE name = ?", (name,)).fetchone()
+        return None if row is None else json.loads(row[0])
+
+    def studies(self) -> list[str]:
+        """Names of the studies with rows in the store."""
+        rows = self._conn.execute("SELECT DISTINCT study FROM cases ORDER BY study").fetchall()
+        return [r[0] for r in rows]
+
+    def count(self, study: str | None = None, status: str | None = None) -> int:
+        """Number of rows (of a study, of a status)."""
+        sql, args = self._where(study, status)
+        return int(self._conn.execute(f"SELECT COUNT(*) FROM cases{sql}", args).fetchone()[0])
+
+    def statuses(self, study: str | None = None) -> dict[str, str]:
+        """Status by case id."""
+        sql, args = self._where(study, None)
+        rows = self._conn.execute(f"SELECT id, status FROM cases{sql}", args).fetchall()
+        return dict(rows)
+
+    def stored_configs(self, ids: list[str]) -> dict[str, dict[str, Any]]:
+        """Stored case config by id, for those of ``ids`` present."""
+        out: dict[str, dict[str, Any]] = {}
+        for i in range(0, len(ids), 500):
+            chunk = ids[i : i + 500]
+            marks = ", ".join("?" * len(chunk))
+            rows = self._conn.execute(
+                f"SELECT id, config FROM cases WHERE id IN ({marks})", chunk
+            ).fetchall()
+            out.update({k: json.loads(v) for k, v in rows})
+        return out
+
+    def rows(
+        self, study: str | None = None, status: str | None = None, *, with_record: bool = False
+    ) -> list[StoredCase]:
+        """Decoded rows in id order."""
+        return list(self.iter_rows(study, status, with_record=with_record))
+
+    def iter_rows(
+        self,
+        study: str | None = None,
+        status: str | None = None,
+        *,
+        with_record: bool = False,
+        case_id: str | None = None,
+    ) -> Iterator[StoredCase]:
+        """Decoded rows in id order (lazily)."""
+        sql, args = self._where(study, status, case_id)
+        record = "record" if with_record else "NULL"
+        cur = self._conn.execute(
+            f"SELECT config, status, metrics, {record}, error, started_at, finished_at, wall_s, "
+            f"timing, host, pid, versions, git_commit FROM cases{sql} ORDER BY id",
+            args,
+        )
+        for row in cur:
+            yield StoredCase(
+                case=Case.from_dict(json.loads(row[0])),
+                status=row[1],
+                metrics=json.loads(row[2]) if row[2] else {},
+                record=json.loads(row[3]) if row[3] else None,
+                error=row[4],
+                started_at=row[5],
+                finished_at=row[6],
+                wall_s=row[7],
+                timing=json.loads(row[8]) if row[8] else {},
+                host=row[9],
+                pid=row[10],
+                versions=json.loads(row[11]) if row[11] else {},
+                git_commit=row[12],
+            )
+
+    def get(self, case_id: str, *, with_record: bool = True) -> StoredCase | None:
+        """The row of one case (None if absent)."""
+        return next(self.iter_rows(with_record=with_record, case_id=case_id), None)
+
+    @staticmethod
+    def _where(
+        study: str | None, status: str | None, case_id: str | None = None
+    ) -> tuple[str, list[Any]]:
+        clauses, args = [], []
+        if case_id is not None:
+            clauses.append("id = ?")
+            args.append(case_id)
+        if study is not None:
+            clauses.append("study = ?")
+            args.append(study)
+        if status is not None:
+            clauses.append("status = ?")
+            args.append(status)
+        return (" WHERE " + " AND ".join(clauses) if clauses else ""), args
+
+    # -- export ---------------------------------------------------------------------------
+    def export_csv(self, path: str | Path, study: str | None = None) -> Path:
+        """Write the rows (scalar metrics flattened to ``metric.NAME`` columns) to a CSV file."""
+        rows = self.rows(study)
+        names: list[str] = []
+        for r in rows:
+            for k, v in r.metrics.items():
+                if not isinstance(v, dict | list) and f"metric.{k}" not in names:
+                    names.append(f"metric.{k}")
+        out = Path(path)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        with out.open("w", newline="", encoding="utf-8") as fh:
+            writer = csv.writer(fh)
+            writer.writerow([*_CSV_COLUMNS, *names])
+            for r in rows:
+                c = r.case
+                base = [
+                    c.id, c.study, c.env, c.strategy, c.noise, c.irregularity, c.eccentricity,
+                    c.trial, c.seed, r.status, r.error, r.started_at, r.finished_at, r.wall_s,
+                    r.git_commit,
+                ]  # fmt: skip
+                writer.writerow([*base, *(r.metrics.get(n[7:], "") for n in names)])
+        return out
+
+
+class _Transaction:
+    """``BEGIN IMMEDIATE`` … ``COMMIT`` (``ROLLBACK`` on error) on an autocommit connection."""
+
+    def __init__(self, conn: sqlite3.Connection) -> None:
+        self.conn = conn
+
+    def __enter__(self) -> sqlite3.Connection:
+        self.conn.execute("BEGIN IMMEDIATE")
+        return self.conn
+
+    def __exit__(self, exc_type: object, *rest: object) -> None:
+        self.conn.execute("ROLLBACK" if exc_type is not None else "COMMIT")
