@@ -170,13 +170,10 @@ def run_case(case: Case) -> dict[str, Any]:
         metrics["elliptic_wall"] = label
         metrics["cylinder_identified"] = bool(walls[label]["identified"])
     full = record.to_dict(include_path=False)
-    stored = {
-        k: full[k] for k in ("touch_points", "true_points", "touch_labels", "primitives")
-    }
+    stored = {k: full[k] for k in ("touch_points", "true_points", "touch_labels", "primitives")}
     ct = np.asarray(record.compute_times)
     timing = {
         "median_compute_s": median_compute,
         "total_compute_s": float(ct.sum()) if ct.size else 0.0,
     }
     return {"metrics": metrics, "record": stored, "timing": timing}
-

@@ -140,9 +140,7 @@ class StudyConfig:
         from tactile_opt.exploration.registry import STRATEGIES
 
         name = self.name
-        if not isinstance(name, str) or not name or not all(
-            c.isalnum() or c in "-_" for c in name
-        ):
+        if not isinstance(name, str) or not name or not all(c.isalnum() or c in "-_" for c in name):
             raise ConfigError(
                 f"StudyConfig.name must be a non-empty name of letters, digits, '-' and '_', "
                 f"got {name!r}"

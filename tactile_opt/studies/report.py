@@ -143,8 +143,10 @@ def _pm(mean: float, sd: float, fmt: str = ".1f") -> str:
 def _rate(g: dict[str, Any]) -> str:
     if not g["n"]:
         return "–"
-    return f"{g['successes']}/{g['n']} ({100 * g['rate']:.0f} %, CI {100 * g['rate_lo']:.0f}–" \
+    return (
+        f"{g['successes']}/{g['n']} ({100 * g['rate']:.0f} %, CI {100 * g['rate_lo']:.0f}–"
         f"{100 * g['rate_hi']:.0f} %)"
+    )
 
 
 def _fig5_md(groups: list[dict[str, Any]]) -> str:

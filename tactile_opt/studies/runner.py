@@ -384,4 +384,3 @@ def _progress_bar(total: int, name: str, *, enabled: bool) -> Any:
     from tqdm import tqdm
 
     return tqdm(total=total, unit="case", desc=name, dynamic_ncols=True)
-
