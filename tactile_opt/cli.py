@@ -16,7 +16,7 @@ import numpy as np
 
 from tactile_opt.errors import TactileOptError
 
-__all__ = ["main"]
+__all__ = ["main", "study_script"]
 
 log = logging.getLogger("tactile_opt")
 
@@ -221,6 +221,100 @@ def _cmd_explore(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Default results store and figure folder of ``study``, ``figures`` and ``reproduce``.
+DEFAULT_STORE = "results/studies.sqlite"
+DEFAULT_FIGURES = "paper/figures"
+#: The order ``study all`` runs the paper's studies in.
+ALL_STUDIES = ("fig5", "irregular", "eccentricity", "table1")
+
+
+def _study_configs(args: argparse.Namespace) -> list:
+    from tactile_opt.studies import get_study
+
+    names = ALL_STUDIES if args.name in ("all", "reproduce") else (args.name,)
+    configs = []
+    for name in names:
+        config = get_study(name)
+        changes = {}
+        if args.trials is not None:
+            changes["trials"] = args.trials
+        if args.max_touches is not None:
+            changes["max_touches"] = args.max_touches
+        configs.append(config.replace(**changes) if changes else config)
+    return configs
+
+
+def _cmd_study(args: argparse.Namespace) -> int:
+    from tactile_opt.studies import ResultStore, plan, run_study
+
+    configs = _study_configs(args)
+    for config in configs:  # every config and plan is checked before any case runs
+        plan(config)
+    failed = 0
+    with ResultStore(args.store) as store:
+        for config in configs:
+            summary = run_study(
+                config,
+                store,
+                workers=args.workers,
+                executor=args.executor,
+                scheduler=args.scheduler,
+                resume=args.resume,
+                progress=sys.stderr.isatty() and not args.quiet,
+            )
+            print(summary.describe())
+            for case_id, error in summary.failures:
+                print(f"  failed: {case_id}: {error}")
+            failed += summary.failed
+        if args.csv:
+            store.export_csv(args.csv)
+            print(f"CSV written to {args.csv}")
+    print(f"results in {args.store}")
+    if getattr(args, "out", None):
+        _write_figures(args.store, args.out)
+    return 1 if failed else 0
+
+
+def _write_figures(store: str, out: str) -> None:
+    from tactile_opt.studies import ResultStore, make_figures
+
+    with ResultStore(store) as db:
+        for path in make_figures(db, out):
+            print(f"wrote {path}")
+
+
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    if not Path(args.store).is_file():
+        print(f"tactile-opt: error: no results store {args.store}", file=sys.stderr)
+        return 2
+    _write_figures(args.store, args.out)
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    args.name = "all"
+    return _cmd_study(args)
+
+
+def _add_sweep_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--trials", type=int, default=None, help="trials per case (default: study's)")
+    p.add_argument("--max-touches", type=int, default=None, help="override the touch limit")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument(
+        "--executor",
+        choices=["process", "dask", "serial"],
+        default="process",
+        help="local process pool (default), Dask distributed, or in-process",
+    )
+    p.add_argument("--scheduler", default=None, help="Dask scheduler ADDRESS (--executor dask)")
+    p.add_argument("--resume", action="store_true", help="skip the cases already done")
+    p.add_argument("--store", default=DEFAULT_STORE, help=f"SQLite store (default {DEFAULT_STORE})")
+    p.add_argument("--csv", default=None, help="also export the whole store to this CSV file")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+
 def _parser() -> argparse.ArgumentParser:
     from tactile_opt import __version__
 
@@ -309,6 +403,23 @@ def _parser() -> argparse.ArgumentParser:
     px.add_argument("--json", action="store_true", help="print one JSON object")
     px.add_argument("--figure", help="write a Figure 8-style 3-D picture (PNG) here")
     px.set_defaults(func=_cmd_explore)
+
+    ps = sub.add_parser("study", help="run a study sweep into the results store")
+    ps.add_argument("name", help="fig5 | irregular | eccentricity | table1 | all | FILE.toml")
+    _add_sweep_options(ps)
+    ps.set_defaults(func=_cmd_study, out=None)
+
+    pr = sub.add_parser(
+        "reproduce", help="run all four paper studies, then draw the figures and tables"
+    )
+    _add_sweep_options(pr)
+    pr.add_argument("--out", default=DEFAULT_FIGURES, help=f"figure folder ({DEFAULT_FIGURES})")
+    pr.set_defaults(func=_cmd_reproduce)
+
+    pf = sub.add_parser("figures", help="draw the study figures and tables from the store")
+    pf.add_argument("--store", default=DEFAULT_STORE, help=f"SQLite store ({DEFAULT_STORE})")
+    pf.add_argument("--out", default=DEFAULT_FIGURES, help=f"output folder ({DEFAULT_FIGURES})")
+    pf.set_defaults(func=_cmd_figures)
     return p
 
 
@@ -327,6 +438,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except TactileOptError as exc:
         print(f"tactile-opt: error: {exc}", file=sys.stderr)
         return 2
+
+
+def study_script(name: str, argv: Sequence[str] | None = None) -> int:
+    """``python studies/NAME.py [options]``: the same as ``tactile-opt study NAME [options]``."""
+    rest = list(sys.argv[1:] if argv is None else argv)
+    return main(["study", name, *rest])
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,9 +1,10 @@
 """The plan of a study: the product of its parameter lists, one :class:`Case` per run.
 
 Every case has a readable id (``fig5/junction/best-cone/noise=0.001/irr=0/ecc=0/trial=07``)
-and its own seed, spawned from the study's base seed with
-``numpy.random.SeedSequence(seed).spawn(n)`` in plan order, so a case's result depends on the
-case alone, not on which worker ran it or in which order.
+and its own seed, spawned from the study's base seed: ``SeedSequence(seed).spawn(n)`` gives one
+stream per parameter combination, and each stream spawns one child per trial. A case's result
+depends on the case alone, not on which worker ran it or in which order, and raising ``trials``
+later keeps the seeds of the trials already run (so ``--resume`` extends a study).
 """
 
 from __future__ import annotations
@@ -105,10 +106,11 @@ def plan(config: StudyConfig, *, check: bool = True) -> tuple[Case, ...]:
             config.noises,
             config.irregularities,
             config.eccentricities,
-            range(config.trials),
         )
     )
-    seeds = np.random.SeedSequence(config.seed).spawn(len(combos))
+    # one child per parameter combination, one grandchild per trial: more trials later keep
+    # the seeds (and so the stored results) of the earlier ones
+    streams = np.random.SeedSequence(config.seed).spawn(len(combos))
     cases = tuple(
         Case(
             study=config.name,
@@ -126,7 +128,8 @@ def plan(config: StudyConfig, *, check: bool = True) -> tuple[Case, ...]:
             correlation_length=config.correlation_length,
             elliptic_wall=config.elliptic_wall,
         )
-        for (env, strategy, noise, irr, ecc, trial), ss in zip(combos, seeds, strict=True)
+        for (env, strategy, noise, irr, ecc), stream in zip(combos, streams, strict=True)
+        for trial, ss in enumerate(stream.spawn(config.trials))
     )
     ids = [c.id for c in cases]
     if len(set(ids)) != len(ids):
