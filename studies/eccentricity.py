@@ -1,8 +1,12 @@
-"""Best Cone in the generic shape with an elliptic body (eccentricity 0 to 0.8): fraction identified as the mean-radius cylinder.
+"""Elliptic body of the generic shape: fraction identified as a cylinder.
 
-Run python studies/eccentricity.py [--trials N] [--workers N] [--resume] [--store PATH], the same as
-``tactile-opt study eccentricity ...``; draw its figures with ``tactile-opt figures``. The study's
-config is ``tactile_opt.studies.STUDIES["eccentricity"]``.
+Eccentricity 0 to 0.8, 20 trials per level; a run counts when the body is matched by the
+circular cylinder of the ellipse's mean radius within 1 % (paper: 90 % at e = 0.5).
+
+Run ``python studies/eccentricity.py [--trials N] [--workers N] [--resume] [--store PATH]``,
+the same as
+``tactile-opt study eccentricity ...``; draw the figures with ``tactile-opt figures``. The config is
+``tactile_opt.studies.STUDIES["eccentricity"]``.
 """
 
 from tactile_opt.cli import study_script

@@ -1,8 +1,12 @@
-"""Best Cone on junction walls perturbed by 0.1, 1, 2, 3, 5 % of the radius: touches and convergence rate.
+"""Best Cone on irregular junction walls: touches and convergence rate.
 
-Run python studies/irregular.py [--trials N] [--workers N] [--resume] [--store PATH], the same as
-``tactile-opt study irregular ...``; draw its figures with ``tactile-opt figures``. The study's
-config is ``tactile_opt.studies.STUDIES["irregular"]``.
+Walls perturbed by 0.1, 1, 2, 3, 5 % of the radius, 20 trials per level (paper: 39 / 51 / 59
+touches at 0.1 / 1 / 2 %, always converges up to 2 %).
+
+Run ``python studies/irregular.py [--trials N] [--workers N] [--resume] [--store PATH]``,
+the same as
+``tactile-opt study irregular ...``; draw the figures with ``tactile-opt figures``. The config is
+``tactile_opt.studies.STUDIES["irregular"]``.
 """
 
 from tactile_opt.cli import study_script

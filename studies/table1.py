@@ -1,8 +1,12 @@
-"""Table I: the laboratory junction, stop when both radii are within 2 %: touches, distance and time of USD, Best Cone and Semi-random.
+"""Table I: the laboratory junction, stop when both radii are within 2 %.
 
-Run python studies/table1.py [--trials N] [--workers N] [--resume] [--store PATH], the same as
-``tactile-opt study table1 ...``; draw its figures with ``tactile-opt figures``. The study's
-config is ``tactile_opt.studies.STUDIES["table1"]``.
+Touches, distance and time of USD, Best Cone and Semi-random, 10 trials each (paper: 68 /
+8.1 m / 311 s; 29 / 4.5 m / 180 s; 67 / 8.9 m / 382 s).
+
+Run ``python studies/table1.py [--trials N] [--workers N] [--resume] [--store PATH]``,
+the same as
+``tactile-opt study table1 ...``; draw the figures with ``tactile-opt figures``. The config is
+``tactile_opt.studies.STUDIES["table1"]``.
 """
 
 from tactile_opt.cli import study_script
