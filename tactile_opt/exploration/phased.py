@@ -32,7 +32,15 @@ from tactile_opt.exploration.motions import Line, Motion
 from tactile_opt.exploration.strategy import Outcome, Strategy, View
 from tactile_opt.exploration.usd import UsdLattice
 
-__all__ = ["PhasedStrategy"]
+__all__ = ["DEFAULT_SPACING", "DEFAULT_USD_POINTS", "PhasedStrategy"]
+
+#: USD lattice spacing [m]. Measured (10 seeds, junction, Best Cone, 1 mm noise): 0.06 m took
+#: 126 touches (9/10 identified), 0.08 m 76 touches (10/10), 0.10 m 78 touches (10/10): wider
+#: patches pin down a bore's radius sooner, until the lattice no longer fits the surface.
+DEFAULT_SPACING = 0.08
+#: Most USD vertices on one surface before jumping anyway (20: 76 touches in the junction,
+#: 40: 106; a primitive not identified by then is usually helped more by a jump elsewhere).
+DEFAULT_USD_POINTS = 20
 
 
 class PhasedStrategy(Strategy):
@@ -56,8 +64,8 @@ class PhasedStrategy(Strategy):
         self,
         *,
         rng: np.random.Generator,
-        spacing: float = 0.05,
-        max_usd_points: int = 40,
+        spacing: float = DEFAULT_SPACING,
+        max_usd_points: int = DEFAULT_USD_POINTS,
         jump_after_usd: bool = True,
     ) -> None:
         super().__init__(rng=rng)

@@ -23,7 +23,7 @@ import numpy as np
 from tactile_opt._validation import FloatArray
 from tactile_opt.exploration.best_cone import AllowedCone, BestConeSolver
 from tactile_opt.exploration.motions import Line, Motion
-from tactile_opt.exploration.phased import PhasedStrategy
+from tactile_opt.exploration.phased import DEFAULT_SPACING, DEFAULT_USD_POINTS, PhasedStrategy
 from tactile_opt.exploration.strategy import Outcome, Strategy, View
 
 __all__ = ["BestConeSearch", "RandomSearch", "SemiRandomSearch", "UsdSearch"]
@@ -52,7 +52,11 @@ class UsdSearch(PhasedStrategy):
     name = "usd"
 
     def __init__(
-        self, *, rng: np.random.Generator, spacing: float = 0.05, max_usd_points: int = 400
+        self,
+        *,
+        rng: np.random.Generator,
+        spacing: float = DEFAULT_SPACING,
+        max_usd_points: int = 400,
     ) -> None:
         super().__init__(
             rng=rng, spacing=spacing, max_usd_points=max_usd_points, jump_after_usd=False
@@ -97,8 +101,8 @@ class BestConeSearch(PhasedStrategy):
         self,
         *,
         rng: np.random.Generator,
-        spacing: float = 0.05,
-        max_usd_points: int = 40,
+        spacing: float = DEFAULT_SPACING,
+        max_usd_points: int = DEFAULT_USD_POINTS,
         allowed_half_angle: float | None = 1.3962634015954636,
         min_travel: float = 0.02,
         inward_half_angle: float = 1.0,
