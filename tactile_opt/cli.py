@@ -438,6 +438,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except TactileOptError as exc:
         print(f"tactile-opt: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # e.g. piped into `head`: not an error of ours
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
 
 
 def study_script(name: str, argv: Sequence[str] | None = None) -> int:

@@ -96,7 +96,7 @@ class PhasedStrategy(Strategy):
             if self._usd_done(view):
                 self.phase = "jump"
             else:
-                path = self.lattice.next_path()
+                path = self.lattice.next_path(view.workspace)
                 if path is not None:
                     self._last_path_kind = "usd"
                     return path

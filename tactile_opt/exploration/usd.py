@@ -29,6 +29,7 @@ import numpy as np
 from tactile_opt._validation import FloatArray
 from tactile_opt.exploration.motions import Arc, Motion, MoveTo
 from tactile_opt.geometry.frames import orthonormal_frame
+from tactile_opt.probing.workspace import Workspace
 
 __all__ = ["UsdLattice"]
 
@@ -113,21 +114,32 @@ class UsdLattice:
         self.map_index[0] = index
 
     # -- planning ----------------------------------------------------------------------------
-    def next_path(self) -> list[Motion] | None:
-        """The motions probing the next lattice vertex, or None when exhausted."""
-        if self.exhausted:
-            return None
-        if self.n_vertices == 1:
-            return self._plan_second()
-        if self.n_vertices == 2 and not self.frontier:
-            # the first edge: one side now, the other side later from the frontier
-            self._attempts_left -= 1
-            return self._plan_edge(0, 1, -1)
-        while self.frontier:
-            i, j, k = self.frontier.popleft()
-            if self._closed(i, j, k):
+    def next_path(self, workspace: Workspace | None = None) -> list[Motion] | None:
+        """The motions probing the next lattice vertex, or None when exhausted.
+
+        With ``workspace``, edges whose arc would start outside it are skipped (counted as
+        failed) instead of being tried.
+        """
+        while not self.exhausted:
+            if self.n_vertices == 1:
+                plan = self._plan_second()
+            elif self.n_vertices == 2 and not self.frontier:
+                # the first edge: one side now, the other side later from the frontier
+                self._attempts_left -= 1
+                plan = self._plan_edge(0, 1, -1)
+            else:
+                i, j, k = self.frontier.popleft()
+                if self._closed(i, j, k):
+                    continue
+                plan = self._plan_edge(i, j, k)
+            if plan is None:
                 continue
-            return self._plan_edge(i, j, k)
+            start = plan[0].target  # type: ignore[union-attr]
+            if workspace is not None and not workspace.contains(start[None, :])[0]:
+                self._pending = None
+                self.failed_edges += 1
+                continue
+            return plan
         return None
 
     def _plan_second(self) -> list[Motion]:
@@ -174,7 +186,7 @@ class UsdLattice:
         mid, a, h, f, away = self._edge_geometry(i, j, k)
         if a is None or f is None:
             self.failed_edges += 1
-            return self.next_path()
+            return None
         start = mid + h * f
         axis = a
         if away is not None:
