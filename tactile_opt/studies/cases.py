@@ -98,6 +98,32 @@ def build_environment(case: Case) -> Environment:
     return env
 
 
+def map_sigma(case: Case, env: Environment) -> float:
+    """The noise level the map is told [m]: the touch noise combined with the walls' expected
+    deviation from ideal primitives.
+
+    ``sqrt(noise² + Σ dev²)`` with, for irregular walls, ``dev = irregularity × r`` (r the
+    largest wall radius) and, for an elliptic bore, ``dev = (a - b) / (2√2)``, the rms distance
+    of the ellipse from its mean circle. A robot mapping a rough bore is configured with the
+    roughness it expects; with the touch noise alone the map's 3σ gates would split any wall
+    rougher than a millimetre into fragments.
+    """
+    dev2 = 0.0
+    radii = [
+        v for p in env.ground_truth.values() for k, v in p.dimensions().items() if "radius" in k
+    ]
+    if case.irregularity > 0 and radii:
+        dev2 += (case.irregularity * max(radii)) ** 2
+    if case.eccentricity > 0:
+        from tactile_opt.geometry import EllipticCylinder
+
+        for spec in env.surfaces:
+            if isinstance(spec.primitive, EllipticCylinder):
+                half = spec.primitive.semi_major - spec.primitive.semi_minor
+                dev2 += (0.5 * half) ** 2 / 2.0
+    return float(np.sqrt(max(case.noise, 1e-4) ** 2 + dev2))
+
+
 def _wall_report(record: RunRecord, truth: Mapping[str, Primitive]) -> dict[str, Any]:
     """Per ground-truth wall: matched or not, worst relative error, identified within tolerance."""
     from tactile_opt.geometry.frames import axis_angle
@@ -146,6 +172,7 @@ def run_case(case: Case) -> dict[str, Any]:
         stop=case.stop,
         max_touches=case.max_touches,
         max_path=case.max_path,
+        sigma=map_sigma(case, env),
     )
     metrics = record.summary()
     median_compute = metrics.pop("median_compute_s")
