@@ -107,10 +107,10 @@ def segment(
         dist = np.linalg.norm(stored[:, None, :] - stored[None, :, :], axis=2)
         radius = np.sort(dist, axis=1)[:, k - 1]
         order = np.argsort(radius, kind="stable")
-        for _ in range(2):  # a second pass: seeds whose neighbours were taken may now work
-            for i in order:
-                if m._assign[i] < 0:
-                    m._seed_around(int(i))
+        for i in order:
+            if m._assign[i] < 0:
+                m._seed_around(int(i))
+        m._consolidate()
     return snapshot(m)
 
 

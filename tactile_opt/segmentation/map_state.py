@@ -75,6 +75,12 @@ SEED_REACH = 3.0
 SEED_EXTRA = 2
 #: A merge may release at most this fraction of the union as outliers.
 MERGE_RELEASE = 0.1
+#: Beyond ``reach`` a primitive explains a point only where its predicted surface distance
+#: has a standard deviation of at most this many σ.
+EXTRAPOLATION_STD = 1.5
+#: The incremental map consolidates (merges, hands over, re-seeds) every this many touches,
+#: and whenever a primitive is created.
+CONSOLIDATE_EVERY = 5
 
 
 @dataclass(frozen=True)
@@ -230,6 +236,7 @@ class MapState:
         self._next_id = 0
         self._mapped: dict[int, tuple[int, MappedPrimitive]] = {}
         self._joint: dict[tuple, ConstrainedFitResult | None] = {}
+        self._rejected: set[tuple[int, ...]] = set()
 
     # -- read access ---------------------------------------------------------------------------
     @property
@@ -328,6 +335,8 @@ class MapState:
                 self._update(rid)
             else:
                 new = self._seed_around(idx) is not None
+            if new or self._n % CONSOLIDATE_EVERY == 0:
+                self._consolidate()
         except TactileOptError as exc:  # never crash a sweep: leave the point unexplained
             _log.warning("map update for point %d failed: %s", idx, exc)
         out = int(self._assign[idx])
@@ -377,18 +386,21 @@ class MapState:
 
         The gate is ``gate·√(σ² + s²)``, ``s`` the standard deviation of the predicted surface
         distance at the point (from the fit's covariance; at most ``PREDICTION_CAP·σ``) — a small
-        region's surface is uncertain far from its points.
+        region's surface is uncertain far from its points. A point must also be within
+        ``reach`` of a supporting point, or where the fit predicts its surface to
+        ``EXTRAPOLATION_STD·σ`` (a long, well-fitted bore claims its far touches).
         """
         d = np.abs(region.fit.primitive.signed_distance(pts))
         sup = self._pts[region.indices]
         near = np.min(np.linalg.norm(pts[:, None, :] - sup[None, :, :], axis=2), axis=1)
-        ok = near <= reach
-        lim = np.full(d.shape, self.gate * self.sigma)
-        loose = ok & (d <= self.gate * self.sigma * np.hypot(1.0, PREDICTION_CAP))
-        if np.any(loose & (d > lim)):
-            s = np.minimum(_prediction_std(region.fit, pts), PREDICTION_CAP * self.sigma)
-            lim = self.gate * np.sqrt(self.sigma**2 + s * s)
-        return ok & (d <= lim), near
+        cand = d <= self.gate * self.sigma * np.hypot(1.0, PREDICTION_CAP)
+        s = np.zeros(d.shape)
+        look = cand & ((d > self.gate * self.sigma) | (near > reach))
+        if np.any(look):
+            s[look] = _prediction_std(region.fit, pts[look])
+        lim = self.gate * np.sqrt(self.sigma**2 + np.minimum(s, PREDICTION_CAP * self.sigma) ** 2)
+        reachable = (near <= reach) | (s <= EXTRAPOLATION_STD * self.sigma)
+        return cand & (d <= lim) & reachable, near
 
     def _best_region(self, p: FloatArray) -> int | None:
         reach = self.reach
@@ -417,8 +429,12 @@ class MapState:
         if pool.size < self.seed_size:
             return None
         group = nearest_neighbours(self._pts, idx, pool, self.seed_size + SEED_EXTRA)
+        key = tuple(sorted(int(i) for i in group))
+        if key in self._rejected:
+            return None
         seeded = seed_fit(self._pts[group], self.kinds, self.sigma, self.seed_size - 1)
         if seeded is None:
+            self._rejected.add(key)
             return None
         result, kept = seeded
         rid = self._new_region(group[kept], result)
@@ -533,6 +549,19 @@ class MapState:
                 best = (res, [int(i) for i in keep])
         return best
 
+    def _apply_merge(self, a: _Region, b: _Region, res: FitResult, kept: list[int]) -> int:
+        """Replace regions ``a`` and ``b`` by their union fit (the older id is kept)."""
+        keep, drop = (a, b) if a.id < b.id else (b, a)
+        self._assign[np.asarray(keep.indices + drop.indices)] = -1
+        keep.indices = kept
+        keep.fit = res
+        keep.selected_at = max(keep.selected_at, drop.selected_at)
+        keep.version += 1
+        keep.history.append(f"merged {drop.id}")
+        self._assign[np.asarray(kept)] = keep.id
+        del self._regions[drop.id]
+        return keep.id
+
     def _merge_around(self, rid: int) -> None:
         merged = True
         while merged and rid in self._regions:
@@ -547,19 +576,117 @@ class MapState:
                 merged_fit = self._try_merge(a, b)
                 if merged_fit is None:
                     continue
-                res, kept = merged_fit
-                keep, drop = (a, b) if a.id < b.id else (b, a)
-                self._assign[np.asarray(keep.indices + drop.indices)] = -1
-                keep.indices = kept
-                keep.fit = res
-                keep.selected_at = max(keep.selected_at, drop.selected_at)
-                keep.version += 1
-                keep.history.append(f"merged {drop.id}")
-                self._assign[np.asarray(kept)] = keep.id
-                del self._regions[drop.id]
-                rid = keep.id
+                rid = self._apply_merge(a, b, *merged_fit)
                 merged = True
                 break
+
+    # -- internals: consolidation --------------------------------------------------------------
+    def _consolidate(self) -> bool:
+        """Global pass: merge every pair one surface explains, hand over the regions other
+        primitives explain, re-seed from the unexplained points; until nothing changes."""
+        changed_any = False
+        for _ in range(4):
+            changed = self._merge_all()
+            changed = self._hand_over() or changed
+            changed = self._reseed() or changed
+            changed_any = changed_any or changed
+            if not changed:
+                break
+        return changed_any
+
+    def _merge_all(self) -> bool:
+        """Try the union fit of every pair of the same kind (and of the pairs
+        :meth:`_merge_candidates` proposes), not only pairs of compatible size."""
+        changed = False
+        merged = True
+        while merged:
+            merged = False
+            ids = sorted(self._regions)
+            for i, ia in enumerate(ids):
+                for ib in ids[i + 1:]:
+                    a, b = self._regions[ia], self._regions[ib]
+                    if a.fit.kind != b.fit.kind and not self._merge_candidates(a, b):
+                        continue
+                    merged_fit = self._try_merge(a, b)
+                    if merged_fit is None:
+                        continue
+                    rid = self._apply_merge(a, b, *merged_fit)
+                    self._update(rid)
+                    merged = changed = True
+                    break
+                if merged:
+                    break
+        return changed
+
+    def _hand_over(self) -> bool:
+        """Dissolve a region whose points the other primitives explain.
+
+        Regions are visited smallest first. A region is dissolved when at least as many of its
+        points are explained by other primitives (the gate of ``add``) as are not, the rest
+        cannot form a seed, and every receiving primitive stays consistent with the noise
+        (χ² test) once refitted with the points it receives. This removes a seed that mixed
+        two walls: each wall's primitive takes back its own points.
+        """
+        changed = False
+        reach = self.reach
+        for rid in sorted(self._regions, key=lambda r: len(self._regions[r].indices)):
+            region = self._regions.get(rid)
+            if region is None or len(self._regions) < 2:
+                continue
+            idx = np.asarray(region.indices)
+            pts = self._pts[idx]
+            others = [q for q in self._regions.values() if q.id != rid]
+            z = np.full((len(others), idx.size), np.inf)
+            for j, q in enumerate(others):
+                ok, _ = self._gated(q, pts, reach)
+                dq = np.abs(q.fit.primitive.signed_distance(pts))
+                z[j, ok] = dq[ok]
+            best = np.argmin(z, axis=0)
+            explained = np.isfinite(z[best, np.arange(idx.size)])
+            rest = int(np.count_nonzero(~explained))
+            if rest >= self.seed_size or explained.sum() < rest:
+                continue
+            refits: dict[int, tuple[FitResult, list[int]]] = {}
+            for j, q in enumerate(others):
+                take = idx[explained & (best == j)]
+                if take.size == 0:
+                    continue
+                union = np.concatenate([np.asarray(q.indices), take])
+                try:
+                    res = fit(self._pts[union], q.fit.kind, sigma=self.sigma, initial=q.fit)
+                except TactileOptError:
+                    break
+                if not consistent(res, self.sigma, union.size - res.dof):
+                    break
+                refits[q.id] = (res, [int(i) for i in union])
+            else:
+                self._dissolve(region)
+                for qid, (res, union) in refits.items():
+                    q = self._regions[qid]
+                    q.fit, q.indices = res, union
+                    q.version += 1
+                    q.history.append(f"took {rid}")
+                    self._assign[np.asarray(union)] = qid
+                for qid in refits:
+                    if qid in self._regions:
+                        self._update(qid)
+                changed = True
+        return changed
+
+    def _reseed(self) -> bool:
+        """Try a seed around every unexplained point, the most compact neighbourhoods first
+        (a group already rejected is not fitted again)."""
+        pool = self._unexplained()
+        if pool.size < self.seed_size:
+            return False
+        pts = self._pts[pool]
+        dist = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2)
+        radius = np.sort(dist, axis=1)[:, self.seed_size - 1]
+        created = False
+        for i in pool[np.argsort(radius, kind="stable")]:
+            if self._assign[i] < 0 and self._seed_around(int(i)) is not None:
+                created = True
+        return created
 
     # -- internals: snapshots and relations ----------------------------------------------------
     def _mapped_base(self, region: _Region) -> MappedPrimitive:

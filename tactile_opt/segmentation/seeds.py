@@ -34,6 +34,10 @@ SEED_ALPHA = 0.05
 SEED_MAX_RESIDUAL = 2.5
 #: Residual degrees of freedom a fit needs before its χ² test means anything.
 MIN_REDUNDANCY = 3
+#: A seed may be a kind with more parameters than a cylinder (cone, torus) only with at least
+#: this many points per parameter: on a handful of touches a cone or torus bends to fit two
+#: walls at once, so the complex kinds must come from a grown region, not from a small seed.
+COMPLEX_SEED_RATIO = 2
 
 
 @functools.cache
@@ -86,11 +90,13 @@ def simplest_explaining(
     alpha: float = ALPHA,
     max_residual: float = np.inf,
     initial: Mapping[str, FitResult] | None = None,
+    min_points: Mapping[str, int] | None = None,
 ) -> tuple[FitResult, np.ndarray] | None:
     """The simplest kind that explains all but at most ``max_release`` (a fraction) of the
     points: kinds are tried by increasing number of parameters; for each, while the fit fails
     the χ² test (level ``1 − alpha``) or has a residual beyond ``max_residual·σ``, the point
-    farthest from it is dropped and the fit is redone, warm-started.
+    farthest from it is dropped and the fit is redone, warm-started. ``min_points`` (by kind)
+    raises the number of kept points a kind needs (default ``dof + MIN_REDUNDANCY``).
 
     Returns
     -------
@@ -100,11 +106,13 @@ def simplest_explaining(
     n = points.shape[0]
     budget = int(np.floor(max_release * n))
     initial = initial or {}
+    min_points = min_points or {}
     for kind in sorted(kinds, key=lambda k: kind_spec(k).dof):
         dof = kind_spec(kind).dof
+        need = max(dof + MIN_REDUNDANCY, min_points.get(kind, 0))
         keep = np.arange(n)
         start: FitResult | None = initial.get(kind)
-        while keep.size - dof >= MIN_REDUNDANCY:
+        while keep.size >= need:
             try:
                 res = fit(points[keep], kind, sigma=sigma, initial=start)
             except (TooFewPointsError, DegenerateError, ConvergenceError):
@@ -127,7 +135,8 @@ def seed_fit(
 ) -> tuple[FitResult, np.ndarray] | None:
     """Fit a seed group (its points nearest-first): the simplest kind that explains it after
     dropping at most a quarter of it (down to ``min_size`` points), at the strict seed level
-    (``SEED_ALPHA``, residuals within ``SEED_MAX_RESIDUAL·σ``).
+    (``SEED_ALPHA``, residuals within ``SEED_MAX_RESIDUAL·σ``); a cone or torus needs
+    ``COMPLEX_SEED_RATIO`` points per parameter.
 
     Returns
     -------
@@ -138,5 +147,10 @@ def seed_fit(
     release = min(0.25, max(0.0, (n - min_size) / n))
     return simplest_explaining(
         points, kinds, sigma, max_release=release, alpha=SEED_ALPHA,
-        max_residual=SEED_MAX_RESIDUAL,
+        max_residual=SEED_MAX_RESIDUAL, min_points=_seed_min_points(kinds),
     )
+
+
+def _seed_min_points(kinds: Sequence[str]) -> dict[str, int]:
+    simple = kind_spec("cylinder").dof
+    return {k: COMPLEX_SEED_RATIO * kind_spec(k).dof for k in kinds if kind_spec(k).dof > simple}
