@@ -78,6 +78,8 @@ MERGE_RELEASE = 0.1
 #: Beyond ``reach`` a primitive explains a point only where its predicted surface distance
 #: has a standard deviation of at most this many σ.
 EXTRAPOLATION_STD = 1.5
+#: A point moves to another primitive when it is nearer by this many (normalised) σ.
+REASSIGN_MARGIN = 0.5
 #: The incremental map consolidates (merges, hands over, re-seeds) every this many touches,
 #: and whenever a primitive is created.
 CONSOLIDATE_EVERY = 5
@@ -586,8 +588,10 @@ class MapState:
         primitives explain, re-seed from the unexplained points; until nothing changes."""
         changed_any = False
         for _ in range(4):
-            changed = self._merge_all()
+            changed = self._reassign()
+            changed = self._merge_all() or changed
             changed = self._hand_over() or changed
+            changed = self._simplify() or changed
             changed = self._reseed() or changed
             changed_any = changed_any or changed
             if not changed:
@@ -616,6 +620,105 @@ class MapState:
                     break
                 if merged:
                     break
+        return changed
+
+    def _reassign(self) -> bool:
+        """Give every supporting point to the primitive that explains it best.
+
+        A point moves when another primitive explains it (the gate of ``add``) with a
+        normalised distance ``|d|/√(σ² + s²)`` smaller by ``REASSIGN_MARGIN`` than its own
+        primitive's. A region that lost points is refitted with a fresh model choice (a seed
+        that took a point of the neighbouring wall may have needed a wrong kind to fit it).
+        """
+        if len(self._regions) < 2:
+            return False
+        idx = np.flatnonzero(self._assign[: self._n] >= 0)
+        pts = self._pts[idx]
+        reach = self.reach
+        ids = sorted(self._regions)
+        z = np.full((len(ids), idx.size), np.inf)
+        for j, rid in enumerate(ids):
+            region = self._regions[rid]
+            ok, _ = self._gated(region, pts, reach)
+            own = self._assign[idx] == rid
+            look = ok | own
+            if not look.any():
+                continue
+            d = np.abs(region.fit.primitive.signed_distance(pts[look]))
+            s = np.minimum(_prediction_std(region.fit, pts[look]), PREDICTION_CAP * self.sigma)
+            z[j, look] = d / np.sqrt(self.sigma**2 + s * s)
+        pos = {rid: j for j, rid in enumerate(ids)}
+        cur = np.array([pos[int(r)] for r in self._assign[idx]])
+        best = np.argmin(z, axis=0)
+        cols = np.arange(idx.size)
+        move = (best != cur) & (z[best, cols] + REASSIGN_MARGIN < z[cur, cols])
+        if not move.any():
+            return False
+        losers = {ids[j] for j in cur[move]}
+        for k in np.flatnonzero(move):
+            i, src, dst = int(idx[k]), ids[cur[k]], ids[best[k]]
+            self._regions[src].indices.remove(i)
+            self._regions[dst].indices.append(i)
+            self._assign[i] = dst
+        for rid in {ids[j] for j in best[move]} | losers:
+            region = self._regions.get(rid)
+            if region is None:
+                continue
+            if rid in losers:
+                region.selected_at = 0  # a fresh model choice
+            if len(region.indices) <= kind_spec(region.fit.kind).dof + 1:
+                self._dissolve(region)
+                continue
+            region.version += 1
+            self._update(rid)
+        return True
+
+    def _simplify(self) -> bool:
+        """Occam's rule on each region's own points.
+
+        The points of a region that another primitive also explains are *shared*; if a kind
+        with fewer parameters explains the rest (at the strict seed level), the region becomes
+        that kind on the rest and the shared points go to the other primitives. A seed that
+        took one touch of the neighbouring wall needs a bent surface (a tilted cylinder through
+        a sphere cap) to fit it; without that touch the simpler true kind fits.
+        """
+        from tactile_opt.segmentation.seeds import SEED_ALPHA
+
+        changed = False
+        reach = self.reach
+        for rid in sorted(self._regions):
+            region = self._regions.get(rid)
+            if region is None or len(self._regions) < 2:
+                continue
+            dof = kind_spec(region.fit.kind).dof
+            simpler = [k for k in self.kinds if kind_spec(k).dof < dof]
+            if not simpler:
+                continue
+            idx = np.asarray(region.indices)
+            shared = np.zeros(idx.size, dtype=bool)
+            for q in self._regions.values():
+                if q.id != rid:
+                    shared |= self._gated(q, self._pts[idx], reach)[0]
+            if not shared.any() or shared.all():
+                continue
+            own = idx[~shared]
+            chosen = simplest_explaining(
+                self._pts[own], simpler, self.sigma, max_release=0.0, alpha=SEED_ALPHA
+            )
+            if chosen is None:
+                continue
+            result, _ = chosen
+            region.history.append(f"{region.fit.kind}->{result.kind}@{own.size} (simplified)")
+            region.fit, region.indices = result, [int(i) for i in own]
+            region.selected_at = own.size
+            region.version += 1
+            self._assign[idx[shared]] = -1
+            self._update(rid)
+            for q in list(self._regions.values()):
+                if q.id != rid and q.id in self._regions:
+                    if self._absorb(q):
+                        self._update(q.id)
+            changed = True
         return changed
 
     def _hand_over(self) -> bool:

@@ -30,6 +30,10 @@ __all__ = [
 ALPHA = 1e-3
 #: Stricter level for seeds: a seed must look clean, growth may be tolerant.
 SEED_ALPHA = 0.05
+#: Iterations and scale (in σ) of the reweighted seed fit, and its inlier gate (in σ).
+ROBUST_ITERATIONS = 4
+ROBUST_SCALE = 2.0
+INLIER_GATE = 3.0
 #: Largest residual of an accepted seed, in σ.
 SEED_MAX_RESIDUAL = 2.5
 #: Residual degrees of freedom a fit needs before its χ² test means anything.
@@ -125,9 +129,40 @@ def simplest_explaining(
                 return res, keep
             if n - keep.size >= budget:
                 break
+            if keep.size == n:
+                robust = _robust_inliers(points, kind, sigma, res, need, n - budget)
+                if robust is not None and _passes(robust[0], sigma, alpha, max_residual):
+                    return robust
             keep = np.delete(keep, worst)
             start = res
     return None
+
+
+def _passes(res: FitResult, sigma: float, alpha: float, max_residual: float) -> bool:
+    return consistent(res, sigma, res.n_points - res.dof, alpha) and bool(
+        np.max(np.abs(res.residuals)) <= max_residual * sigma
+    )
+
+
+def _robust_inliers(
+    points: FloatArray, kind: str, sigma: float, start: FitResult, need: int, least: int
+) -> tuple[FitResult, np.ndarray] | None:
+    """Inliers of an iteratively reweighted fit (Cauchy weights ``1/(1 + (d/cσ)²)``, ``c =
+    ROBUST_SCALE``) started from ``start``: the points within ``INLIER_GATE·σ`` of it, refitted
+    unweighted; None if fewer than ``max(need, least)`` remain. Dropping the worst point one at
+    a time follows a fit pulled between two walls; the reweighted fit lets the majority win."""
+    res = start
+    try:
+        for _ in range(ROBUST_ITERATIONS):
+            w = 1.0 / (1.0 + (res.residuals / (ROBUST_SCALE * sigma)) ** 2)
+            res = fit(points, kind, sigma=sigma, weights=w, initial=res)
+        d = np.abs(res.primitive.signed_distance(points))
+        keep = np.flatnonzero(d <= INLIER_GATE * sigma)
+        if keep.size < max(need, least) or keep.size == points.shape[0]:
+            return None
+        return fit(points[keep], kind, sigma=sigma, initial=res), keep
+    except (TooFewPointsError, DegenerateError, ConvergenceError):
+        return None
 
 
 def seed_fit(
