@@ -5,8 +5,11 @@ r"""Identification status of a map, two ways.
 to ``tolerance``: the 95 % confidence half-width :math:`1.96\,σ_x \le \mathrm{tol}\cdot|x|`.
 A plane has no dimension: it is identified when the 95 % cone of its normal,
 :math:`1.96\,\sqrt{\operatorname{tr} Σ_n}`, is within ``tolerance`` **radians** (1 % → 0.57°);
-``min_support`` guarantees the spread. The map is identified when every supported primitive is,
-and there is at least one.
+``min_support`` guarantees the spread. The map is identified when it has covered what it has
+seen: there is at least one primitive, *every* primitive is supported and identified (a wall
+found with too few touches is not known yet), and at most ``MAX_UNEXPLAINED`` of the touches
+(a fraction, at least one touch) are unexplained (a group of unexplained touches is a wall not
+mapped yet).
 
 *Oracle* (the paper's stopping rule, for evaluation): every ground-truth wall must be matched by
 a mapped primitive of the same kind whose supporting points lie on that wall (median
@@ -31,6 +34,7 @@ from tactile_opt.segmentation.mapped import MappedPrimitive
 
 __all__ = [
     "MAX_AXIS_ANGLE",
+    "MAX_UNEXPLAINED",
     "MapLike",
     "OracleStatus",
     "PrimitiveIdentification",
@@ -47,6 +51,8 @@ Z95 = 1.959963984540054
 MAX_AXIS_ANGLE = np.deg2rad(2.0)
 #: Matched points must lie within this many σ of the true wall (median).
 MATCH_GATE = 3.0
+#: Largest fraction of unexplained touches of an identified map (truth-free rule).
+MAX_UNEXPLAINED = 0.03
 
 
 class MapLike(Protocol):
@@ -63,6 +69,9 @@ class MapLike(Protocol):
 
     @property
     def min_support(self) -> int: ...
+
+    @property
+    def assignment(self) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -141,8 +150,11 @@ def truth_free_status(m: MapLike, tolerance: float | None = None) -> TruthFreeSt
     """Truth-free status of a map (default tolerance: the map's own, else 1 %)."""
     tol = getattr(m, "tolerance", 0.01) if tolerance is None else tolerance
     per = {mp.id: primitive_identification(mp, tol, m.min_support) for mp in m.primitives}
-    supported = [s for s in per.values() if s.supported]
-    return TruthFreeStatus(bool(supported) and all(s.identified for s in supported), per)
+    assignment = np.asarray(m.assignment)
+    unexplained = int(np.count_nonzero(assignment < 0))
+    covered = unexplained <= max(1, int(MAX_UNEXPLAINED * assignment.size))
+    ok = bool(per) and covered and all(s.identified for s in per.values())
+    return TruthFreeStatus(ok, per)
 
 
 def _errors(fitted: Primitive, truth: Primitive) -> dict[str, float]:

@@ -63,3 +63,17 @@ def test_oracle_bad_input(cylinder_map) -> None:
         oracle_status(cylinder_map, {})
     with pytest.raises(InvalidInputError, match="tolerance must be finite and > 0"):
         oracle_status(cylinder_map, {"bore": TRUTH}, 0.0)
+
+
+def test_truth_free_needs_the_seen_touches_covered() -> None:
+    """A well-known bore plus a handful of touches on a wall not mapped yet (too few for a
+    seed): the oracle says no (the wall is missing) and so must the truth-free rule."""
+    rng = np.random.default_rng(11)
+    bore = TRUTH.sample(rng, 40, height_range=(-0.3, 0.3))
+    top = Plane([0, 0, 0.35], [0, 0, 1]).sample(rng, 5) * [0.05, 0.05, 1.0]
+    pts = np.vstack([bore, top])
+    seg = segment(pts + rng.normal(0, SIGMA, pts.shape), SIGMA)
+    assert seg.kinds == ("cylinder",) and seg.outliers.size == 5
+    assert not truth_free_status(seg, 0.01).identified
+    gt = {"bore": TRUTH, "top": Plane([0, 0, 0.35], [0, 0, 1])}
+    assert not oracle_status(seg, gt).identified
