@@ -110,7 +110,7 @@ def segment(
         for i in order:
             if m._assign[i] < 0:
                 m._seed_around(int(i))
-        m._consolidate()
+        m._consolidate(full=True)
     return snapshot(m)
 
 

@@ -238,7 +238,8 @@ class MapState:
         self._next_id = 0
         self._mapped: dict[int, tuple[int, MappedPrimitive]] = {}
         self._joint: dict[tuple, ConstrainedFitResult | None] = {}
-        self._rejected: set[tuple[int, ...]] = set()
+        self._rejected: set[tuple[int, ...]] = set()  # seed groups that failed
+        self._tried: set[tuple] = set()  # merges and simplifications that failed
 
     # -- read access ---------------------------------------------------------------------------
     @property
@@ -583,16 +584,24 @@ class MapState:
                 break
 
     # -- internals: consolidation --------------------------------------------------------------
-    def _consolidate(self) -> bool:
-        """Global pass: merge every pair one surface explains, hand over the regions other
-        primitives explain, re-seed from the unexplained points; until nothing changes."""
+    def _consolidate(self, full: bool = False) -> bool:
+        """Global pass: give points to the primitive that explains them best, merge every pair
+        one surface explains, hand over the regions other primitives explain, simplify, and
+        re-seed from the unexplained points; until nothing changes.
+
+        ``full`` re-seeds around every unexplained point (the batch :func:`segment`); otherwise
+        only around the points this pass released (the incremental map: ``add`` already tried
+        a seed around its own point).
+        """
         changed_any = False
         for _ in range(4):
+            before = set(self._unexplained().tolist())
             changed = self._reassign()
             changed = self._merge_all() or changed
             changed = self._hand_over() or changed
             changed = self._simplify() or changed
-            changed = self._reseed() or changed
+            around = None if full else set(self._unexplained().tolist()) - before
+            changed = self._reseed(around) or changed
             changed_any = changed_any or changed
             if not changed:
                 break
@@ -609,10 +618,14 @@ class MapState:
             for i, ia in enumerate(ids):
                 for ib in ids[i + 1:]:
                     a, b = self._regions[ia], self._regions[ib]
+                    key = (ia, a.version, len(a.indices), ib, b.version, len(b.indices))
+                    if key in self._tried:
+                        continue
                     if a.fit.kind != b.fit.kind and not self._merge_candidates(a, b):
                         continue
                     merged_fit = self._try_merge(a, b)
                     if merged_fit is None:
+                        self._tried.add(key)
                         continue
                     rid = self._apply_merge(a, b, *merged_fit)
                     self._update(rid)
@@ -702,10 +715,14 @@ class MapState:
             if not shared.any() or shared.all():
                 continue
             own = idx[~shared]
+            key = ("simplify", tuple(own.tolist()))
+            if key in self._tried:
+                continue
             chosen = simplest_explaining(
                 self._pts[own], simpler, self.sigma, max_release=0.0, alpha=SEED_ALPHA
             )
             if chosen is None:
+                self._tried.add(key)
                 continue
             result, _ = chosen
             region.history.append(f"{region.fit.kind}->{result.kind}@{own.size} (simplified)")
@@ -776,17 +793,19 @@ class MapState:
                 changed = True
         return changed
 
-    def _reseed(self) -> bool:
-        """Try a seed around every unexplained point, the most compact neighbourhoods first
-        (a group already rejected is not fitted again)."""
+    def _reseed(self, around: set[int] | None = None) -> bool:
+        """Try a seed around every unexplained point (or only those in ``around``), the most
+        compact neighbourhoods first (a group already rejected is not fitted again)."""
         pool = self._unexplained()
-        if pool.size < self.seed_size:
+        if pool.size < self.seed_size or (around is not None and not around):
             return False
         pts = self._pts[pool]
         dist = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2)
         radius = np.sort(dist, axis=1)[:, self.seed_size - 1]
         created = False
         for i in pool[np.argsort(radius, kind="stable")]:
+            if around is not None and int(i) not in around:
+                continue
             if self._assign[i] < 0 and self._seed_around(int(i)) is not None:
                 created = True
         return created
