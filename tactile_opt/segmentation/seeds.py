@@ -30,10 +30,18 @@ __all__ = [
 ALPHA = 1e-3
 #: Stricter level for seeds: a seed must look clean, growth may be tolerant.
 SEED_ALPHA = 0.05
+#: Iterations and scale (in σ) of the reweighted seed fit, and its inlier gate (in σ).
+ROBUST_ITERATIONS = 4
+ROBUST_SCALE = 2.0
+INLIER_GATE = 3.0
 #: Largest residual of an accepted seed, in σ.
 SEED_MAX_RESIDUAL = 2.5
 #: Residual degrees of freedom a fit needs before its χ² test means anything.
 MIN_REDUNDANCY = 3
+#: A seed may be a kind with more parameters than a cylinder (cone, torus) only with at least
+#: this many points per parameter: on a handful of touches a cone or torus bends to fit two
+#: walls at once, so the complex kinds must come from a grown region, not from a small seed.
+COMPLEX_SEED_RATIO = 2
 
 
 @functools.cache
@@ -86,11 +94,13 @@ def simplest_explaining(
     alpha: float = ALPHA,
     max_residual: float = np.inf,
     initial: Mapping[str, FitResult] | None = None,
+    min_points: Mapping[str, int] | None = None,
 ) -> tuple[FitResult, np.ndarray] | None:
     """The simplest kind that explains all but at most ``max_release`` (a fraction) of the
     points: kinds are tried by increasing number of parameters; for each, while the fit fails
     the χ² test (level ``1 − alpha``) or has a residual beyond ``max_residual·σ``, the point
-    farthest from it is dropped and the fit is redone, warm-started.
+    farthest from it is dropped and the fit is redone, warm-started. ``min_points`` (by kind)
+    raises the number of kept points a kind needs (default ``dof + MIN_REDUNDANCY``).
 
     Returns
     -------
@@ -100,11 +110,13 @@ def simplest_explaining(
     n = points.shape[0]
     budget = int(np.floor(max_release * n))
     initial = initial or {}
+    min_points = min_points or {}
     for kind in sorted(kinds, key=lambda k: kind_spec(k).dof):
         dof = kind_spec(kind).dof
+        need = max(dof + MIN_REDUNDANCY, min_points.get(kind, 0))
         keep = np.arange(n)
         start: FitResult | None = initial.get(kind)
-        while keep.size - dof >= MIN_REDUNDANCY:
+        while keep.size >= need:
             try:
                 res = fit(points[keep], kind, sigma=sigma, initial=start)
             except (TooFewPointsError, DegenerateError, ConvergenceError):
@@ -117,9 +129,40 @@ def simplest_explaining(
                 return res, keep
             if n - keep.size >= budget:
                 break
+            if keep.size == n:
+                robust = _robust_inliers(points, kind, sigma, res, need, n - budget)
+                if robust is not None and _passes(robust[0], sigma, alpha, max_residual):
+                    return robust
             keep = np.delete(keep, worst)
             start = res
     return None
+
+
+def _passes(res: FitResult, sigma: float, alpha: float, max_residual: float) -> bool:
+    return consistent(res, sigma, res.n_points - res.dof, alpha) and bool(
+        np.max(np.abs(res.residuals)) <= max_residual * sigma
+    )
+
+
+def _robust_inliers(
+    points: FloatArray, kind: str, sigma: float, start: FitResult, need: int, least: int
+) -> tuple[FitResult, np.ndarray] | None:
+    """Inliers of an iteratively reweighted fit (Cauchy weights ``1/(1 + (d/cσ)²)``, ``c =
+    ROBUST_SCALE``) started from ``start``: the points within ``INLIER_GATE·σ`` of it, refitted
+    unweighted; None if fewer than ``max(need, least)`` remain. Dropping the worst point one at
+    a time follows a fit pulled between two walls; the reweighted fit lets the majority win."""
+    res = start
+    try:
+        for _ in range(ROBUST_ITERATIONS):
+            w = 1.0 / (1.0 + (res.residuals / (ROBUST_SCALE * sigma)) ** 2)
+            res = fit(points, kind, sigma=sigma, weights=w, initial=res)
+        d = np.abs(res.primitive.signed_distance(points))
+        keep = np.flatnonzero(d <= INLIER_GATE * sigma)
+        if keep.size < max(need, least) or keep.size == points.shape[0]:
+            return None
+        return fit(points[keep], kind, sigma=sigma, initial=res), keep
+    except (TooFewPointsError, DegenerateError, ConvergenceError):
+        return None
 
 
 def seed_fit(
@@ -127,7 +170,8 @@ def seed_fit(
 ) -> tuple[FitResult, np.ndarray] | None:
     """Fit a seed group (its points nearest-first): the simplest kind that explains it after
     dropping at most a quarter of it (down to ``min_size`` points), at the strict seed level
-    (``SEED_ALPHA``, residuals within ``SEED_MAX_RESIDUAL·σ``).
+    (``SEED_ALPHA``, residuals within ``SEED_MAX_RESIDUAL·σ``); a cone or torus needs
+    ``COMPLEX_SEED_RATIO`` points per parameter.
 
     Returns
     -------
@@ -138,5 +182,10 @@ def seed_fit(
     release = min(0.25, max(0.0, (n - min_size) / n))
     return simplest_explaining(
         points, kinds, sigma, max_release=release, alpha=SEED_ALPHA,
-        max_residual=SEED_MAX_RESIDUAL,
+        max_residual=SEED_MAX_RESIDUAL, min_points=_seed_min_points(kinds),
     )
+
+
+def _seed_min_points(kinds: Sequence[str]) -> dict[str, int]:
+    simple = kind_spec("cylinder").dof
+    return {k: COMPLEX_SEED_RATIO * kind_spec(k).dof for k in kinds if kind_spec(k).dof > simple}
