@@ -128,8 +128,8 @@ def contact_force(
     gate = jax.nn.sigmoid(-g / eps)
     gdot = n @ xdot
     fn_raw = contact.stiffness * eps * jax.nn.softplus(-g / eps) - contact.damping * gdot * gate
-    # F_n ≥ 0, smoothed over 1 mN
-    fn = 1e-3 * jax.nn.softplus(fn_raw / 1e-3)
+    # F_n ≥ 0, smoothed over 10 µN (7 µN of it remain far from the wall)
+    fn = 1e-5 * jax.nn.softplus(fn_raw / 1e-5)
     v_t = xdot - gdot * n
     slip = jnp.sqrt(v_t @ v_t + contact.slip_speed**2)
     f_t = -contact.friction * fn * v_t / slip

@@ -311,5 +311,5 @@ def rollout(
     q0 = scenario.q0
     carry0 = (q0, jnp.zeros(3), q0 + noise[0], jnp.zeros(3), jnp.zeros(()))
     ticks = jnp.arange(config.n_ticks, dtype=q0.dtype)
-    _, out = jax.lax.scan(tick, carry0, (ticks, noise[1:]))
+    _, out = jax.lax.scan(jax.checkpoint(tick), carry0, (ticks, noise[1:]))
     return Trajectory(*out)
