@@ -221,6 +221,34 @@ def _cmd_explore(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_tune_gains(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from tactile_opt.control.study import StudyConfig, run_gain_study
+
+    config = StudyConfig.quick(args.seed) if args.quick else StudyConfig(seed=args.seed)
+    res = run_gain_study(Path(args.out), config)
+    d, t = res["mujoco"]["default"], res["mujoco"]["tuned"]
+    print(f"tuned gains written to {Path(args.out) / 'gains.json'}")
+    for method, run in res["runs"].items():
+        g = run["gains"]
+        print(
+            f"  {method:7s} loss {run['loss']:.4f} after {run['n_evaluations']} evaluations "
+            f"(default {res['default']['loss']:.4f}): K {g['stiffness']:.1f} N/m, "
+            f"D {g['damping']:.2f} N·s/m"
+        )
+    for name, m in (("default", d), ("tuned", t)):
+        print(
+            f"  MuJoCo {name:7s}: time/touch {m['time_median']:.3f} s, "
+            f"peak force {m['peak_force_median']:.2f} N, "
+            f"error {1e3 * m['error_median']:.4f} mm, "
+            f"false touches {m['false_touches']}/{len(m['time'])}"
+        )
+    for fig in res["figures"]:
+        print(f"figure written to {fig}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from tactile_opt import __version__
 
@@ -309,6 +337,14 @@ def _parser() -> argparse.ArgumentParser:
     px.add_argument("--json", action="store_true", help="print one JSON object")
     px.add_argument("--figure", help="write a Figure 8-style 3-D picture (PNG) here")
     px.set_defaults(func=_cmd_explore)
+
+    pg = sub.add_parser(
+        "tune-gains", help="tune the impedance gains by JAX gradients and validate in MuJoCo"
+    )
+    pg.add_argument("--quick", action="store_true", help="a small run (a few minutes)")
+    pg.add_argument("--out", default="paper/gains", help="output folder (JSON and figures)")
+    pg.add_argument("--seed", type=int, default=0)
+    pg.set_defaults(func=_cmd_tune_gains)
     return p
 
 
