@@ -16,10 +16,16 @@ N_TICKS = 60
 @pytest.fixture(scope="session", autouse=True)
 def _jax_compilation_cache(pytestconfig):
     """Keep compiled rollouts between test runs (the gradient's first compile takes ~30 s on
-    this machine; cached, ~1 s)."""
-    import jax
+    this machine; cached, ~1 s): in pytest's cache folder, or in the system's temporary folder
+    when the cache plugin is off (``-p no:cacheprovider``)."""
+    import tempfile
+    from pathlib import Path
 
-    jax.config.update("jax_compilation_cache_dir", str(pytestconfig.cache.mkdir("jax")))
+    cache = getattr(pytestconfig, "cache", None)
+    folder = (
+        cache.mkdir("jax") if cache is not None else Path(tempfile.gettempdir()) / "tactile-opt-jax"
+    )
+    jax.config.update("jax_compilation_cache_dir", str(folder))
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
 
 
