@@ -61,6 +61,10 @@ class Workspace:
     yaw_axis : (3,) array_like
         Axis of the shoulder yaw joint (the base orientation; normalised). Together with
         ``shoulder`` it is the robot base pose.
+    min_reach, max_reach : float, optional
+        Inner and outer radii of the shell [m], when the elbow's joint limits or its
+        conditioning keep the tip within a thinner shell than ``|L1 - L2|`` .. ``L1 + L2``
+        (the simulated arm); default those.
     """
 
     shoulder: FloatArray  # (3,) [m]
@@ -68,6 +72,8 @@ class Workspace:
     stroke_axis: FloatArray = (0.0, 0.0, -1.0)  # type: ignore[assignment]
     stroke: float = 0.0  # [m]
     yaw_axis: FloatArray = (0.0, 0.0, 1.0)  # type: ignore[assignment]
+    min_reach: float | None = None  # [m]
+    max_reach: float | None = None  # [m]
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "yaw_axis", as_unit_vector3(self.yaw_axis, "Workspace yaw_axis"))
@@ -85,15 +91,34 @@ class Workspace:
         if not np.isfinite(stroke) or stroke < 0:
             raise InvalidInputError(f"Workspace stroke must be finite and >= 0, got {stroke}")
         object.__setattr__(self, "stroke", stroke)
+        lo, hi = abs(lengths[0] - lengths[1]), sum(lengths)
+        for name in ("min_reach", "max_reach"):
+            v = getattr(self, name)
+            if v is not None:
+                r = float(v)
+                if not (np.isfinite(r) and lo <= r <= hi):
+                    raise InvalidInputError(
+                        f"Workspace {name} must be in [|L1 - L2|, L1 + L2] = [{lo:.4g}, "
+                        f"{hi:.4g}] m, got {v}"
+                    )
+                object.__setattr__(self, name, r)
+        if not self.inner_radius < self.outer_radius:
+            raise InvalidInputError(
+                f"Workspace min_reach {self.inner_radius} must be < max_reach {self.outer_radius}"
+            )
 
     @property
     def outer_radius(self) -> float:
-        """``L1 + L2`` [m]."""
+        """``L1 + L2`` [m], or ``max_reach`` when given."""
+        if self.max_reach is not None:
+            return self.max_reach
         return self.link_lengths[0] + self.link_lengths[1]
 
     @property
     def inner_radius(self) -> float:
-        """``|L1 - L2|`` [m]."""
+        """``|L1 - L2|`` [m], or ``min_reach`` when given."""
+        if self.min_reach is not None:
+            return self.min_reach
         return abs(self.link_lengths[0] - self.link_lengths[1])
 
     @property

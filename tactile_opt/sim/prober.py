@@ -13,6 +13,8 @@ simulated time (:attr:`MujocoProber.elapsed`).
 
 from __future__ import annotations
 
+import bisect
+import itertools
 import logging
 import math
 from dataclasses import dataclass
@@ -54,6 +56,39 @@ _MAX_JOINT_SPEED = 50.0
 _CHECK_STEP = 0.004
 #: Margin kept from the joint limits when planning [rad].
 _LIMIT_MARGIN = 0.02
+#: Elbow bends [rad] that bound the reported workspace: farther from the stretched (0) and
+#: folded (π) singularities the tip's radial stiffness and speed stay usable (sin >= 0.34).
+_MIN_BEND = 0.35
+_MAX_BEND = 2.79
+#: Yaw change [rad] between fine plan samples that is a branch flip near the axis (the set
+#: point waits for it rather than slowing the whole motion).
+_FLIP = 0.3
+#: Yaw change [rad] between coarse plan samples above which they are refined.
+_FAST_YAW = 0.05
+#: A motion stopped by the reach of the arm ends this far inside it [m], so that the tracking
+#: error never leaves the tip outside (where every motion would have zero length).
+_END_MARGIN = 0.003
+#: Largest joint acceleration fed forward [rad/s²].
+_MAX_FF_ACC = 100.0
+#: Yaw lag [rad] beyond which the set point slows (and stops at twice this lag).
+_YAW_LAG = 0.05
+#: Extra time a motion may spend waiting for the yaw [s].
+_YAW_WAIT_BUDGET = 5.0
+#: Slowest clock rate of the set point near the yaw axis (fraction of the cruise speed).
+_MIN_RATE = 0.01
+#: How far ahead the set point looks for fast yaw turns to slow down for [m].
+_LOOKAHEAD = 0.002
+
+
+@dataclass(frozen=True, eq=False)
+class _Plan:
+    """A motion planned in joint space: yaw [rad] at arc lengths ``s`` [m] (increasing, from 0),
+    the reachable ``length`` [m] and whether it is the whole path."""
+
+    s: FloatArray
+    yaw: FloatArray
+    length: float
+    whole: bool
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,6 +162,9 @@ class MujocoProber:
         Initial tip position; default ``env.start``.
     limits : (n, 2) array_like, optional
         Joint limits of the arm (see :class:`~tactile_opt.sim.arm.ArmKinematics`).
+    max_yaw_rate : float
+        Fastest planned yaw rate [rad/s]: where a motion passes near the yaw axis the set point
+        slows so that the yaw, which follows a joint-space plan, keeps up.
     """
 
     def __init__(
@@ -148,6 +186,7 @@ class MujocoProber:
         settle: float = 0.05,
         start: ArrayLike | None = None,
         limits: ArrayLike | None = None,
+        max_yaw_rate: float = 2.0,
     ) -> None:
         import dataclasses
 
@@ -175,6 +214,7 @@ class MujocoProber:
         self.corridor = as_positive(corridor, "corridor")
         self.reach_offset = float(reach_offset)
         self.settle = as_positive(settle, "settle")
+        self.max_yaw_rate = as_positive(max_yaw_rate, "max_yaw_rate")
         ratio = as_positive(control_period, "control_period") / opt.timestep
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise InvalidInputError(
@@ -187,6 +227,7 @@ class MujocoProber:
             env.workspace, limits=None if limits is None else np.asarray(limits, dtype=float)
         )
         self._free = env.eroded(self.tip_radius)
+        self._workspace = self._arm_workspace()
         self._mj = mujoco
         self.model = mujoco.MjModel.from_xml_string(arm_mjcf(self.arm, opt))
         self.data = mujoco.MjData(self.model)
@@ -201,6 +242,7 @@ class MujocoProber:
         self._check_gains()
         self.elapsed = 0.0  # simulated motion time [s]
         self.evaluations: list[ContactEvaluation] = []
+        self._lost_plan = False
         self._tau = np.zeros(self.arm.n_joints)
         self.reset(start)
 
@@ -268,8 +310,28 @@ class MujocoProber:
     # -- state -------------------------------------------------------------------------------
     @property
     def workspace(self) -> Workspace:
-        """The arm's workspace."""
-        return self.env.workspace
+        """The arm's workspace: the environment's shell thinned to elbow bends in
+        ``[_MIN_BEND, _MAX_BEND]`` (and the elbow's limits less the planning margin), where the
+        Cartesian controller can move the tip radially; nearer the folded or stretched
+        singularity the tip stalls in free space and the detector would declare a touch."""
+        return self._workspace
+
+    def _arm_workspace(self) -> Workspace:
+        import dataclasses
+
+        ws = self.env.workspace
+        l1, l2 = self.arm.link_lengths
+        lo, hi = self.arm.limits[-1]
+        fold = min(max(abs(lo), abs(hi)) - _LIMIT_MARGIN, _MAX_BEND)
+
+        def reach(bend: float) -> float:
+            return math.sqrt(l1 * l1 + l2 * l2 + 2 * l1 * l2 * math.cos(bend))
+
+        return dataclasses.replace(
+            ws,
+            min_reach=max(reach(fold), ws.inner_radius),
+            max_reach=min(reach(_MIN_BEND), ws.outer_radius),
+        )
 
     @property
     def position(self) -> FloatArray:
@@ -325,34 +387,80 @@ class MujocoProber:
         return int(order.size)
 
     # -- planning ------------------------------------------------------------------------------
-    def _reachable_length(self, path: LinePath | ArcPath) -> tuple[float, bool]:
-        """Longest prefix of ``path`` reachable within the joint limits; whether it is all."""
+    def _plan(self, path: LinePath | ArcPath) -> _Plan:
+        """Joint-space plan of ``path``: the longest prefix reachable within the workspace and
+        the joint limits without an elbow flip, and the yaw along it.
+
+        The path is sampled every ``_CHECK_STEP``; where the yaw turns fast (the tip passes
+        near the yaw axis) the samples are refined tenfold, so the yaw rate is resolved.
+        """
         q = self._q_hat.copy()
+        yaw_i = 1 if self.arm.prismatic else 0
         n = max(1, math.ceil(path.length / _CHECK_STEP))
-        last = 0.0
-        for s in np.linspace(0.0, path.length, n + 1)[1:]:
-            x = path.point(float(s))
-            if not self.workspace.contains(x[None, :])[0]:
-                return last, False
-            try:
-                q_new = self._ik(x, q)
-            except OutsideWorkspaceError:
-                return last, False
-            if np.max(np.abs(q_new - q)[-2:]) > 0.5:  # an elbow flip: not a continuous motion
-                return last, False
-            q, last = q_new, float(s)
-        return path.length, True
+        s_list, yaw_list = [0.0], [float(q[yaw_i])]
+        whole = True
+        coarse = np.linspace(0.0, path.length, n + 1)
+        for a, b in itertools.pairwise(coarse):
+            q_b = self._plan_point(path, float(b), q)
+            if q_b is not None and abs(q_b[yaw_i] - q[yaw_i]) > _FAST_YAW:
+                fine = np.linspace(a, b, 11)[1:]
+            else:
+                fine = (b,)
+            for s in fine:
+                q_new = q_b if s == b and len(fine) == 1 else self._plan_point(path, float(s), q)
+                if q_new is None:
+                    whole = False
+                    break
+                q = q_new
+                s_list.append(float(s))
+                yaw_list.append(float(q[yaw_i]))
+            if not whole:
+                break
+        return _Plan(np.array(s_list), np.array(yaw_list), s_list[-1] if not whole else path.length,
+                     whole)  # fmt: skip
+
+    def _plan_point(self, path: LinePath | ArcPath, s: float, q: FloatArray) -> FloatArray | None:
+        x = path.point(s)
+        if not self.workspace.contains(x[None, :])[0]:
+            return None
+        try:
+            q_new = self._ik(x, q)
+        except OutsideWorkspaceError:
+            return None
+        if np.max(np.abs(q_new - q)[-2:]) > 0.5:  # an elbow flip: not a continuous motion
+            return None
+        return q_new
+
+    def _segment_rates(self, plan: _Plan) -> list[float]:
+        """Clock rate of each plan segment (1: the cruise speed): lowered so the planned yaw
+        turns at most ``max_yaw_rate``, looking ``_LOOKAHEAD`` ahead so the set point slows
+        before it reaches a fast turn."""
+        ds = np.diff(plan.s)
+        if ds.size == 0:
+            return [1.0]
+        slope = np.abs(np.diff(plan.yaw)) / np.maximum(ds, 1e-12)
+        rate = np.clip(self.max_yaw_rate / np.maximum(slope * self.speed, 1e-12), _MIN_RATE, 1.0)
+        out = rate.copy()
+        for i in range(rate.size):
+            j = int(np.searchsorted(plan.s, plan.s[i] + _LOOKAHEAD, side="right"))
+            out[i] = rate[i : max(j, i + 1)].min()
+        return out.tolist()
 
     # -- the closed loop -----------------------------------------------------------------------
     def _run(
-        self, path: LinePath | ArcPath, *, detect: bool
+        self, path: LinePath | ArcPath, plan: _Plan, *, detect: bool
     ) -> tuple[bool, list[FloatArray], ContactEvaluation | None, Any]:
         mj, m, d = self._mj, self.model, self.data
         arm, gains, det, _enc = self.arm, self.gains, self.detector, self.encoder
         prof = SpeedProfile(path.length, self.speed, self.accel)
+        seg_rate = self._segment_rates(plan)
+        plan_s = plan.s.tolist()
+        plan_yaw = plan.yaw.tolist()
+        plan_slope = (np.diff(plan.yaw) / np.maximum(np.diff(plan.s), 1e-12)).tolist() or [0.0]
+        n_seg = len(plan_slope)
         dt = self.control_period
         total = prof.duration + self.settle
-        n_ticks = math.ceil(total / dt)
+        max_ticks = math.ceil((2.0 * total + _YAW_WAIT_BUDGET) / dt)
         hold_ticks = max(1, math.ceil(det.hold / dt))
         alpha = min(1.0, dt / 0.008)  # velocity filter, 8 ms time constant
         prismatic = arm.prismatic
@@ -364,33 +472,66 @@ class MujocoProber:
         estimate = None
         detected_t = math.nan
         t = 0.0
+        t_plan = 0.0  # the set point's clock: it waits while the yaw lags its plan
+        rate, lag_rate = seg_rate[0], 1.0
+        rate_alpha = min(1.0, dt / 0.02)  # the clock rate changes with a 20 ms time constant
+        ticks = 0
         gear = self.options.gear
         kx, dx = gains.stiffness, gains.damping
         kp, dp = gains.posture_stiffness, gains.posture_damping
+        friction = self.options.joint_damping
+        armature = self.options.armature
+        stroke_axis = arm.stroke_axis
+        v_prev = 0.0
         yaw_i = off
-        rot = arm.base_rotation
-        l1, l2 = arm.link_lengths
         tip_geom, tile_ids, n_tiles = self._tip_geom, self._tile_ids, len(self._tile_labels)
-        for _ in range(n_ticks):
+        while t_plan < total:
+            if ticks >= max_ticks:
+                _log.warning("the yaw did not follow its plan: motion ended after %.2f s", t)
+                self._lost_plan = True
+                break
+            ticks += 1
             q_hat, qd_hat = self._q_hat, self._qd_hat
             x, jac, grav = arm.state(q_hat)
             xdot = jac @ qd_hat
-            s, v = prof.at(t)
+            s, v = prof.at(t_plan)
+            v *= rate
             x_d = path.point(s)
             tangent = path.tangent(s)
             f = kx * (x_d - x) + dx * (v * tangent - xdot)
             tau = jac.T @ f + grav
-            # weak yaw posture: steers the arm's plane towards the set point (J loses the yaw
-            # direction when the tip is on the yaw axis)
-            p_b = rot.T @ (x_d - arm.shoulder_at(q_hat[0] if prismatic else 0.0))
-            if p_b[0] * p_b[0] + p_b[1] * p_b[1] > 1e-8:
-                yaw_err = math.atan2(p_b[1], p_b[0]) - q_hat[yaw_i]
-                q2, q3 = q_hat[yaw_i + 1], q_hat[yaw_i + 2]
-                if l1 * math.sin(q2) + l2 * math.sin(q2 + q3) < 0:  # the arm reaches backwards
-                    yaw_err += math.pi
-                yaw_err = (yaw_err + math.pi) % (2 * math.pi) - math.pi
-                tau[yaw_i] += kp * yaw_err
-            tau[off:] -= dp * qd_hat[off:]
+            # the rotors' inertia (armature) is fed forward in the ramps: near the stretched or
+            # folded arm, accelerating the tip needs fast pitch and elbow, and the lag would
+            # show as a commanded force
+            acc = rate * (v - v_prev) / dt if ticks > 1 else 0.0
+            v_prev = v
+            if acc != 0.0:
+                a_d = acc * tangent
+                if prismatic:
+                    a_d = a_d - float(a_d @ stroke_axis) * stroke_axis
+                try:
+                    qdd = np.linalg.solve(jac[:, off:], a_d)
+                except np.linalg.LinAlgError:
+                    qdd = np.zeros(3)
+                tau[off + 1 :] += armature * np.clip(qdd[1:], -_MAX_FF_ACC, _MAX_FF_ACC)
+            # the yaw follows the joint-space plan (J loses the yaw direction near the yaw axis,
+            # where the Cartesian spring alone would lag and push sideways): a spring to the
+            # planned yaw, damping about its planned rate
+            i = min(max(bisect.bisect_right(plan_s, s) - 1, 0), n_seg - 1)
+            yaw_d = plan_yaw[i] + plan_slope[i] * (s - plan_s[i])
+            yaw_e = yaw_d - q_hat[yaw_i]
+            tau[yaw_i] += kp * yaw_e + dp * plan_slope[i] * v
+            # where the yaw lags (a fast turn near the axis) the set point slows, down to a
+            # stop, and waits for it; detection is off meanwhile (the tip is near the axis)
+            lag_rate = min(1.0, max(0.0, 1.0 - (abs(yaw_e) - _YAW_LAG) / _YAW_LAG))
+            target = min(seg_rate[i], lag_rate)
+            rate += (target - rate) * rate_alpha
+            t_plan += rate * dt
+            # damping on the yaw only (pitch and elbow are damped by D_x through J); the
+            # gears' viscous friction is compensated (mapped through J⁻ᵀ, a joint drag becomes a
+            # large tip force near the stretched or folded arm, which the detector would see)
+            tau[yaw_i] -= dp * qd_hat[yaw_i]
+            tau[off:] += friction * qd_hat[off:]
             if prismatic:
                 tau[0] = (
                     gains.stroke_stiffness * (self._stroke_for(x_d) - q_hat[0])
@@ -425,7 +566,8 @@ class MujocoProber:
                 first_contact_t = t
             if len(trace) < 1 + int(t / 0.02):
                 trace.append(self.position)
-            if not detect:
+            if not detect or lag_rate < 1.0:
+                streak = 0
                 continue
             xdot_new = jac @ self._qd_hat
             f_along = float(tangent @ f)
@@ -465,13 +607,16 @@ class MujocoProber:
             )  # fmt: skip
         return detected, trace, evaluation, (label, normal, true_center, estimate)
 
-    def _motion(self, path: LinePath | ArcPath, status: ProbeStatus) -> ProbeResult:
+    def _motion(self, path: LinePath | ArcPath, plan: _Plan, status: ProbeStatus) -> ProbeResult:
         if path.length <= 0.0:
             p = self.position
             return ProbeResult(status, None, np.vstack([p, p]), 0.0, p)
         focus = self._focus(path)
         self._place_tiles(path.polyline(0.004), focus)
-        detected, trace, evaluation, truth = self._run(path, detect=True)
+        self._lost_plan = False
+        detected, trace, evaluation, truth = self._run(path, plan, detect=True)
+        if self._lost_plan and not detected:
+            status = "workspace"  # the arm could not follow the path: its reach, in effect
         assert evaluation is not None
         self.evaluations.append(evaluation)
         touch = None
@@ -484,7 +629,7 @@ class MujocoProber:
                 normal = approach
             touch = Touch(estimate, true_center, approach, label, normal, self.tip_radius)
             back = LinePath(self.position, -approach, self.retract)
-            _, trace_back, _, _ = self._run(back, detect=False)
+            _, trace_back, _, _ = self._run(back, self._plan(back), detect=False)
             trace += trace_back[1:]
             status = "contact"
         pts = np.vstack(trace)
@@ -518,7 +663,7 @@ class MujocoProber:
         dvec = np.asarray(as_unit_vector3(direction, "direction"))
         p0 = self.position
         t_ws = float(self.workspace.exit_distance(p0[None, :], dvec[None, :])[0])
-        limit, status = max(t_ws - 1e-6, 0.0), "workspace"
+        limit, status = max(t_ws - _END_MARGIN, 0.0), "workspace"
         if max_travel is not None:
             max_travel = as_positive(max_travel, "max_travel")
             if max_travel < limit:
@@ -527,10 +672,13 @@ class MujocoProber:
         # stop planning a little past the geometric wall: the tip cannot go further
         hits = self._free.cast_rays(p0[None, :], dvec[None, :], max_distance=max(limit, 1e-9))
         plan = LinePath(p0, dvec, min(limit, float(hits.t[0]) + 0.02)) if hits.hit[0] else path
-        reach, whole = self._reachable_length(plan)
-        if not whole:
-            return self._motion(LinePath(p0, dvec, reach), "workspace")
-        return self._motion(path if not hits.hit[0] else plan, status)  # type: ignore[arg-type]
+        jplan = self._plan(plan)
+        if not jplan.whole:
+            cut = max(jplan.length - _END_MARGIN, 0.0)
+            return self._motion(LinePath(p0, dvec, cut), jplan, "workspace")
+        if not hits.hit[0] and path is not plan:
+            jplan = self._plan(path)
+        return self._motion(path if not hits.hit[0] else plan, jplan, status)  # type: ignore[arg-type]
 
     def move_to(self, target: ArrayLike) -> ProbeResult:
         """Move straight towards ``target``, stopping early on a touch."""
@@ -555,8 +703,9 @@ class MujocoProber:
         if bool(hits.hit[0]):
             angle = min(max_angle, float(hits.angle[0]) + 0.02 / full.radius)  # type: ignore[attr-defined]
         plan = ArcPath(full.start, full.center, full.axis, angle)
-        reach, whole = self._reachable_length(plan)
-        if not whole:
+        jplan = self._plan(plan)
+        if not jplan.whole:
+            reach = max(jplan.length - _END_MARGIN, 0.0)
             cut = ArcPath(full.start, full.center, full.axis, reach / full.radius)  # type: ignore[attr-defined]
-            return self._motion(cut, "workspace")
-        return self._motion(plan, status)  # type: ignore[arg-type]
+            return self._motion(cut, jplan, "workspace")
+        return self._motion(plan, jplan, status)  # type: ignore[arg-type]
