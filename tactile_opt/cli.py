@@ -158,6 +158,11 @@ def _cmd_explore(args: argparse.Namespace) -> int:
             progress.set_postfix(path=f"{info['path_length']:.2f} m", refresh=False)
             progress.refresh()
 
+    prober = None
+    if args.prober == "arm":
+        from tactile_opt.sim import MujocoProber
+
+        prober = MujocoProber(env, rng=np.random.default_rng(args.seed))
     record = explore(
         env,
         args.strategy,
@@ -165,6 +170,7 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         noise=args.noise,
         tolerance=args.tolerance,
         stop=args.stop,
+        prober=prober,
         strategy_options=options,
         max_touches=args.max_touches,
         max_path=args.max_path,
@@ -192,6 +198,8 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         ]
         if args.figure:
             out["figure"] = str(args.figure)
+        if prober is not None:
+            out["simulated_time"] = prober.elapsed
         print(json.dumps(out, indent=2))
         return 0
     verdict = "identified" if record.identified else f"NOT identified ({record.stop_reason})"
@@ -204,6 +212,8 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         f"motion time {record.motion_time:.1f} s, "
         f"median compute {1e3 * float(np.median(record.compute_times)):.1f} ms per step"
     )
+    if prober is not None:
+        print(f"  arm: simulated time {prober.elapsed:.1f} s")
     truth = env.ground_truth
     for p in record.primitives:
         dims = ", ".join(
@@ -380,6 +390,13 @@ def _parser() -> argparse.ArgumentParser:
         help="oracle: the paper's ground-truth rule; confidence: the map's own 95 %% CIs",
     )
     px.add_argument("--spacing", type=float, default=None, help="USD lattice spacing [m]")
+    px.add_argument(
+        "--prober",
+        choices=["geometric", "arm"],
+        default="geometric",
+        help="geometric: exact contacts plus noise; arm: the MuJoCo arm (encoder-only touches, "
+        "simulated time)",
+    )
     px.add_argument("--max-touches", type=int, default=250)
     px.add_argument("--max-path", type=float, default=60.0, help="[m]")
     px.add_argument(

@@ -200,7 +200,9 @@ def dumps(env: Environment) -> str:
         "[workspace]",
     ]
     for f in dataclasses.fields(Workspace):
-        lines.append(f"{f.name} = {_fmt(getattr(env.workspace, f.name))}")
+        value = getattr(env.workspace, f.name)
+        if value is not None:  # optional reach limits (min_reach, max_reach) when set
+            lines.append(f"{f.name} = {_fmt(value)}")
     for s in env.surfaces:
         lines += ["", "[[surface]]", f"label = {_fmt(s.label)}", f"kind = {_fmt(s.primitive.kind)}"]
         for name in _fields(type(s.primitive)):
