@@ -67,6 +67,8 @@ def main() -> None:
     raw = _raw_steps_per_second(pr)
     a = np.array(rows)
     missed = sum(1 for ev in pr.evaluations if ev.first_center is not None and not ev.detected)
+    detected = [ev for ev in pr.evaluations if ev.detected]
+    false = sum(1 for ev in detected if ev.first_center is None)
     pct = (50, 90, 99, 100)
 
     def line(name: str, col: int, scale: float, unit: str) -> str:
@@ -75,7 +77,7 @@ def main() -> None:
 
     text = f"""# MuJoCo arm: speed and encoder-only contact error
 
-Command: `python benchmarks/bench_mujoco.py --touches {args.touches} --seed {args.seed}`
+Command: `PYTHONPATH=. python benchmarks/bench_mujoco.py --touches {args.touches} --seed {args.seed}`
 Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()},
 one core (shared). Junction (field dimensions), 4-DOF arm, tip radius {pr.tip_radius * 1e3:g} mm,
 speed {pr.speed * 100:g} cm/s, K_x {pr.gains.stiffness:g} N/m, D_x {pr.gains.damping:g} N·s/m,
@@ -100,6 +102,8 @@ encoders {2 * np.pi / pr.encoder.resolution:.0f} counts/rev at the joint, backla
 {line("detection delay", 3, 1e3, "ms")}
 
 Aim: median <= 1 mm. Missed detections (MuJoCo touched, detector silent): {missed}.
+False touches (detector fired, MuJoCo had no contact in the motion): **{false} of
+{len(detected)} detections ({100 * false / max(len(detected), 1):.1f} %)** (aim 0 %).
 """
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(text)
