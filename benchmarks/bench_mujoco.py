@@ -77,7 +77,8 @@ def main() -> None:
 
     text = f"""# MuJoCo arm: speed and encoder-only contact error
 
-Command: `PYTHONPATH=. python benchmarks/bench_mujoco.py --touches {args.touches} --seed {args.seed}`
+Command: `PYTHONPATH=. python benchmarks/bench_mujoco.py \\
+  --touches {args.touches} --seed {args.seed}`
 Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()},
 one core (shared). Junction (field dimensions), 4-DOF arm, tip radius {pr.tip_radius * 1e3:g} mm,
 speed {pr.speed * 100:g} cm/s, K_x {pr.gains.stiffness:g} N/m, D_x {pr.gains.damping:g} N·s/m,

@@ -41,7 +41,8 @@ def main(argv: list[str] | None = None) -> int:
             tic = time.perf_counter()
             rec = explore(env, name, seed=int(ss.generate_state(1)[0]), prober=pr,
                           tolerance=0.02, noise=0.0001)  # fmt: skip
-            false = sum(1 for ev in pr.evaluations if ev.detected and ev.first_center is None)
+            evs = pr.evaluations
+            false = sum(1 for ev in evs if ev.detected and ev.first_center is None)
             runs.append((rec.identified, rec.stop_reason, rec.n_touches, rec.path_length,
                          pr.elapsed, rec.motion_time, false, time.perf_counter() - tic))  # fmt: skip
             print(f"{name} trial {k}: {runs[-1]}", file=sys.stderr)
