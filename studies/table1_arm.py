@@ -44,7 +44,8 @@ def main(argv: list[str] | None = None) -> int:
             evs = pr.evaluations
             false = sum(1 for ev in evs if ev.detected and ev.first_center is None)
             runs.append((rec.identified, rec.stop_reason, rec.n_touches, rec.path_length,
-                         pr.elapsed, rec.motion_time, false, time.perf_counter() - tic))  # fmt: skip
+                         pr.elapsed, rec.motion_time, false,
+                         time.perf_counter() - tic))  # fmt: skip
             print(f"{name} trial {k}: {runs[-1]}", file=sys.stderr)
         rows.append((name, runs))
     lines = [
