@@ -77,6 +77,7 @@ class PhasedStrategy(Strategy):
         self.phase = "start"  # "start" | "usd" | "jump"
         self._last_free: FloatArray | None = None
         self._last_touch: FloatArray | None = None
+        self._idle = 0  # consecutive paths that neither moved nor touched
         self._last_path_kind = "line"
 
     def describe(self) -> dict[str, Any]:
@@ -103,7 +104,11 @@ class PhasedStrategy(Strategy):
                 self.phase = "jump"
         self._last_path_kind = "line"
         if self.phase == "start":
-            return [Line(self.random_direction())]
+            return [Line(self.random_direction(view=view))]
+        if self._idle:
+            # the last path went nowhere (e.g. the arm could not follow it): the same choice
+            # would fail again, so try a random reachable direction instead
+            return [Line(self.random_direction(self.away_from_wall(), view=view))]
         return [Line(self.jump_direction(view))]
 
     def _usd_done(self, view: View) -> bool:
@@ -119,6 +124,7 @@ class PhasedStrategy(Strategy):
     def observe(self, outcome: Outcome, view: View) -> None:
         hit = outcome.touch_result
         upd = outcome.update
+        self._idle = self._idle + 1 if hit is None and outcome.length < 1e-6 else 0
         if hit is not None:
             self._last_free = -np.asarray(hit.touch.approach)
             self._last_touch = np.asarray(hit.touch.point)

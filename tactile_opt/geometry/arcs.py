@@ -158,7 +158,7 @@ def circle_roots(
     f = np.fft.fft(samples, axis=1) / 5.0  # c_0, c_1, c_2, c_{-2}, c_{-1}
     c = np.stack([f[:, 3], f[:, 4], f[:, 0], f[:, 1], f[:, 2]], axis=1)  # k = -2..2
     scale = np.max(np.abs(c), axis=1)
-    scale = np.where(scale > 0, scale, 1.0)
+    scale = np.where(scale > 1e-300, scale, 1.0)  # denormal scales overflow the division
     c = c / scale[:, None]
     theta = np.full((n, 4), np.nan)
 
