@@ -46,6 +46,7 @@ from tactile_opt.fitting import (
     fit,
 )
 from tactile_opt.fitting.parameterisations import kind_spec
+from tactile_opt.geometry import Cylinder
 from tactile_opt.segmentation.mapped import MappedPrimitive, dimension_std
 from tactile_opt.segmentation.relations import RELATIONS, detect_relation
 from tactile_opt.segmentation.seeds import (
@@ -54,6 +55,7 @@ from tactile_opt.segmentation.seeds import (
     seed_fit,
     simplest_explaining,
 )
+from tactile_opt.segmentation.tangency import axial_side, tangent_split
 
 __all__ = ["MapState", "MapUpdate"]
 
@@ -80,6 +82,9 @@ MERGE_RELEASE = 0.1
 EXTRAPOLATION_STD = 1.5
 #: A point moves to another primitive when it is nearer by this many (normalised) σ.
 REASSIGN_MARGIN = 0.5
+#: Relative radius difference (and centre offset from the axis, in radii) below which a
+#: sphere and a cylinder are treated as tangent when assigning points near the tangency.
+TANGENT_SLACK = 0.1
 #: The incremental map consolidates (merges, hands over, re-seeds) every this many touches,
 #: and whenever a primitive is created.
 CONSOLIDATE_EVERY = 5
@@ -546,11 +551,23 @@ class MapState:
                 continue
             if keep.size < (1.0 - MERGE_RELEASE) * idx.size:
                 continue
+            if a.fit.kind != b.fit.kind and not self._union_wins(a, b, res, idx.size - keep.size):
+                continue
             if best is None or (keep.size, -bic(res, self.sigma)) > (
                 len(best[1]), -bic(best[0], self.sigma)
             ):
                 best = (res, [int(i) for i in keep])
         return best
+
+    def _union_wins(self, a: _Region, b: _Region, res: FitResult, released: int) -> bool:
+        """BIC of the union fit (a released point costs ``gate²``) against the two regions'
+        fits: two kinds near a tangency each explain the other's points within the noise, so
+        the χ² test alone would merge a sphere cap back into its cylinder."""
+        s2 = self.sigma**2
+        n = len(a.indices) + len(b.indices)
+        union = res.cost / s2 + released * self.gate**2 + res.dof * np.log(n)
+        apart = (a.fit.cost + b.fit.cost) / s2 + (a.fit.dof + b.fit.dof) * np.log(n)
+        return bool(union <= apart)
 
     def _apply_merge(self, a: _Region, b: _Region, res: FitResult, kept: list[int]) -> int:
         """Replace regions ``a`` and ``b`` by their union fit (the older id is kept)."""
@@ -597,6 +614,7 @@ class MapState:
         for _ in range(4):
             before = set(self._unexplained().tolist())
             changed = self._reassign()
+            changed = self._tangent_sides() or changed
             changed = self._merge_all() or changed
             changed = self._hand_over() or changed
             changed = self._simplify() or changed
@@ -665,6 +683,9 @@ class MapState:
         best = np.argmin(z, axis=0)
         cols = np.arange(idx.size)
         move = (best != cur) & (z[best, cols] + REASSIGN_MARGIN < z[cur, cols])
+        for c, sph in self._tangent_pairs():  # the side of the tangency decides (see there)
+            pair = {pos[c.id], pos[sph.id]}
+            move &= ~(np.isin(cur, list(pair)) & np.isin(best, list(pair)))
         if not move.any():
             return False
         losers = {ids[j] for j in cur[move]}
@@ -686,6 +707,126 @@ class MapState:
             self._update(rid)
         return True
 
+    def _tangent_pairs(self) -> list[tuple[_Region, _Region]]:
+        """(cylinder, sphere) region pairs that look tangent: radii within ``TANGENT_SLACK``
+        of the cylinder's and the sphere centre within ``TANGENT_SLACK·R`` of its axis."""
+        cyls = [r for r in self._regions.values() if r.fit.kind == "cylinder"]
+        sphs = [r for r in self._regions.values() if r.fit.kind == "sphere"]
+        out = []
+        for c in cyls:
+            cyl = c.fit.primitive
+            for s in sphs:
+                sph = s.fit.primitive
+                q = sph.center - cyl.point
+                off = float(np.linalg.norm(q - (q @ cyl.axis) * cyl.axis))
+                if abs(sph.radius - cyl.radius) <= TANGENT_SLACK * cyl.radius and (
+                    off <= TANGENT_SLACK * cyl.radius
+                ):
+                    out.append((c, s))
+        return out
+
+    def _tangent_sides(self) -> bool:
+        """Tangent sphere and cylinder: each point goes to the side of the tangency circle it
+        lies on, or a sphere is split off the end of a cylinder that swallowed it.
+
+        Near the circle both surfaces explain a touch within the gate; which one it belongs to
+        is decided by its axial side (the cylinder's side is where most of its support is):
+        a sphere point on the cylinder's side that the cylinder explains moves to it, and
+        conversely. A cylinder with no tangent sphere is tested for a tangent-sphere end
+        (:func:`~tactile_opt.segmentation.tangency.tangent_split`) on the points no other
+        primitive explains; a split that a free sphere fit confirms (χ² test, radius within
+        ``TANGENT_SLACK``) becomes a new sphere region.
+        """
+        if "sphere" not in self.kinds:
+            return False
+        changed = False
+        reach = self.reach
+        paired: set[int] = set()
+        for c, s in self._tangent_pairs():
+            if c.id not in self._regions or s.id not in self._regions:
+                continue
+            paired.add(c.id)
+            cyl = c.fit.primitive
+            center = s.fit.primitive.center
+            cside = np.sign(np.median(axial_side(self._pts[c.indices], cyl, center))) or 1.0
+            moves = []
+            for src, dst, want in ((s, c, 1.0), (c, s, -1.0)):
+                idx = np.asarray(src.indices)
+                t = cside * axial_side(self._pts[idx], cyl, center)
+                wrong = want * t > 0
+                if wrong.any():
+                    ok, _ = self._gated(dst, self._pts[idx[wrong]], reach)
+                    moves.append((src, dst, idx[wrong][ok]))
+            moved = [m for m in moves if m[2].size]
+            if not moved:
+                continue
+            for src, dst, take in moved:
+                drop = set(take.tolist())
+                src.indices = [i for i in src.indices if i not in drop]
+                dst.indices.extend(int(i) for i in take)
+                self._assign[take] = dst.id
+            for r in (c, s):
+                r.version += 1
+            for r in (c, s):
+                if r.id not in self._regions:
+                    continue
+                if len(r.indices) <= kind_spec(r.fit.kind).dof + 1:
+                    self._dissolve(r)
+                else:
+                    self._update(r.id)
+            changed = True
+        for rid in sorted(self._regions):
+            c = self._regions.get(rid)
+            if c is None or c.fit.kind != "cylinder" or rid in paired:
+                continue
+            if len(c.indices) < 2 * self.seed_size:
+                continue
+            key = ("split", rid, c.version, len(c.indices))
+            if key in self._tried:
+                continue
+            self._tried.add(key)
+            idx = np.asarray(c.indices)
+            pts = self._pts[idx]
+            free = np.ones(idx.size, dtype=bool)
+            for q in self._regions.values():
+                if q.id != rid:
+                    free &= ~self._gated(q, pts, reach)[0]
+            def refit(stay: np.ndarray, c: _Region = c, pts: FloatArray = pts) -> Cylinder:
+                try:
+                    return fit(pts[stay], "cylinder", sigma=self.sigma,
+                               initial=c.fit).primitive  # type: ignore[return-value]
+                except TactileOptError:
+                    return c.fit.primitive  # type: ignore[return-value]
+
+            pool = self._unexplained()
+            split = tangent_split(pts, c.fit.primitive, self.sigma, refit=refit,
+                                  extra=self._pts[pool], candidates=free,
+                                  min_points=self.seed_size - 2, gate=self.gate)
+            if split is None:
+                continue
+            take = np.concatenate([idx[split.beyond], pool[split.extra]])
+            try:
+                res = fit(self._pts[take], "sphere", sigma=self.sigma, initial=split.sphere)
+            except TactileOptError:
+                continue
+            r_cyl = c.fit.primitive.radius
+            if not consistent(res, self.sigma, take.size - res.dof) or (
+                abs(res.primitive.radius - r_cyl) > TANGENT_SLACK * r_cyl
+            ):
+                continue
+            drop = set(take.tolist())
+            c.indices = [i for i in c.indices if i not in drop]
+            c.version += 1
+            c.history.append(f"split sphere@{take.size}")
+            self._assign[take] = -1
+            sid = self._new_region(take, res)
+            self._regions[sid].history.append(f"split from {rid}")
+            self._update(rid)
+            if sid in self._regions:
+                self._update(sid)
+            changed = True
+        return changed
+
     def _simplify(self) -> bool:
         """Occam's rule on each region's own points.
 
@@ -699,9 +840,10 @@ class MapState:
 
         changed = False
         reach = self.reach
+        tangent = {s.id for _, s in self._tangent_pairs()}
         for rid in sorted(self._regions):
             region = self._regions.get(rid)
-            if region is None or len(self._regions) < 2:
+            if region is None or len(self._regions) < 2 or rid in tangent:
                 continue
             dof = kind_spec(region.fit.kind).dof
             simpler = [k for k in self.kinds if kind_spec(k).dof < dof]
@@ -749,9 +891,10 @@ class MapState:
         """
         changed = False
         reach = self.reach
+        tangent = {s.id for _, s in self._tangent_pairs()}
         for rid in sorted(self._regions, key=lambda r: len(self._regions[r].indices)):
             region = self._regions.get(rid)
-            if region is None or len(self._regions) < 2:
+            if region is None or len(self._regions) < 2 or rid in tangent:
                 continue
             idx = np.asarray(region.indices)
             pts = self._pts[idx]
