@@ -72,8 +72,9 @@ def explore(
         Relative tolerance of identification (0.01: every dimension within 1 %).
     stop : {"oracle", "confidence"}
         ``"oracle"``: every ground-truth wall matched within ``tolerance`` (the paper's rule);
-        ``"confidence"``: every mapped primitive's 95 % intervals within ``tolerance`` (what a
-        robot without ground truth can use).
+        ``"confidence"``: every mapped primitive's 95 % intervals within ``tolerance`` and the
+        strategy judges nothing is left to explore (:meth:`Strategy.complete`) — what a robot
+        without ground truth can use.
     prober : Prober, optional
         The probe (default: a :class:`~tactile_opt.probing.GeometricProbe` of ``env``).
     strategy_options : mapping, optional
@@ -132,7 +133,9 @@ def explore(
     def done() -> bool:
         if stop == "oracle":
             return bool(oracle_status(world, truth, tolerance).identified)
-        return bool(truth_free_status(world, tolerance).identified)
+        if not truth_free_status(world, tolerance).identified:
+            return False
+        return bool(strat.complete(view()))
 
     touches, paths, compute, labels, true_points = [], [prober.position[None, :]], [], [], []
     length, motions, idle, reason, first_identified = 0.0, 0, 0, "max_motions", None

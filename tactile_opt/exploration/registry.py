@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from tactile_opt.errors import InvalidInputError, UnknownNameError
+from tactile_opt.exploration.info_gain import InfoGainSearch
 from tactile_opt.exploration.searches import (
     BestConeSearch,
     RandomSearch,
@@ -23,6 +24,7 @@ STRATEGIES: dict[str, type[Strategy]] = {
     "random": RandomSearch,
     "semi-random": SemiRandomSearch,
     "best-cone": BestConeSearch,
+    "info-gain": InfoGainSearch,
 }
 
 

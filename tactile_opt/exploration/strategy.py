@@ -108,6 +108,15 @@ class Strategy(abc.ABC):
     def observe(self, outcome: Outcome, view: View) -> None:  # noqa: B027 - optional hook
         """Learn from the outcome of the last path (default: nothing)."""
 
+    def complete(self, view: View) -> bool:
+        """Whether the strategy has nothing left to explore, by its own (truth-free) judgement.
+
+        The loop's ``stop="confidence"`` rule stops when the map's 95 % confidence identifies
+        every supported primitive *and* this returns True (default: always True, so the rule
+        is the map's confidence alone).
+        """
+        return True
+
     def describe(self) -> dict[str, Any]:
         """Parameters of the strategy, for run records."""
         return {"name": self.name}

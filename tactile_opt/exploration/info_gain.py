@@ -1,0 +1,410 @@
+r"""Information-driven touch selection (registry name ``info-gain``; numpy + the Best Cone program).
+
+Every path is chosen by maximising, over a finite set of candidate paths ``c``,
+
+.. math::
+
+    J(c) = \frac{I(c) + λ\, E(c)}{ℓ(c) + ℓ_0}
+
+* ``I(c)`` — the expected information of the predicted contact ``x_c``: the D-optimal
+  (default) or A-optimal gain of :func:`~tactile_opt.exploration.information.information_gain`
+  from the covariance of the map primitive the path is predicted to touch and the Jacobian of
+  the geometric distance at ``x_c``; 0 when that primitive is already identified (under the
+  run's rule) or nothing is predicted.
+* ``E(c)`` — the exploration term: ``ν(x_c) · α(c)/π`` with ``α`` the empty-cone angle of the
+  path's direction (the Best Cone objective, :func:`~.information.empty_cone_angles`) and the
+  novelty ``ν = min(1, dist(x_c, touches)/coverage)`` (``ν = 1`` when the map predicts no
+  contact: an unexplained direction).
+* ``ℓ(c)`` — the expected path length [m]: to the predicted contact, or the capped travel
+  ``max_unknown`` when the map predicts none; ``ℓ_0`` [m] prices a touch itself, so the ratio
+  trades touches against metres.
+
+Predicted contacts come only from the map: rays are cast against the map's current primitives
+(:func:`~.information.first_exits`), never against the environment.
+
+Candidates: lines from the tip along ``n_directions`` near-uniform directions (a Fibonacci
+sphere, randomly rotated at every step), the Best Cone axis, and the next step of the USD
+lattice on the current surface. Directions that leave the workspace within ``min_travel`` or
+point into the wall just touched (more than ``allowed_half_angle`` from its free-side normal)
+are dropped. The maximisation is exhaustive over the candidates (they are few and the objective
+is cheap).
+
+While the last touch is unexplained (no primitive yet: the map predicts nothing there), the
+USD lattice grows on that surface until the map seeds a primitive, as in Best Cone.
+
+Truth-free completeness (:meth:`InfoGainSearch.complete`, used by the loop's
+``stop="confidence"`` together with the map's 95 % confidence): no unexplained touch is
+pending and every contact the map predicts, along a fixed set of rays from the places the tip
+has been, lies within ``coverage`` of a touch — the map has no unexplored wall left that it
+knows how to reach.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray, as_positive
+from tactile_opt.errors import InvalidInputError
+from tactile_opt.exploration.best_cone import AllowedCone, BestConeSolver
+from tactile_opt.exploration.information import (
+    CRITERIA,
+    distance_gradients,
+    empty_cone_angles,
+    first_exits,
+    information_gain,
+)
+from tactile_opt.exploration.motions import Line, Motion, MoveTo
+from tactile_opt.exploration.phased import current_primitive
+from tactile_opt.exploration.strategy import Outcome, Strategy, View
+from tactile_opt.exploration.usd import UsdLattice
+
+__all__ = ["InfoGainSearch", "fibonacci_directions"]
+
+#: Rays per visited position of the completeness check, and positions it samples.
+_COMPLETE_RAYS = 48
+_COMPLETE_POSITIONS = 24
+
+
+def fibonacci_directions(m: int) -> FloatArray:
+    """``m`` near-uniform unit vectors on the sphere (the golden-angle spiral), shape (m, 3)."""
+    i = np.arange(m) + 0.5
+    z = 1.0 - 2.0 * i / m
+    r = np.sqrt(1.0 - z * z)
+    phi = np.pi * (3.0 - np.sqrt(5.0)) * i
+    return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
+
+
+def _random_rotation(rng: np.random.Generator) -> FloatArray:
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    w, x, y, z = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+class InfoGainSearch(Strategy):
+    """Choose the path of most expected information per metre (see the module docstring).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The strategy's random stream.
+    criterion : {"D", "A"}
+        Optimality criterion of ``I``.
+    weight : float
+        ``λ``: exploration value of a fully novel, fully unexplained direction [nat].
+    touch_cost : float
+        ``ℓ_0``: path length one touch is worth [m].
+    coverage : float
+        Distance from the touches beyond which a predicted contact is novel [m].
+    max_unknown : float
+        Travel cap of a line along which the map predicts no contact [m].
+    n_directions : int
+        Sampled line directions per step.
+    spacing : float
+        USD lattice spacing [m].
+    max_usd_points : int
+        Lattice vertices after which a lattice is abandoned, and supporting points after
+        which an unidentified primitive is given up (:meth:`wanted`).
+    allowed_half_angle : float
+        Lines keep within this angle [rad] of the free-side normal of the wall just touched.
+    min_travel : float
+        Lines need this much room in the workspace [m].
+    min_separation : float
+        A predicted contact nearer than this to a touch carries no information gain [m].
+    """
+
+    name = "info-gain"
+
+    def __init__(
+        self,
+        *,
+        rng: np.random.Generator,
+        criterion: str = "D",
+        weight: float = 1.0,
+        touch_cost: float = 0.1,
+        coverage: float = 0.25,
+        max_unknown: float = 0.5,
+        n_directions: int = 96,
+        spacing: float = 0.05,
+        max_usd_points: int = 40,
+        allowed_half_angle: float = 1.3962634015954636,
+        min_travel: float = 0.02,
+        min_separation: float = 0.02,
+    ) -> None:
+        super().__init__(rng=rng)
+        if criterion not in CRITERIA:
+            raise InvalidInputError(
+                f"criterion must be one of {', '.join(CRITERIA)}, got {criterion!r}"
+            )
+        self.criterion = criterion
+        self.weight = float(weight)
+        if not (np.isfinite(self.weight) and self.weight >= 0):
+            raise InvalidInputError(f"weight must be finite and >= 0, got {weight!r}")
+        self.touch_cost = as_positive(touch_cost, "touch_cost")
+        self.coverage = as_positive(coverage, "coverage")
+        self.max_unknown = as_positive(max_unknown, "max_unknown")
+        self.n_directions = int(n_directions)
+        if self.n_directions < 6:
+            raise InvalidInputError(f"n_directions must be >= 6, got {n_directions!r}")
+        self.spacing = as_positive(spacing, "spacing")
+        self.max_usd_points = int(max_usd_points)
+        self.allowed_half_angle = float(allowed_half_angle)
+        self.min_travel = float(min_travel)
+        self.min_separation = float(min_separation)
+        self.solver = BestConeSolver()
+        self.lattice: UsdLattice | None = None
+        self.visited: list[FloatArray] = []
+        self._last_touch: FloatArray | None = None
+        self._last_free: FloatArray | None = None
+        self._last_kind = "line"
+        self._pending_lattice: UsdLattice | None = None
+        self.last_scores: dict[str, Any] = {}
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "criterion": self.criterion,
+            "weight": self.weight,
+            "touch_cost": self.touch_cost,
+            "coverage": self.coverage,
+            "max_unknown": self.max_unknown,
+            "n_directions": self.n_directions,
+            "spacing": self.spacing,
+        }
+
+    # -- the objective ---------------------------------------------------------------------------
+    def free_sides(self, view: View) -> list[float]:
+        """Sign of each map primitive's signed distance on its free side (where the tip has
+        been: the median over the visited positions; -1 when there are none)."""
+        pos = np.asarray([*self.visited, view.position]).reshape(-1, 3)
+        out = []
+        for mp in view.map.primitives:
+            s = float(np.median(np.sign(mp.primitive.signed_distance(pos))))
+            out.append(1.0 if s > 0 else -1.0)
+        return out
+
+    def score_lines(
+        self, view: View, directions: FloatArray
+    ) -> dict[str, FloatArray]:
+        """The objective's pieces for lines from the tip along ``directions`` (M, 3).
+
+        Returns
+        -------
+        dict
+            ``"t"`` predicted contact distance [m] (``inf``: none), ``"primitive"`` index into
+            ``view.map.primitives`` (-1: none), ``"gain"`` ``I`` [nat or 1], ``"explore"``
+            ``E`` [1], ``"cost"`` ``ℓ`` [m], ``"room"`` workspace exit distance [m],
+            ``"score"`` ``J``.
+        """
+        p = np.asarray(view.position, dtype=float)
+        d = np.atleast_2d(np.asarray(directions, dtype=float))
+        room = view.workspace.exit_distance(np.broadcast_to(p, d.shape), d)
+        prims = view.map.primitives
+        t, which = first_exits(
+            [m.primitive for m in prims], self.free_sides(view), p, d, room
+        )
+        hit = which >= 0
+        x = p + np.where(hit, t, 0.0)[:, None] * d
+        gain = np.zeros(d.shape[0])
+        for k, mp in enumerate(prims):
+            sel = which == k
+            if not np.any(sel) or not self.wanted(view, mp):
+                continue
+            g = distance_gradients(mp.primitive, x[sel])
+            gain[sel] = information_gain(mp.covariance, g, view.map.sigma, self.criterion)
+        touched = view.map.points
+        explore = empty_cone_angles(p, d, touched) / np.pi
+        if np.any(hit) and len(touched):
+            near = np.min(
+                np.linalg.norm(x[hit, None, :] - touched[None, :, :], axis=2), axis=1
+            )
+            nov = np.ones(d.shape[0])
+            nov[hit] = np.minimum(1.0, near / self.coverage)
+            explore = explore * nov
+            # a contact on top of an earlier touch only averages noise, and where the map's
+            # kind is wrong it adds nothing at all: no gain closer than min_separation
+            crowded = np.zeros(d.shape[0], dtype=bool)
+            crowded[hit] = near < self.min_separation
+            gain[crowded] = 0.0
+        # a line the map cannot predict travels up to max_unknown; room short of that is
+        # exploration not done (the tip stops at the workspace boundary)
+        explore = np.where(hit, explore, explore * np.minimum(1.0, room / self.max_unknown))
+        cost = np.where(hit, t, self.max_unknown)
+        score = (gain + self.weight * explore) / (cost + self.touch_cost)
+        return {
+            "t": t,
+            "primitive": which,
+            "gain": gain,
+            "explore": explore,
+            "cost": cost,
+            "room": room,
+            "score": score,
+        }
+
+    def wanted(self, view: View, mp: Any) -> bool:
+        """Whether touches on map primitive ``mp`` still carry information worth a path: it is
+        not identified (under the run's rule) and fewer than ``max_usd_points`` touches have
+        failed to identify it (beyond that its kind is likely wrong; it is given up, as Best
+        Cone gives up a lattice)."""
+        return mp.n_points < self.max_usd_points and not view.identified(mp.id)
+
+    # -- choosing ----------------------------------------------------------------------------
+    def _directions(self, view: View) -> FloatArray:
+        d = fibonacci_directions(self.n_directions) @ _random_rotation(self.rng).T
+        extra = []
+        pts = view.map.points
+        away = self._wall_normal(view)
+        if len(pts):
+            far = np.linalg.norm(pts - view.position, axis=1) > 1e-6
+            allowed = None if away is None else AllowedCone(away, self.allowed_half_angle)
+            if np.any(far):
+                extra.append(self.solver.solve(view.position, pts[far], allowed=allowed).direction)
+        if extra:
+            d = np.vstack([np.asarray(extra), d])
+        keep = np.ones(d.shape[0], dtype=bool)
+        if away is not None:
+            keep &= d @ away >= np.cos(self.allowed_half_angle)
+        p = np.broadcast_to(view.position, d.shape)
+        keep &= view.workspace.exit_distance(p, d) >= self.min_travel
+        return d[keep] if np.any(keep) else d[:1]
+
+    def _wall_normal(self, view: View) -> FloatArray | None:
+        if self._last_touch is None:
+            return None
+        prim = view.map.explains(self._last_touch)
+        if prim is not None:
+            n = np.asarray(prim.primitive.normal_at(self._last_touch[None, :])[0])
+            side = view.position - self._last_touch
+            if np.all(np.isfinite(n)) and float(n @ side) != 0.0:
+                return n if float(n @ side) > 0 else -n
+        return self._last_free
+
+    def _lattice_candidate(self, view: View) -> tuple[list[Motion], UsdLattice] | None:
+        lat = self.lattice
+        if lat is None or lat.exhausted or lat.n_vertices >= self.max_usd_points:
+            return None
+        trial = copy.deepcopy(lat)
+        path = trial.next_path()
+        return None if path is None else (path, trial)
+
+    def _score_lattice(
+        self, view: View, path: Sequence[Motion], lat: UsdLattice
+    ) -> float:
+        pid = current_primitive(view, lat)
+        if pid is None:
+            return -np.inf
+        mp = view.map.primitive(pid)
+        if not self.wanted(view, mp):
+            return -np.inf
+        start = next((m.target for m in path if isinstance(m, MoveTo)), view.position)
+        x = mp.primitive.project(np.asarray(start)[None, :])
+        g = distance_gradients(mp.primitive, x)
+        gain = float(information_gain(mp.covariance, g, view.map.sigma, self.criterion)[0])
+        cost = float(np.linalg.norm(np.asarray(start) - view.position)) + self.spacing
+        return gain / (cost + self.touch_cost)
+
+    def next_path(self, view: View) -> Sequence[Motion]:
+        self._pending_lattice = None
+        if view.map.n_points == 0:
+            self._last_kind = "line"
+            return [Line(self.random_direction(view=view))]
+        lattice = self._lattice_candidate(view)
+        if lattice is not None and self._last_touch is not None:
+            if self.off_map(view, self._last_touch):  # seed phase: the map knows nothing here
+                return self._take_lattice(*lattice)
+        d = self._directions(view)
+        s = self.score_lines(view, d)
+        i = int(np.argmax(s["score"]))
+        best = float(s["score"][i])
+        self.last_scores = {k: v[i] for k, v in s.items()}
+        if lattice is not None and self._score_lattice(view, *lattice) > best:
+            return self._take_lattice(*lattice)
+        self._last_kind = "line"
+        travel = None if s["primitive"][i] >= 0 else self.max_unknown
+        if travel is not None and travel >= s["room"][i]:
+            travel = None
+        return [Line(d[i], max_travel=travel)]
+
+    def _take_lattice(self, path: list[Motion], trial: UsdLattice) -> list[Motion]:
+        self._pending_lattice = trial
+        self._last_kind = "usd"
+        return path
+
+    # -- learning ----------------------------------------------------------------------------
+    def observe(self, outcome: Outcome, view: View) -> None:
+        if outcome.results:
+            self.visited.append(np.asarray(outcome.results[-1].end, dtype=float))
+        hit = outcome.touch_result
+        upd = outcome.update
+        if self._last_kind == "usd" and self._pending_lattice is not None:
+            self.lattice = self._pending_lattice
+            via_arc = hit is not None and len(outcome.results) == 2
+            point = None if hit is None else hit.touch.point
+            self.lattice.observe(point, via_arc, None if upd is None else upd.index)
+        self._pending_lattice = None
+        if hit is None:
+            return
+        point = np.asarray(hit.touch.point, dtype=float)
+        self._last_touch = point
+        self._last_free = -np.asarray(hit.touch.approach, dtype=float)
+        if upd is None or not self.off_map(view, point):
+            return
+        if self.lattice is not None and not self.lattice.exhausted:
+            near = np.min(np.linalg.norm(np.asarray(self.lattice.points) - point, axis=1))
+            if near < 2.0 * self.spacing:
+                return  # still growing the lattice on this surface
+        self.lattice = UsdLattice(self.spacing, point, self._last_free, self.rng)
+        self.lattice.set_seed_index(upd.index)
+
+    @staticmethod
+    def off_map(view: View, point: FloatArray) -> bool:
+        """Whether no map primitive's *surface* passes within the noise gate of ``point``.
+
+        Unlike the map's own gate this ignores the proximity to a primitive's support: a touch
+        on a known surface far from its other touches is not a new wall.
+        """
+        lim = view.map.gate * view.map.sigma * np.sqrt(2.0)
+        p = np.asarray(point, dtype=float)[None, :]
+        return all(abs(float(m.primitive.signed_distance(p)[0])) > lim for m in view.map.primitives)
+
+    # -- truth-free completeness -------------------------------------------------------------
+    def uncovered(self, view: View) -> FloatArray:
+        """Contacts the map predicts along a fixed set of rays from visited positions that lie
+        farther than ``coverage`` from every touch, shape (K, 3) [m]."""
+        prims = view.map.primitives
+        pts = view.map.points
+        if not prims or not len(pts):
+            return np.empty((0, 3))
+        visited = np.asarray([*self.visited, view.position]).reshape(-1, 3)
+        step = max(1, len(visited) // _COMPLETE_POSITIONS)
+        sides = self.free_sides(view)
+        dirs = fibonacci_directions(_COMPLETE_RAYS)
+        out = []
+        for p in visited[::step]:
+            room = view.workspace.exit_distance(np.broadcast_to(p, dirs.shape), dirs)
+            t, which = first_exits([m.primitive for m in prims], sides, p, dirs, room)
+            hit = which >= 0
+            if not np.any(hit):
+                continue
+            x = p + t[hit, None] * dirs[hit]
+            near = np.min(np.linalg.norm(x[:, None, :] - pts[None, :, :], axis=2), axis=1)
+            out.append(x[near > self.coverage])
+        return np.vstack(out) if out else np.empty((0, 3))
+
+    def complete(self, view: View) -> bool:
+        """No unexplained touch pending and no predicted contact left uncovered (see the
+        module docstring)."""
+        pts = view.map.points
+        if any(self.off_map(view, pts[i]) for i in np.flatnonzero(view.map.assignment < 0)):
+            return False
+        return self.uncovered(view).shape[0] == 0

@@ -1,0 +1,203 @@
+r"""The pieces of the information objective (numpy only): predicted contacts, the distance
+Jacobian, the information a touch adds, and the empty-cone angle.
+
+A touch at ``x`` on a surface with parameters θ measures its geometric distance
+``d(x; θ) = 0`` with noise σ. With the map's covariance Σ of θ and ``g = ∂d/∂θ`` at ``x``, the
+posterior covariance after the touch is the rank-one update
+
+.. math::  Σ' = Σ - \frac{Σ gᵀ g Σ}{σ² + g Σ gᵀ},
+
+so (matrix determinant lemma) the D-optimal gain — the decrease of ``½ log det Σ`` — is
+
+.. math::  I_D(x) = ½ \log\left(1 + \frac{g Σ gᵀ}{σ²}\right)   [nat],
+
+and the A-optimal gain, the relative decrease of the trace, is
+
+.. math::  I_A(x) = \frac{g Σ Σ gᵀ}{(σ² + g Σ gᵀ)\, \operatorname{tr} Σ}.
+
+Both hold for a rank-deficient Σ (an over-parameterised ``to_params()`` vector: the update
+acts on its range, which is the minimal parameters' covariance seen through their Jacobian).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from tactile_opt._validation import FloatArray, as_points, as_positive
+from tactile_opt.errors import TactileOptError, UnknownNameError
+from tactile_opt.geometry import Primitive
+
+__all__ = [
+    "CRITERIA",
+    "distance_gradients",
+    "empty_cone_angles",
+    "first_exits",
+    "information_gain",
+]
+
+#: Optimality criteria of :func:`information_gain`.
+CRITERIA = ("D", "A")
+
+
+def distance_gradients(primitive: Primitive, points: ArrayLike) -> FloatArray:
+    """``∂d/∂params`` of the signed distance of ``points`` to ``primitive``, by central
+    differences on ``primitive.to_params()``.
+
+    Parameters
+    ----------
+    primitive : Primitive
+        The surface.
+    points : (M, 3) array_like
+        Where the distance is differentiated [m].
+
+    Returns
+    -------
+    (M, n_params) ndarray
+        Rows ``g_i`` [m per parameter unit]; a column whose perturbed primitive cannot be
+        built is 0.
+    """
+    pts = as_points(points, "points")
+    theta = primitive.to_params()
+    out = np.zeros((pts.shape[0], theta.size))
+    for j in range(theta.size):
+        h = 1e-6 * max(1.0, abs(float(theta[j])))
+        up, dn = theta.copy(), theta.copy()
+        up[j] += h
+        dn[j] -= h
+        try:
+            out[:, j] = (
+                type(primitive).from_params(up).signed_distance(pts)
+                - type(primitive).from_params(dn).signed_distance(pts)
+            ) / (2.0 * h)
+        except TactileOptError:
+            out[:, j] = 0.0
+    return out
+
+
+def information_gain(
+    covariance: ArrayLike, gradients: ArrayLike, sigma: float, criterion: str = "D"
+) -> FloatArray:
+    """Information one touch adds at each of ``M`` places (see the module docstring).
+
+    Parameters
+    ----------
+    covariance : (n, n) array_like
+        Current covariance Σ of the parameters [parameter units²].
+    gradients : (M, n) array_like
+        Distance Jacobian rows ``g`` at the candidate contacts.
+    sigma : float
+        Touch noise standard deviation [m].
+    criterion : {"D", "A"}
+        ``"D"``: ``½ log(1 + gΣgᵀ/σ²)`` [nat]; ``"A"``: relative trace decrease [1].
+
+    Returns
+    -------
+    (M,) ndarray
+        Gains, ``>= 0`` (0 where Σ is not finite).
+    """
+    if criterion not in CRITERIA:
+        raise UnknownNameError("information criterion", criterion, CRITERIA)
+    sigma = as_positive(sigma, "sigma")
+    cov = np.asarray(covariance, dtype=float)
+    g = np.atleast_2d(np.asarray(gradients, dtype=float))
+    if not np.all(np.isfinite(cov)):
+        return np.zeros(g.shape[0])
+    sg = g @ cov  # (M, n)
+    q = np.maximum(np.einsum("ij,ij->i", sg, g), 0.0)
+    if criterion == "D":
+        return 0.5 * np.log1p(q / (sigma * sigma))
+    tr = float(np.trace(cov))
+    if tr <= 0.0:
+        return np.zeros(g.shape[0])
+    return np.einsum("ij,ij->i", sg, sg) / ((sigma * sigma + q) * tr)
+
+
+def empty_cone_angles(origin: ArrayLike, directions: ArrayLike, points: ArrayLike) -> FloatArray:
+    """Angle from each direction to the nearest touched point seen from ``origin`` [rad].
+
+    The Best Cone's objective evaluated at given axes: ``min_i angle(d, u_i)`` with ``u_i`` the
+    unit directions from ``origin`` to ``points`` (points within 1 µm of it carry no direction
+    and are ignored); ``π`` with no points.
+
+    Parameters
+    ----------
+    origin : (3,) array_like
+        The tip [m].
+    directions : (M, 3) array_like
+        Unit directions.
+    points : (N, 3) array_like
+        Touched points [m].
+
+    Returns
+    -------
+    (M,) ndarray in ``[0, π]``
+    """
+    o = np.asarray(origin, dtype=float).reshape(3)
+    d = np.atleast_2d(np.asarray(directions, dtype=float))
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    rel = p - o
+    dist = np.linalg.norm(rel, axis=1)
+    keep = dist > 1e-6
+    if not np.any(keep):
+        return np.full(d.shape[0], np.pi)
+    u = rel[keep] / dist[keep, None]
+    return np.arccos(np.clip((d @ u.T).max(axis=1), -1.0, 1.0))
+
+
+def first_exits(
+    primitives: list[Primitive],
+    free_sides: list[float],
+    origin: ArrayLike,
+    directions: ArrayLike,
+    max_distance: ArrayLike,
+    *,
+    min_distance: float = 2e-3,
+) -> tuple[FloatArray, np.ndarray]:
+    """Where rays from ``origin`` first leave the free side of any of ``primitives``.
+
+    The map's model of a contact: a wall is touched where the tip crosses a surface from its
+    free side to its rock side. ``free_sides[k]`` is the sign of ``primitives[k]``'s signed
+    distance on its free side (-1: inside, e.g. a bore; +1: outside).
+
+    Parameters
+    ----------
+    primitives : list of Primitive
+        The map's surfaces.
+    free_sides : list of float
+        ``±1`` per primitive.
+    origin : (3,) array_like
+        Ray origin (the tip) [m].
+    directions : (M, 3) array_like
+        Unit directions.
+    max_distance : (M,) array_like
+        Rays end here (the workspace) [m].
+    min_distance : float
+        Crossings nearer than this are ignored (the wall the tip rests against) [m].
+
+    Returns
+    -------
+    t : (M,) ndarray
+        Distance to the predicted contact [m] (``inf``: none within ``max_distance``).
+    which : (M,) int ndarray
+        Index into ``primitives`` of the surface touched (-1: none).
+    """
+    o = np.asarray(origin, dtype=float).reshape(1, 3)
+    d = np.atleast_2d(np.asarray(directions, dtype=float))
+    limit = np.broadcast_to(np.asarray(max_distance, dtype=float), (d.shape[0],))
+    best_t = np.full(d.shape[0], np.inf)
+    which = np.full(d.shape[0], -1, dtype=np.int64)
+    eps = 1e-4
+    for k, (prim, side) in enumerate(zip(primitives, free_sides, strict=True)):
+        roots = prim.intersect_ray(np.broadcast_to(o, d.shape), d)
+        for c in range(roots.shape[1]):
+            t = roots[:, c]
+            ok = np.isfinite(t) & (t > min_distance) & (t <= limit) & (t < best_t)
+            if not np.any(ok):
+                continue
+            before = prim.signed_distance(o + (np.where(ok, t, 0.0) - eps)[:, None] * d)
+            after = prim.signed_distance(o + (np.where(ok, t, 0.0) + eps)[:, None] * d)
+            ok &= (np.sign(before) == side) & (np.sign(after) == -side)
+            best_t = np.where(ok, t, best_t)
+            which = np.where(ok, k, which)
+    return best_t, which
