@@ -5,6 +5,9 @@ program. cvxpy and scipy.spatial are imported lazily by the Best Cone solvers.
 """
 
 from tactile_opt.exploration.best_cone import AllowedCone, BestConeSolver, ConeResult, best_cone
+from tactile_opt.exploration.design import CrbFloor, WallFloor, crb_floor, touch_floor
+from tactile_opt.exploration.gpis import GpisSearch
+from tactile_opt.exploration.info_gain import InfoGainSearch
 from tactile_opt.exploration.loop import STOP_RULES, explore
 from tactile_opt.exploration.motions import Arc, Line, Motion, MoveTo, execute
 from tactile_opt.exploration.record import MappedSummary, RunRecord
@@ -26,6 +29,9 @@ __all__ = [
     "BestConeSearch",
     "BestConeSolver",
     "ConeResult",
+    "CrbFloor",
+    "GpisSearch",
+    "InfoGainSearch",
     "Line",
     "MappedSummary",
     "Motion",
@@ -38,8 +44,11 @@ __all__ = [
     "UsdLattice",
     "UsdSearch",
     "View",
+    "WallFloor",
     "best_cone",
+    "crb_floor",
     "execute",
     "explore",
     "make_strategy",
+    "touch_floor",
 ]

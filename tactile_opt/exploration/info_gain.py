@@ -330,6 +330,8 @@ class InfoGainSearch(Strategy):
         if lattice is not None and self._score_lattice(view, *lattice) > best:
             return self._take_lattice(*lattice)
         self._last_kind = "line"
+        if s["room"][i] < self.min_travel:  # boxed in at the workspace boundary
+            return [Line(self.random_direction(self._wall_normal(view), view=view))]
         travel = None if s["primitive"][i] >= 0 else self.max_unknown
         if travel is not None and travel >= s["room"][i]:
             travel = None

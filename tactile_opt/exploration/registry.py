@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from tactile_opt.errors import InvalidInputError, UnknownNameError
+from tactile_opt.exploration.gpis import GpisSearch
 from tactile_opt.exploration.info_gain import InfoGainSearch
 from tactile_opt.exploration.searches import (
     BestConeSearch,
@@ -25,6 +26,7 @@ STRATEGIES: dict[str, type[Strategy]] = {
     "semi-random": SemiRandomSearch,
     "best-cone": BestConeSearch,
     "info-gain": InfoGainSearch,
+    "gpis": GpisSearch,
 }
 
 

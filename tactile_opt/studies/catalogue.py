@@ -22,7 +22,7 @@ STUDIES: dict[str, StudyConfig] = {
         description="Figure 5: path length (mean ± sd) of the four strategies in both "
         "environments, 1 mm noise, 1 % tolerance.",
         environments=("junction", "generic"),
-        strategies=("usd", "random", "semi-random", "best-cone"),
+        strategies=("usd", "random", "semi-random", "best-cone", "info-gain", "gpis"),
         noises=(0.001,),
         trials=20,
         seed=5,
@@ -32,7 +32,7 @@ STUDIES: dict[str, StudyConfig] = {
         description="Best Cone on junction walls with random variation 0.1-5 % of the radius: "
         "touches and convergence rate (paper: 39/51/59 touches at 0.1/1/2 %).",
         environments=("junction",),
-        strategies=("best-cone",),
+        strategies=("best-cone", "info-gain", "gpis"),
         irregularities=(0.001, 0.01, 0.02, 0.03, 0.05),
         trials=20,
         seed=6,
@@ -52,7 +52,7 @@ STUDIES: dict[str, StudyConfig] = {
         description="Table I: the laboratory junction, stop when both radii are within 2 %: "
         "touches, distance and time of USD, Best Cone and Semi-random.",
         environments=("lab_tank",),
-        strategies=("usd", "best-cone", "semi-random"),
+        strategies=("usd", "best-cone", "semi-random", "info-gain", "gpis"),
         tolerance=0.02,
         trials=10,
         seed=1,
