@@ -1,0 +1,137 @@
+"""The info-gain objective's pieces, the strategy's runs, and determinism."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tactile_opt.environments import generic
+from tactile_opt.errors import InvalidInputError, UnknownNameError
+from tactile_opt.exploration import InfoGainSearch, View, explore
+from tactile_opt.exploration.information import (
+    distance_gradients,
+    empty_cone_angles,
+    first_exits,
+    information_gain,
+)
+from tactile_opt.geometry import Cylinder, Sphere
+from tactile_opt.segmentation import MapState
+
+GENERIC = generic()
+SIGMA = 1e-3
+
+
+def _spd(rng: np.random.Generator, n: int, scale: float) -> np.ndarray:
+    a = rng.normal(size=(n, n)) * scale
+    return a @ a.T + np.eye(n) * scale**2 * 0.1
+
+
+def test_d_gain_equals_the_log_det_decrease_computed_directly() -> None:
+    rng = np.random.default_rng(0)
+    cov = _spd(rng, 4, 2e-3)
+    g = rng.normal(size=(5, 4))
+    gain = information_gain(cov, g, SIGMA, "D")
+    for gi, got in zip(g, gain, strict=True):
+        post = np.linalg.inv(np.linalg.inv(cov) + np.outer(gi, gi) / SIGMA**2)
+        direct = 0.5 * (np.linalg.slogdet(cov)[1] - np.linalg.slogdet(post)[1])
+        assert got == pytest.approx(direct, rel=1e-9)
+
+
+def test_a_gain_equals_the_relative_trace_decrease() -> None:
+    rng = np.random.default_rng(1)
+    cov = _spd(rng, 3, 1e-2)
+    g = rng.normal(size=(4, 3))
+    for gi, got in zip(g, information_gain(cov, g, SIGMA, "A"), strict=True):
+        post = np.linalg.inv(np.linalg.inv(cov) + np.outer(gi, gi) / SIGMA**2)
+        assert got == pytest.approx(1 - np.trace(post) / np.trace(cov), rel=1e-9)
+
+
+def test_gain_on_an_overparameterised_covariance_is_the_minimal_one() -> None:
+    # Σ_nat = G Σ_min Gᵀ (rank 4 of 7): the rank-one formula acts on the range
+    rng = np.random.default_rng(2)
+    cov_min = _spd(rng, 4, 1e-3)
+    big = rng.normal(size=(7, 4))
+    g_nat = rng.normal(size=(3, 7))
+    got = information_gain(big @ cov_min @ big.T, g_nat, SIGMA)
+    np.testing.assert_allclose(got, information_gain(cov_min, g_nat @ big, SIGMA), rtol=1e-9)
+
+
+def test_distance_gradients_match_the_sphere_in_closed_form() -> None:
+    s = Sphere([0.1, 0.0, 0.0], 0.2)
+    x = np.array([[0.3, 0.0, 0.0], [0.1, 0.25, 0.0]])
+    g = distance_gradients(s, x)
+    u = (x - s.center) / np.linalg.norm(x - s.center, axis=1, keepdims=True)
+    np.testing.assert_allclose(g[:, :3], -u, atol=1e-6)
+    np.testing.assert_allclose(g[:, 3], -1.0, atol=1e-6)
+
+
+def test_first_exits_finds_the_far_wall_of_a_bore() -> None:
+    c = Cylinder([0, 0, 0], [0, 0, 1], 0.1)
+    d = np.array([[1.0, 0, 0], [0, 0, 1.0]])
+    t, which = first_exits([c], [-1.0], [0, 0, 0], d, np.array([1.0, 1.0]))
+    assert t[0] == pytest.approx(0.1) and which[0] == 0
+    assert which[1] == -1 and np.isinf(t[1])  # along the axis: no wall predicted
+
+
+def _view(points: np.ndarray, position: np.ndarray) -> View:
+    m = MapState(sigma=SIGMA)
+    m.extend(points)
+    return View(m, position, GENERIC.workspace, 0.01, lambda pid: False)
+
+
+def test_an_unknown_direction_gets_the_exploration_bonus() -> None:
+    pts = np.array([[0.1, 0.0, 0.0], [0.1, 0.02, 0.02], [0.1, -0.02, -0.02]])
+    pos = np.array([0.0, 0.0, 0.0])
+    assert GENERIC.workspace.contains(pos[None])[0]
+    strat = InfoGainSearch(rng=np.random.default_rng(0))
+    s = strat.score_lines(_view(pts, pos), np.array([[-1.0, 0, 0], [1.0, 0, 0]]))
+    assert np.all(s["primitive"] == -1) and np.all(s["gain"] == 0)  # no primitive: unknown
+    alpha = empty_cone_angles(pos, [[-1.0, 0, 0]], pts)[0]
+    room = GENERIC.workspace.exit_distance(pos[None], np.array([[-1.0, 0, 0]]))[0]
+    expected = alpha / np.pi * min(1.0, room / strat.max_unknown)
+    assert s["explore"][0] == pytest.approx(expected)
+    assert s["explore"][0] > 0.5 and s["explore"][1] < 0.01  # towards the touches: none
+    assert s["score"][0] > s["score"][1]
+
+
+def test_a_predicted_touch_on_an_unidentified_primitive_carries_its_gain() -> None:
+    rng = np.random.default_rng(3)
+    phi = rng.uniform(0, np.pi, 14)  # half the bore: the far half is informative
+    z = rng.uniform(-0.05, 0.05, 14)
+    pts = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
+    pts += rng.normal(0, SIGMA, pts.shape)
+    view = _view(pts, np.array([0.0, 0.0, 0.0]))
+    assert [p.kind for p in view.map.primitives] == ["cylinder"]
+    strat = InfoGainSearch(rng=np.random.default_rng(0))
+    s = strat.score_lines(view, np.array([[0.0, -1.0, 0.0]]))
+    mp = view.map.primitives[0]
+    x = s["t"][0] * np.array([[0.0, -1.0, 0.0]])
+    expected = information_gain(mp.covariance, distance_gradients(mp.primitive, x), SIGMA)
+    assert s["primitive"][0] == 0 and s["gain"][0] == pytest.approx(expected[0])
+    assert s["gain"][0] > 0
+
+
+def test_info_gain_runs_are_deterministic_and_touch_the_wall() -> None:
+    a = explore(GENERIC, "info-gain", seed=3, max_touches=30)
+    b = explore(GENERIC, "info-gain", seed=3, max_touches=30)
+    np.testing.assert_array_equal(a.touch_points, b.touch_points)
+    assert a.path_length == b.path_length
+    assert np.all(np.abs(GENERIC.signed_distance(a.true_points)) < 1e-9)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"criterion": "E"}, InvalidInputError, "criterion must be one of D, A, got 'E'"),
+        ({"weight": -1.0}, InvalidInputError, "weight must be finite and >= 0"),
+        ({"n_directions": 3}, InvalidInputError, "n_directions must be >= 6"),
+    ],
+)
+def test_bad_options(kwargs: dict, error: type, message: str) -> None:
+    with pytest.raises(error, match=message):
+        InfoGainSearch(rng=np.random.default_rng(0), **kwargs)
+
+
+def test_unknown_criterion_in_the_gain() -> None:
+    with pytest.raises(UnknownNameError, match="unknown information criterion 'E'"):
+        information_gain(np.eye(2), np.ones((1, 2)), SIGMA, "E")
