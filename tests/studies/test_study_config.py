@@ -54,7 +54,7 @@ def test_valid_config_normalises_lists_and_counts_cases() -> None:
 
 def test_paper_studies_are_valid_and_sized() -> None:
     assert set(STUDIES) == {"fig5", "irregular", "eccentricity", "table1"}
-    assert STUDIES["fig5"].n_cases == 2 * 4 * 20
+    assert STUDIES["fig5"].n_cases == 2 * 6 * 20  # the paper's four, info-gain and gpis
     assert STUDIES["table1"].tolerance == 0.02
     assert STUDIES["eccentricity"].environments == ("generic",)
     assert get_study("fig5") is STUDIES["fig5"]
