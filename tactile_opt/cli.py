@@ -234,14 +234,15 @@ def _cmd_explore(args: argparse.Namespace) -> int:
 #: Default results store and figure folder of ``study``, ``figures`` and ``reproduce``.
 DEFAULT_STORE = "results/studies.sqlite"
 DEFAULT_FIGURES = "paper/figures"
-#: The order ``study all`` runs the paper's studies in.
-ALL_STUDIES = ("fig5", "irregular", "eccentricity", "table1")
 
 
 def _study_configs(args: argparse.Namespace) -> list:
     from tactile_opt.studies import get_study
+    from tactile_opt.studies.catalogue import PAPER_STUDIES
 
-    names = ALL_STUDIES if args.name in ("all", "reproduce") else (args.name,)
+    names = PAPER_STUDIES if args.name in ("all", "reproduce") else (args.name,)
+    if getattr(args, "with_extensions", False):
+        names = (*names, "beyond")
     configs = []
     for name in names:
         config = get_study(name)
@@ -450,7 +451,9 @@ def _parser() -> argparse.ArgumentParser:
     px.set_defaults(func=_cmd_explore)
 
     ps = sub.add_parser("study", help="run a study sweep into the results store")
-    ps.add_argument("name", help="fig5 | irregular | eccentricity | table1 | all | FILE.toml")
+    ps.add_argument(
+        "name", help="fig5 | irregular | eccentricity | table1 | beyond | all | FILE.toml"
+    )
     _add_sweep_options(ps)
     ps.set_defaults(func=_cmd_study, out=None)
 
@@ -459,6 +462,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     _add_sweep_options(pr)
     pr.add_argument("--out", default=DEFAULT_FIGURES, help=f"figure folder ({DEFAULT_FIGURES})")
+    pr.add_argument(
+        "--with-extensions",
+        action="store_true",
+        help="also run our 'beyond' study (info-gain and GPIS beside Best Cone)",
+    )
     pr.set_defaults(func=_cmd_reproduce)
 
     pf = sub.add_parser("figures", help="draw the study figures and tables from the store")

@@ -1,4 +1,5 @@
-"""The paper's studies, as configs: ``fig5``, ``irregular``, ``eccentricity``, ``table1``.
+"""The paper's studies, as configs: ``fig5``, ``irregular``, ``eccentricity``, ``table1``, and
+ours beyond it: ``beyond`` (info-gain and GPIS beside Best Cone).
 
 Each is reproduced by ``tactile-opt study NAME`` (or ``python studies/NAME.py``); ``all`` runs
 the four in order. Trial counts follow the paper where it gives one (Figure 5: 20); the
@@ -13,7 +14,7 @@ from pathlib import Path
 from tactile_opt.errors import UnknownNameError
 from tactile_opt.studies.config import StudyConfig, load_config
 
-__all__ = ["STUDIES", "get_study"]
+__all__ = ["PAPER_STUDIES", "STUDIES", "get_study"]
 
 #: The paper's studies by name.
 STUDIES: dict[str, StudyConfig] = {
@@ -22,7 +23,7 @@ STUDIES: dict[str, StudyConfig] = {
         description="Figure 5: path length (mean ± sd) of the four strategies in both "
         "environments, 1 mm noise, 1 % tolerance.",
         environments=("junction", "generic"),
-        strategies=("usd", "random", "semi-random", "best-cone", "info-gain", "gpis"),
+        strategies=("usd", "random", "semi-random", "best-cone"),
         noises=(0.001,),
         trials=20,
         seed=5,
@@ -32,7 +33,7 @@ STUDIES: dict[str, StudyConfig] = {
         description="Best Cone on junction walls with random variation 0.1-5 % of the radius: "
         "touches and convergence rate (paper: 39/51/59 touches at 0.1/1/2 %).",
         environments=("junction",),
-        strategies=("best-cone", "info-gain", "gpis"),
+        strategies=("best-cone",),
         irregularities=(0.001, 0.01, 0.02, 0.03, 0.05),
         trials=20,
         seed=6,
@@ -52,12 +53,26 @@ STUDIES: dict[str, StudyConfig] = {
         description="Table I: the laboratory junction, stop when both radii are within 2 %: "
         "touches, distance and time of USD, Best Cone and Semi-random.",
         environments=("lab_tank",),
-        strategies=("usd", "best-cone", "semi-random", "info-gain", "gpis"),
+        strategies=("usd", "best-cone", "semi-random"),
         tolerance=0.02,
         trials=10,
         seed=1,
     ),
+    "beyond": StudyConfig(
+        name="beyond",
+        description="Beyond the paper (issue 9): info-gain and the GPIS baseline beside Best "
+        "Cone in both environments, 1 mm noise, 1 % tolerance.",
+        environments=("junction", "generic"),
+        strategies=("best-cone", "info-gain", "gpis"),
+        noises=(0.001,),
+        trials=20,
+        seed=9,
+    ),
 }
+
+#: The studies of the paper itself, in the order ``study all`` / ``reproduce`` runs them
+#: (``beyond`` is ours: ``reproduce --with-extensions`` adds it).
+PAPER_STUDIES = ("fig5", "irregular", "eccentricity", "table1")
 
 
 def get_study(name_or_path: str | Path) -> StudyConfig:

@@ -11,7 +11,8 @@ from tactile_opt.studies import STUDIES, Case, plan
 
 def test_ids_follow_the_product_and_are_readable() -> None:
     cases = plan(STUDIES["fig5"].replace(trials=8))
-    assert len(cases) == STUDIES["fig5"].replace(trials=8).n_cases == 96
+    # 2 environments × 4 strategies × 8 trials
+    assert len(cases) == STUDIES["fig5"].replace(trials=8).n_cases == 64
     assert cases[0].id == "fig5/junction/usd/noise=0.001/irr=0/ecc=0/trial=00"
     assert "fig5/junction/best-cone/noise=0.001/irr=0/ecc=0/trial=07" in {c.id for c in cases}
     assert len({c.id for c in cases}) == len(cases)

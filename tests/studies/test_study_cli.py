@@ -72,6 +72,6 @@ def test_study_script_runs_like_the_cli(tmp_path: Path) -> None:
         env=env, cwd=tmp_path, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert out.returncode == 0, out.stderr
-    assert "table1: 5 cases" in out.stdout
+    assert "table1: 3 cases" in out.stdout
     with ResultStore(store) as db:
-        assert db.count("table1", "done") == 5
+        assert db.count("table1", "done") == 3

@@ -9,6 +9,7 @@ from studies_helpers import tiny_config
 
 from tactile_opt.errors import ConfigError, UnknownNameError
 from tactile_opt.studies import STUDIES, StudyConfig, get_study, load_config
+from tactile_opt.studies.catalogue import PAPER_STUDIES
 
 BAD = [
     ({"name": ""}, r"StudyConfig\.name"),
@@ -53,8 +54,10 @@ def test_valid_config_normalises_lists_and_counts_cases() -> None:
 
 
 def test_paper_studies_are_valid_and_sized() -> None:
-    assert set(STUDIES) == {"fig5", "irregular", "eccentricity", "table1"}
-    assert STUDIES["fig5"].n_cases == 2 * 6 * 20  # the paper's four, info-gain and gpis
+    assert set(STUDIES) == {"fig5", "irregular", "eccentricity", "table1", "beyond"}
+    assert STUDIES["fig5"].n_cases == 2 * 4 * 20  # the paper: 20 trials per strategy
+    assert STUDIES["beyond"].strategies == ("best-cone", "info-gain", "gpis")
+    assert PAPER_STUDIES == ("fig5", "irregular", "eccentricity", "table1")
     assert STUDIES["table1"].tolerance == 0.02
     assert STUDIES["eccentricity"].environments == ("generic",)
     assert get_study("fig5") is STUDIES["fig5"]
