@@ -306,7 +306,24 @@ def _cmd_figures(args: argparse.Namespace) -> int:
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     args.name = "all"
-    return _cmd_study(args)
+    status = _cmd_study(args)
+    if args.out:
+        print(f"wrote {_figure8(args.out)}")
+    return status
+
+
+def _figure8(out: str) -> str:
+    """Figure 8 of the paper: a USD and a Best Cone run in the laboratory junction, side by side
+    (two seeded runs of ``explore``, 2 % tolerance as in Table I)."""
+    from pathlib import Path
+
+    from tactile_opt.environments import lab_tank
+    from tactile_opt.exploration import explore
+    from tactile_opt.plotting import plot_runs
+
+    env = lab_tank()
+    runs = [explore(env, name, seed=1, tolerance=0.02) for name in ("usd", "best-cone")]
+    return str(plot_runs(env, runs, Path(out) / "fig8_usd_vs_best_cone.png", seed=1))
 
 
 def _add_sweep_options(p: argparse.ArgumentParser) -> None:
