@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent
-ORDER = ["raycast", "fitting", "best_cone", "segmentation", "exploration", "mujoco", "gains"]
+ORDER = ["raycast", "fitting", "best_cone", "segmentation", "exploration", "info_gain", "mujoco"]
 
 
 def main() -> Path:
