@@ -37,24 +37,28 @@ SIZES = (20, 60, 120)
 RESULTS = Path(__file__).parent / "results" / "segmentation.md"
 
 
-def update_times(n: int, repeats: int, seed: int) -> tuple[float, float]:
-    """Median time [ms] of the n-th add and of the following ``primitives`` read."""
+def update_times(n: int, repeats: int, seed: int) -> tuple[float, float, float, float]:
+    """Times [ms] of the adds from the (n-2)-th to the (n+2)-th touch — five consecutive adds,
+    one of which runs the map's consolidation pass (every 5th add) — and of the ``primitives``
+    read after the n-th: (median add, mean add (amortised), worst add, median read)."""
     env = junction()
     adds, reads = [], []
     for seq in np.random.SeedSequence(seed).spawn(repeats):
         rng = np.random.default_rng(seq)
-        ts = random_touch_set(env, n, SIGMA, rng)
+        ts = random_touch_set(env, n + 2, SIGMA, rng)
         m = MapState(SIGMA)
-        m.extend(ts.points[:-1])
+        m.extend(ts.points[: n - 3])
         _ = m.primitives
-        t0 = time.perf_counter()
-        m.add(ts.points[-1])
-        t1 = time.perf_counter()
-        _ = m.primitives
-        t2 = time.perf_counter()
-        adds.append(t1 - t0)
-        reads.append(t2 - t1)
-    return 1e3 * float(np.median(adds)), 1e3 * float(np.median(reads))
+        for k in range(n - 3, n + 2):
+            t0 = time.perf_counter()
+            m.add(ts.points[k])
+            adds.append(time.perf_counter() - t0)
+            if k == n - 1:
+                t1 = time.perf_counter()
+                _ = m.primitives
+                reads.append(time.perf_counter() - t1)
+    a = 1e3 * np.asarray(adds)
+    return float(np.median(a)), float(a.mean()), float(a.max()), 1e3 * float(np.median(reads))
 
 
 def main() -> None:
@@ -105,11 +109,14 @@ def main() -> None:
             f"{c[(False, True)]} | {100 * agree / total:.0f} % |"
         )
     lines += ["", "## Time of one incremental update (junction)", "",
-              "| touches | median `add` [ms] | median `primitives` read after it [ms] |",
-              "|---|---|---|"]
+              "Five consecutive adds around each size (one of every five runs the consolidation "
+              "pass), over `--repeats` touch sets.", "",
+              "| touches | median `add` [ms] | mean `add` (amortised) [ms] | worst `add` [ms] | "
+              "median `primitives` read [ms] |",
+              "|---|---|---|---|---|"]
     for n in SIZES:
-        add_ms, read_ms = update_times(n, args.repeats, args.seed)
-        lines.append(f"| {n} | {add_ms:.1f} | {read_ms:.1f} |")
+        med, mean, worst, read_ms = update_times(n, args.repeats, args.seed)
+        lines.append(f"| {n} | {med:.1f} | {mean:.1f} | {worst:.1f} | {read_ms:.1f} |")
     lines += ["", "## Cases with the wrong kinds (walls with >= 8 touches)", ""]
     lines += [f"- {f}" for f in failures] or ["- none"]
     RESULTS.parent.mkdir(exist_ok=True)
