@@ -59,7 +59,7 @@ from tactile_opt.exploration.information import (
 )
 from tactile_opt.exploration.motions import Line, Motion, MoveTo
 from tactile_opt.exploration.phased import current_primitive
-from tactile_opt.exploration.strategy import Outcome, Strategy, View
+from tactile_opt.exploration.strategy import Outcome, Strategy, View, free_side_normal
 from tactile_opt.exploration.usd import UsdLattice
 
 __all__ = ["InfoGainSearch", "fibonacci_directions"]
@@ -193,9 +193,7 @@ class InfoGainSearch(Strategy):
             out.append(1.0 if s > 0 else -1.0)
         return out
 
-    def score_lines(
-        self, view: View, directions: FloatArray
-    ) -> dict[str, FloatArray]:
+    def score_lines(self, view: View, directions: FloatArray) -> dict[str, FloatArray]:
         """The objective's pieces for lines from the tip along ``directions`` (M, 3).
 
         Returns
@@ -210,9 +208,7 @@ class InfoGainSearch(Strategy):
         d = np.atleast_2d(np.asarray(directions, dtype=float))
         room = view.workspace.exit_distance(np.broadcast_to(p, d.shape), d)
         prims = view.map.primitives
-        t, which = first_exits(
-            [m.primitive for m in prims], self.free_sides(view), p, d, room
-        )
+        t, which = first_exits([m.primitive for m in prims], self.free_sides(view), p, d, room)
         hit = which >= 0
         x = p + np.where(hit, t, 0.0)[:, None] * d
         gain = np.zeros(d.shape[0])
@@ -225,9 +221,7 @@ class InfoGainSearch(Strategy):
         touched = view.map.points
         explore = empty_cone_angles(p, d, touched) / np.pi
         if np.any(hit) and len(touched):
-            near = np.min(
-                np.linalg.norm(x[hit, None, :] - touched[None, :, :], axis=2), axis=1
-            )
+            near = np.min(np.linalg.norm(x[hit, None, :] - touched[None, :, :], axis=2), axis=1)
             nov = np.ones(d.shape[0])
             nov[hit] = np.minimum(1.0, near / self.coverage)
             explore = explore * nov
@@ -279,15 +273,7 @@ class InfoGainSearch(Strategy):
         return d[keep] if np.any(keep) else d[:1]
 
     def _wall_normal(self, view: View) -> FloatArray | None:
-        if self._last_touch is None:
-            return None
-        prim = view.map.explains(self._last_touch)
-        if prim is not None:
-            n = np.asarray(prim.primitive.normal_at(self._last_touch[None, :])[0])
-            side = view.position - self._last_touch
-            if np.all(np.isfinite(n)) and float(n @ side) != 0.0:
-                return n if float(n @ side) > 0 else -n
-        return self._last_free
+        return free_side_normal(view, self._last_touch, self._last_free)
 
     def _lattice_candidate(self, view: View) -> tuple[list[Motion], UsdLattice] | None:
         lat = self.lattice
@@ -297,9 +283,7 @@ class InfoGainSearch(Strategy):
         path = trial.next_path()
         return None if path is None else (path, trial)
 
-    def _score_lattice(
-        self, view: View, path: Sequence[Motion], lat: UsdLattice
-    ) -> float:
+    def _score_lattice(self, view: View, path: Sequence[Motion], lat: UsdLattice) -> float:
         pid = current_primitive(view, lat)
         if pid is None:
             return -np.inf

@@ -29,7 +29,7 @@ import numpy as np
 
 from tactile_opt._validation import FloatArray, as_positive
 from tactile_opt.exploration.motions import Line, Motion
-from tactile_opt.exploration.strategy import Outcome, Strategy, View
+from tactile_opt.exploration.strategy import Outcome, Strategy, View, free_side_normal
 from tactile_opt.exploration.usd import UsdLattice
 
 __all__ = ["DEFAULT_SPACING", "DEFAULT_USD_POINTS", "PhasedStrategy"]
@@ -162,15 +162,7 @@ class PhasedStrategy(Strategy):
     def wall_normal(self, view: View) -> FloatArray | None:
         """Free-side unit normal of the wall at the last touch: the normal of the map's
         primitive explaining it, oriented towards the tip; else the reverse approach."""
-        if self._last_touch is None:
-            return None
-        prim = view.map.explains(self._last_touch)
-        if prim is not None:
-            n = np.asarray(prim.primitive.normal_at(self._last_touch[None, :])[0])
-            side = view.position - self._last_touch
-            if np.all(np.isfinite(n)) and float(n @ side) != 0.0:
-                return n if float(n @ side) > 0 else -n
-        return self._last_free
+        return free_side_normal(view, self._last_touch, self._last_free)
 
 
 def current_primitive(view: View, lattice: UsdLattice) -> int | None:

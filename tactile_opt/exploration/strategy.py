@@ -23,7 +23,7 @@ from tactile_opt.probing.workspace import Workspace
 if TYPE_CHECKING:
     from tactile_opt.segmentation import MapState, MapUpdate
 
-__all__ = ["Outcome", "Strategy", "View"]
+__all__ = ["Outcome", "Strategy", "View", "free_side_normal"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -146,3 +146,22 @@ class Strategy(abc.ABC):
             if reach >= min_travel:
                 return d
         return d
+
+
+def free_side_normal(
+    view: View, touch: FloatArray | None, fallback: FloatArray | None
+) -> FloatArray | None:
+    """Unit normal of the wall at a past ``touch``, on the side of the tip (the free side).
+
+    The normal of the map's primitive explaining the touch, oriented towards the tip's current
+    position; ``fallback`` (e.g. the reverse approach direction) when no primitive explains it.
+    """
+    if touch is None:
+        return None
+    prim = view.map.explains(touch)
+    if prim is not None:
+        n = np.asarray(prim.primitive.normal_at(touch[None, :])[0])
+        side = view.position - touch
+        if np.all(np.isfinite(n)) and float(n @ side) != 0.0:
+            return n if float(n @ side) > 0 else -n
+    return fallback
