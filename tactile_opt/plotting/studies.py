@@ -23,6 +23,20 @@ def _figure(size: tuple[float, float]):
     return plt, *plt.subplots(figsize=size)
 
 
+def _finish(plt, fig, ax, path: str | Path, *, title: str, grid_axis: str = "both") -> Path:
+    """Title, grid and legend, then write ``path`` (PNG, 150 dpi) and close the figure."""
+    if title:
+        ax.set_title(title)
+    ax.grid(axis=grid_axis, alpha=0.3)
+    ax.legend(frameon=False, fontsize="small")
+    fig.tight_layout()
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+    return out
+
+
 def plot_grouped_bars(
     groups: Sequence[str],
     series: Sequence[str],
@@ -44,16 +58,7 @@ def plot_grouped_bars(
                capsize=3, label=name)  # fmt: skip
     ax.set_xticks(x, list(groups))
     ax.set_ylabel(ylabel)
-    if title:
-        ax.set_title(title)
-    ax.legend(frameon=False, fontsize="small")
-    ax.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=150)
-    plt.close(fig)
-    return out
+    return _finish(plt, fig, ax, path, title=title, grid_axis="y")
 
 
 def plot_rate_band(
@@ -78,16 +83,7 @@ def plot_rate_band(
     ax.set_ylim(-0.02, 1.02)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    if title:
-        ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(frameon=False, fontsize="small")
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=150)
-    plt.close(fig)
-    return out
+    return _finish(plt, fig, ax, path, title=title)
 
 
 def plot_mean_band(
@@ -110,13 +106,4 @@ def plot_mean_band(
         ax.plot(list(reference), list(reference.values()), "k*", ms=10, label="paper")
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    if title:
-        ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(frameon=False, fontsize="small")
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=150)
-    plt.close(fig)
-    return out
+    return _finish(plt, fig, ax, path, title=title)
