@@ -287,9 +287,16 @@ def _constrained_fit(
         sigma = float(np.sqrt(cost / (live - dof))) if live > dof else float("nan")
     # covariance on the constraint manifold: Z (Zᵀ A Z)⁻¹ Zᵀ, Z a null-space basis of ∂g/∂x
     gj = np.atleast_2d(np.asarray(joint.gjac(x, p), dtype=float))
-    _, _, vt = np.linalg.svd(gj)
-    z = vt[con.n_eq :].T
-    reduced, ok = minimal_covariance(jac_all @ z, w_all, sigma / frame.scale)
+    live_rows = w_all > 0
+    if np.all(np.isfinite(gj)) and np.all(np.isfinite(jac_all[live_rows])):
+        _, _, vt = np.linalg.svd(gj)
+        z = vt[con.n_eq :].T
+        # padding rows (weight 0) carry no information; leave them out of the product
+        reduced, ok = minimal_covariance(
+            jac_all[live_rows] @ z, w_all[live_rows], sigma / frame.scale
+        )
+    else:  # a diverged solve: no covariance (and no NaN warnings from the products)
+        z, reduced, ok = np.eye(x.size), np.empty((0, 0)), False
     full = z @ reduced @ z.T if ok else np.full((x.size, x.size), np.inf)
     prims, residuals, covs = [], [], []
     start_row = 0
