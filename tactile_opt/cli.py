@@ -238,11 +238,16 @@ DEFAULT_FIGURES = "paper/figures"
 
 def _study_configs(args: argparse.Namespace) -> list:
     from tactile_opt.studies import get_study
-    from tactile_opt.studies.catalogue import PAPER_STUDIES
+    from tactile_opt.studies.catalogue import EXTENSION_STUDIES, PAPER_STUDIES
 
-    names = PAPER_STUDIES if args.name in ("all", "reproduce") else (args.name,)
+    if args.name in ("all", "reproduce"):
+        names: tuple[str, ...] = PAPER_STUDIES
+    elif args.name == "beyond":
+        names = EXTENSION_STUDIES
+    else:
+        names = (args.name,)
     if getattr(args, "with_extensions", False):
-        names = (*names, "beyond")
+        names = (*names, *EXTENSION_STUDIES)
     configs = []
     for name in names:
         config = get_study(name)
@@ -469,7 +474,9 @@ def _parser() -> argparse.ArgumentParser:
 
     ps = sub.add_parser("study", help="run a study sweep into the results store")
     ps.add_argument(
-        "name", help="fig5 | irregular | eccentricity | table1 | beyond | all | FILE.toml"
+        "name",
+        help="fig5 | irregular | eccentricity | table1 | all (the paper's four) | "
+        "beyond_fig5 | beyond_irregular | beyond_table1 | beyond (those three) | FILE.toml",
     )
     _add_sweep_options(ps)
     ps.set_defaults(func=_cmd_study, out=None)
@@ -482,7 +489,8 @@ def _parser() -> argparse.ArgumentParser:
     pr.add_argument(
         "--with-extensions",
         action="store_true",
-        help="also run our 'beyond' study (info-gain and GPIS beside Best Cone)",
+        help="also run our beyond_* studies (info-gain and GPIS beside Best Cone in the "
+        "Figure 5, irregular and Table I settings)",
     )
     pr.set_defaults(func=_cmd_reproduce)
 

@@ -1,5 +1,6 @@
 """The paper's studies, as configs: ``fig5``, ``irregular``, ``eccentricity``, ``table1``, and
-ours beyond it: ``beyond`` (info-gain and GPIS beside Best Cone).
+ours beyond it: ``beyond_fig5``, ``beyond_irregular`` and ``beyond_table1`` (info-gain and GPIS
+beside Best Cone in those three settings; ``beyond`` names the three together).
 
 Each is reproduced by ``tactile-opt study NAME`` (or ``python studies/NAME.py``); ``all`` runs
 the four in order. Trial counts follow the paper where it gives one (Figure 5: 20); the
@@ -14,7 +15,7 @@ from pathlib import Path
 from tactile_opt.errors import UnknownNameError
 from tactile_opt.studies.config import StudyConfig, load_config
 
-__all__ = ["PAPER_STUDIES", "STUDIES", "get_study"]
+__all__ = ["EXTENSION_STUDIES", "PAPER_STUDIES", "STUDIES", "get_study"]
 
 #: The paper's studies by name.
 STUDIES: dict[str, StudyConfig] = {
@@ -58,21 +59,44 @@ STUDIES: dict[str, StudyConfig] = {
         trials=10,
         seed=1,
     ),
-    "beyond": StudyConfig(
-        name="beyond",
+    "beyond_fig5": StudyConfig(
+        name="beyond_fig5",
         description="Beyond the paper (issue 9): info-gain and the GPIS baseline beside Best "
-        "Cone in both environments, 1 mm noise, 1 % tolerance.",
+        "Cone in Figure 5's two environments, 1 mm noise, 1 % tolerance.",
         environments=("junction", "generic"),
         strategies=("best-cone", "info-gain", "gpis"),
         noises=(0.001,),
         trials=20,
         seed=9,
     ),
+    "beyond_irregular": StudyConfig(
+        name="beyond_irregular",
+        description="Beyond the paper (issue 9): info-gain and GPIS beside Best Cone on "
+        "irregular junction walls (0.1, 1, 2 % of the radius).",
+        environments=("junction",),
+        strategies=("best-cone", "info-gain", "gpis"),
+        irregularities=(0.001, 0.01, 0.02),
+        trials=10,
+        seed=10,
+    ),
+    "beyond_table1": StudyConfig(
+        name="beyond_table1",
+        description="Beyond the paper (issue 9): info-gain and GPIS beside Best Cone in Table "
+        "I's laboratory junction, both radii within 2 %.",
+        environments=("lab_tank",),
+        strategies=("best-cone", "info-gain", "gpis"),
+        tolerance=0.02,
+        trials=10,
+        seed=11,
+    ),
 }
 
-#: The studies of the paper itself, in the order ``study all`` / ``reproduce`` runs them
-#: (``beyond`` is ours: ``reproduce --with-extensions`` adds it).
+#: The studies of the paper itself, in the order ``study all`` / ``reproduce`` runs them.
 PAPER_STUDIES = ("fig5", "irregular", "eccentricity", "table1")
+
+#: Ours, beyond the paper: info-gain and GPIS in Figure 5's, the irregular and Table I's
+#: settings (``study beyond`` runs the three; ``reproduce --with-extensions`` adds them).
+EXTENSION_STUDIES = ("beyond_fig5", "beyond_irregular", "beyond_table1")
 
 
 def get_study(name_or_path: str | Path) -> StudyConfig:

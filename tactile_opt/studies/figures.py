@@ -3,7 +3,9 @@
 Writes, for each paper study present in the store: ``fig5_path_length.png`` and
 ``fig5_touches.png`` (bars, mean ± sd per strategy and environment), ``irregular_convergence.png``
 and ``irregular_touches.png``, ``eccentricity.png`` (rates with 95 % Wilson bands),
-``table1.md``, and ``results.md`` with every table.
+``table1.md``, and ``results.md`` with every table; for our ``beyond_*`` studies
+``beyond_fig5_path_length.png``, ``beyond_fig5_touches.png``,
+``beyond_irregular_convergence.png``, ``beyond_irregular_touches.png`` and ``beyond_table1.md``.
 """
 
 from __future__ import annotations
@@ -21,17 +23,17 @@ __all__ = ["make_figures"]
 logger = logging.getLogger(__name__)
 
 
-def _fig5(store: ResultStore, out: Path) -> list[Path]:
+def _fig5(store: ResultStore, out: Path, study: str = "fig5") -> list[Path]:
     from tactile_opt.plotting import plot_grouped_bars
 
-    groups = report.fig5_summary(store)
+    groups = report.fig5_summary(store, study)
     envs = list(dict.fromkeys(g["env"] for g in groups))
     strategies = list(dict.fromkeys(g["strategy"] for g in groups))
     by = {(g["env"], g["strategy"]): g for g in groups}
     written = []
     for metric, label, name in (
-        ("path_length_m", "end-effector path length [m]", "fig5_path_length.png"),
-        ("touches", "touches", "fig5_touches.png"),
+        ("path_length_m", "end-effector path length [m]", f"{study}_path_length.png"),
+        ("touches", "touches", f"{study}_touches.png"),
     ):
         m = np.full((len(envs), len(strategies)), np.nan)
         s = np.full_like(m, np.nan)
@@ -42,7 +44,8 @@ def _fig5(store: ResultStore, out: Path) -> list[Path]:
                     m[i, j], s[i, j] = g[f"{metric}_mean"], g[f"{metric}_sd"]
         written.append(
             plot_grouped_bars(envs, strategies, m, s, out / name, ylabel=label,
-                              title="Mean ± sd over trials (Figure 5)")
+                              title="Mean ± sd over trials (Figure 5)" if study == "fig5"
+                              else "Mean ± sd over trials (Figure 5's setting)")
         )  # fmt: skip
     return written
 
@@ -84,14 +87,51 @@ def _eccentricity(store: ResultStore, out: Path) -> list[Path]:
     ]  # fmt: skip
 
 
-def _table1(store: ResultStore, out: Path) -> list[Path]:
-    path = out / "table1.md"
-    path.write_text(report.study_markdown(store, "table1"), encoding="utf-8")
+def _table1(store: ResultStore, out: Path, study: str = "table1") -> list[Path]:
+    path = out / f"{study}.md"
+    path.write_text(report.study_markdown(store, study), encoding="utf-8")
     return [path]
 
 
-_MAKERS = {"fig5": _fig5, "irregular": _irregular, "eccentricity": _eccentricity,
-           "table1": _table1}  # fmt: skip
+def _beyond_irregular(store: ResultStore, out: Path) -> list[Path]:
+    """Convergence rate and touches per irregularity level, one bar per strategy."""
+    from tactile_opt.plotting import plot_grouped_bars
+
+    groups = report.irregular_summary(store, "beyond_irregular")
+    levels = sorted({g["irregularity"] for g in groups})
+    strategies = list(dict.fromkeys(g["strategy"] for g in groups))
+    by = {(g["irregularity"], g["strategy"]): g for g in groups}
+    names = [f"{100 * v:g} %" for v in levels]
+    written = []
+    for key, sd_key, label, name in (
+        ("rate", None, "convergence rate", "beyond_irregular_convergence.png"),
+        ("touches_mean_ok", "touches_sd_ok", "touches (converged runs)",
+         "beyond_irregular_touches.png"),
+    ):  # fmt: skip
+        m = np.full((len(levels), len(strategies)), np.nan)
+        s = np.zeros_like(m)
+        for i, v in enumerate(levels):
+            for j, st in enumerate(strategies):
+                g = by.get((v, st))
+                if g is not None:
+                    m[i, j] = g[key]
+                    s[i, j] = g[sd_key] if sd_key else 0.0
+        written.append(
+            plot_grouped_bars(names, strategies, m, s, out / name, ylabel=label,
+                              title="Irregular junction walls (σ in % of the radius)")
+        )  # fmt: skip
+    return written
+
+
+_MAKERS = {
+    "fig5": _fig5,
+    "irregular": _irregular,
+    "eccentricity": _eccentricity,
+    "table1": _table1,
+    "beyond_fig5": lambda db, out: _fig5(db, out, "beyond_fig5"),
+    "beyond_irregular": _beyond_irregular,
+    "beyond_table1": lambda db, out: _table1(db, out, "beyond_table1"),
+}
 
 
 def make_figures(store: ResultStore | str | Path, out: str | Path) -> list[Path]:

@@ -211,11 +211,17 @@ SECTIONS = {
     "eccentricity": ("Elliptic bore (Best Cone, generic shape)", eccentricity_summary,
                      _eccentricity_md),
     "table1": ("Table I: laboratory junction, 2 % tolerance", table1_summary, _table1_md),
+    "beyond_fig5": ("Beyond the paper: Figure 5's environments with info-gain and GPIS",
+                    fig5_summary, _fig5_md),
+    "beyond_irregular": ("Beyond the paper: irregular walls with info-gain and GPIS",
+                         irregular_summary, _irregular_md),
+    "beyond_table1": ("Beyond the paper: Table I's junction with info-gain and GPIS",
+                      table1_summary, _table1_md),
 }  # fmt: skip
 
 
 def study_markdown(store: ResultStore, study: str) -> str:
-    """The Markdown table of one of the paper's studies."""
+    """The Markdown table of one of the paper's studies (or of our ``beyond_*`` ones)."""
     if study not in SECTIONS:
         raise InvalidInputError(f"no table for study {study!r}; valid: {', '.join(SECTIONS)}")
     title, summary, table = SECTIONS[study]
@@ -223,7 +229,7 @@ def study_markdown(store: ResultStore, study: str) -> str:
 
 
 def report_markdown(store: ResultStore) -> str:
-    """Markdown tables of every paper study present in the store."""
+    """Markdown tables of every paper (and ``beyond_*``) study present in the store."""
     present = set(store.studies())
     parts = [study_markdown(store, s) for s in SECTIONS if s in present]
     return "\n".join(parts) if parts else "No study results in the store.\n"

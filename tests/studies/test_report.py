@@ -34,8 +34,9 @@ def test_wilson_interval_edges() -> None:
         wilson_interval(3, 2)
 
 
-def _fill(store: ResultStore) -> None:
-    """Fake stored results of the four paper studies (two trials each)."""
+def _fill(store: ResultStore, *, beyond: bool = False) -> None:
+    """Fake stored results of the four paper studies (two trials each), and with ``beyond``
+    of the three ``beyond_*`` ones."""
     configs = {
         "fig5": StudyConfig(name="fig5", environments=("junction", "generic"),
                             strategies=("usd", "best-cone"), trials=2),
@@ -46,6 +47,16 @@ def _fill(store: ResultStore) -> None:
         "table1": StudyConfig(name="table1", environments=("lab_tank",),
                               strategies=("usd", "best-cone"), tolerance=0.02, trials=2),
     }  # fmt: skip
+    if beyond:
+        configs.update({
+            "beyond_fig5": StudyConfig(name="beyond_fig5", environments=("junction",),
+                                       strategies=("best-cone", "info-gain"), trials=2),
+            "beyond_irregular": StudyConfig(name="beyond_irregular", environments=("junction",),
+                                            strategies=("best-cone", "gpis"),
+                                            irregularities=(0.001, 0.01), trials=2),
+            "beyond_table1": StudyConfig(name="beyond_table1", environments=("lab_tank",),
+                                         strategies=("info-gain",), tolerance=0.02, trials=2),
+        })  # fmt: skip
     for config in configs.values():
         for case in plan(config, check=False):
             ok = case.trial == 0
@@ -83,6 +94,20 @@ def test_make_figures_writes_every_output(tmp_path: Path) -> None:
     ])  # fmt: skip
     assert all(p.stat().st_size > 0 for p in written)
     assert (tmp_path / "figures" / "table1.md").read_text().startswith("## Table I")
+
+
+def test_beyond_studies_get_their_own_tables_and_figures(tmp_path: Path) -> None:
+    with ResultStore(tmp_path / "r.sqlite") as store:
+        _fill(store, beyond=True)
+        text = report.report_markdown(store)
+    assert "## Beyond the paper: Figure 5" in text and "| junction | info-gain |" in text
+    assert "| 1 % | gpis |" in text and "| info-gain | 10.5 ± 0.7 | – |" in text
+    written = make_figures(tmp_path / "r.sqlite", tmp_path / "figures")
+    names = {p.name for p in written}
+    assert {"beyond_fig5_path_length.png", "beyond_fig5_touches.png",
+            "beyond_irregular_convergence.png", "beyond_irregular_touches.png",
+            "beyond_table1.md", "fig5_path_length.png"} <= names  # fmt: skip
+    assert (tmp_path / "figures" / "beyond_table1.md").read_text().startswith("## Beyond")
 
 
 def test_empty_store_gives_an_empty_report(tmp_path: Path) -> None:

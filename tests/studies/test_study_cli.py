@@ -75,3 +75,16 @@ def test_study_script_runs_like_the_cli(tmp_path: Path) -> None:
     assert "table1: 3 cases" in out.stdout
     with ResultStore(store) as db:
         assert db.count("table1", "done") == 3
+
+
+def test_beyond_names_the_three_extension_studies(tmp_path: Path) -> None:
+    store = tmp_path / "b.sqlite"
+    argv = ["study", "beyond", "--trials", "1", "--max-touches", "3", "--executor", "serial",
+            "--store", str(store), "-q"]  # fmt: skip
+    assert main(argv) == 0
+    with ResultStore(store) as db:
+        assert set(db.studies()) == {"beyond_fig5", "beyond_irregular", "beyond_table1"}
+        # one trial of each strategy per setting: 2 envs, 3 irregularity levels, 1 tank
+        assert db.count("beyond_fig5", "done") == 2 * 3
+        assert db.count("beyond_irregular", "done") == 3 * 3
+        assert db.count("beyond_table1", "done") == 3

@@ -9,7 +9,7 @@ from studies_helpers import tiny_config
 
 from tactile_opt.errors import ConfigError, UnknownNameError
 from tactile_opt.studies import STUDIES, StudyConfig, get_study, load_config
-from tactile_opt.studies.catalogue import PAPER_STUDIES
+from tactile_opt.studies.catalogue import EXTENSION_STUDIES, PAPER_STUDIES
 
 BAD = [
     ({"name": ""}, r"StudyConfig\.name"),
@@ -54,9 +54,12 @@ def test_valid_config_normalises_lists_and_counts_cases() -> None:
 
 
 def test_paper_studies_are_valid_and_sized() -> None:
-    assert set(STUDIES) == {"fig5", "irregular", "eccentricity", "table1", "beyond"}
+    assert set(STUDIES) == {*PAPER_STUDIES, *EXTENSION_STUDIES}
     assert STUDIES["fig5"].n_cases == 2 * 4 * 20  # the paper: 20 trials per strategy
-    assert STUDIES["beyond"].strategies == ("best-cone", "info-gain", "gpis")
+    for name in EXTENSION_STUDIES:  # each beside Best Cone, in one study run
+        assert STUDIES[name].strategies == ("best-cone", "info-gain", "gpis")
+    assert STUDIES["beyond_table1"].tolerance == STUDIES["table1"].tolerance
+    assert STUDIES["beyond_fig5"].environments == STUDIES["fig5"].environments
     assert PAPER_STUDIES == ("fig5", "irregular", "eccentricity", "table1")
     assert STUDIES["table1"].tolerance == 0.02
     assert STUDIES["eccentricity"].environments == ("generic",)
