@@ -35,7 +35,7 @@ import numpy as np
 from tactile_opt._validation import FloatArray, as_positive
 from tactile_opt.errors import InvalidInputError
 
-__all__ = ["ContactDetector", "EncoderModel"]
+__all__ = ["ContactDetector", "EncoderModel", "external_tip_force"]
 
 
 @dataclass(frozen=True)
@@ -135,12 +135,19 @@ class ContactDetector:
     min_speed : float
         Commanded speeds below this [m/s] (start and end of a motion) never count as a stall
         by themselves; the force condition alone then decides.
+    external_force : float
+        The confirmation test [N]: over the ``hold`` window the mean external tip force that
+        the robot's dynamics model infers from the encoders and the commanded torques
+        (:func:`external_tip_force`) must push against the motion by more than this. A stall
+        of the tracking alone (the arm lagging near a singularity, a fast yaw turn, the start
+        of a motion) has no external force and is not a touch. 0 switches the test off.
     """
 
     force_threshold: float = 0.5  # [N]
     stall_fraction: float = 0.3
     hold: float = 0.01  # [s]
     min_speed: float = 0.002  # [m/s]
+    external_force: float = 0.3  # [N]
 
     def __post_init__(self) -> None:
         object.__setattr__(
@@ -151,6 +158,10 @@ class ContactDetector:
             raise InvalidInputError(f"stall_fraction must be in (0, 1), got {frac}")
         object.__setattr__(self, "hold", as_positive(self.hold, "hold"))
         object.__setattr__(self, "min_speed", as_positive(self.min_speed, "min_speed"))
+        ext = float(self.external_force)
+        if not math.isfinite(ext) or ext < 0:
+            raise InvalidInputError(f"external_force must be finite and >= 0, got {ext}")
+        object.__setattr__(self, "external_force", ext)
 
     def stalled(
         self, force_along: float, force_across: float, progress: float, commanded_speed: float
@@ -173,3 +184,21 @@ class ContactDetector:
         if commanded_speed < self.min_speed:
             return True
         return progress < self.stall_fraction * commanded_speed
+
+
+def external_tip_force(
+    jacobian: FloatArray, external_torque: FloatArray, damping: float = 0.02
+) -> FloatArray:
+    """Tip force [N], shape (3,), that explains joint torques ``τ_e`` (n,) through ``Jᵀ``.
+
+    The damped least-squares solution ``F = (J Jᵀ + λ² I)⁻¹ J τ_e`` (``λ = damping`` [m]):
+    near a singular direction a force there moves no joint, so it is underestimated rather
+    than amplified from noise — the test errs towards a missed, never a false, touch.
+
+    ``τ_e = M(q) q̈ + c(q, q̇) - τ`` is the residual of the robot's rigid-body model at the
+    encoder state (``q̈`` from differences of the filtered encoder velocity, ``τ`` the
+    commanded motor torques after saturation).
+    """
+    jac = np.asarray(jacobian, dtype=float)
+    a = jac @ jac.T + (damping * damping) * np.eye(3)
+    return np.linalg.solve(a, jac @ np.asarray(external_torque, dtype=float))

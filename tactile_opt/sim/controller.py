@@ -53,6 +53,14 @@ class ImpedanceGains:
         Prismatic PD stiffness [N/m].
     stroke_damping : float
         Prismatic PD damping [N·s/m].
+    axis_yaw_stiffness, axis_yaw_damping : float
+        Extra yaw stiffness [N·m/rad] and damping [N·m·s/rad] towards the planned yaw when the
+        tip is near the yaw axis, fading linearly to 0 at ``axis_radius``: there ``J`` loses
+        the yaw direction, so the yaw is held in joint space (the Cartesian spring cannot turn
+        it), stiffly enough to follow a fast turn of the plan; the equivalent tip stiffness
+        ``K / ρ²`` matters only near the axis, where no wall is.
+    axis_radius : float
+        Distance from the yaw axis within which the extra yaw gains act [m].
     """
 
     stiffness: float = 300.0  # [N/m]
@@ -61,11 +69,15 @@ class ImpedanceGains:
     posture_damping: float = 0.05  # [N·m·s/rad]
     stroke_stiffness: float = 3000.0  # [N/m]
     stroke_damping: float = 150.0  # [N·s/m]
+    axis_yaw_stiffness: float = 3.0  # [N·m/rad]
+    axis_yaw_damping: float = 0.3  # [N·m·s/rad]
+    axis_radius: float = 0.03  # [m]
 
     def __post_init__(self) -> None:
         for name in (
             "stiffness", "damping", "posture_stiffness", "posture_damping",
-            "stroke_stiffness", "stroke_damping",
+            "stroke_stiffness", "stroke_damping", "axis_yaw_stiffness", "axis_yaw_damping",
+            "axis_radius",
         ):  # fmt: skip
             v = float(getattr(self, name))
             if not math.isfinite(v) or v < 0 or (name in ("stiffness", "damping") and v == 0):

@@ -33,7 +33,7 @@ from tactile_opt.errors import (
 from tactile_opt.probing.touch import ProbeResult, ProbeStatus, Touch
 from tactile_opt.probing.workspace import Workspace
 from tactile_opt.sim.arm import ArmKinematics
-from tactile_opt.sim.contact import ContactDetector, EncoderModel
+from tactile_opt.sim.contact import ContactDetector, EncoderModel, external_tip_force
 from tactile_opt.sim.controller import (
     ArcPath,
     ImpedanceGains,
@@ -75,7 +75,7 @@ _YAW_LAG = 0.05
 #: Extra time a motion may spend waiting for the yaw [s].
 _YAW_WAIT_BUDGET = 5.0
 #: Slowest clock rate of the set point near the yaw axis (fraction of the cruise speed).
-_MIN_RATE = 0.01
+_MIN_RATE = 0.002
 #: How far ahead the set point looks for fast yaw turns to slow down for [m].
 _LOOKAHEAD = 0.002
 
@@ -231,6 +231,13 @@ class MujocoProber:
         self._mj = mujoco
         self.model = mujoco.MjModel.from_xml_string(arm_mjcf(self.arm, opt))
         self.data = mujoco.MjData(self.model)
+        # the robot's own dynamics model (no walls), evaluated at the encoder state by the
+        # detector's residual test: never the simulated world's state
+        self._dyn_model = mujoco.MjModel.from_xml_string(
+            arm_mjcf(self.arm, dataclasses.replace(opt, n_tiles=1))
+        )
+        self._dyn_model.geom_conaffinity[:] = 0
+        self._dyn_data = mujoco.MjData(self._dyn_model)
         m = self.model
         self._tile_ids = np.array([m.geom(f"tile{i}").id for i in range(opt.n_tiles)])
         self._tip_geom = m.geom("tip").id
@@ -438,8 +445,12 @@ class MujocoProber:
         ds = np.diff(plan.s)
         if ds.size == 0:
             return [1.0]
-        slope = np.abs(np.diff(plan.yaw)) / np.maximum(ds, 1e-12)
+        dyaw = np.abs(np.diff(plan.yaw))
+        slope = dyaw / np.maximum(ds, 1e-12)
         rate = np.clip(self.max_yaw_rate / np.maximum(slope * self.speed, 1e-12), _MIN_RATE, 1.0)
+        # a branch flip (the tip passes within a hair of the axis) is not slowed for: the set
+        # point stops and waits while the yaw turns (the stiff near-axis yaw gains)
+        rate[dyaw > _FLIP] = 1.0
         out = rate.copy()
         for i in range(rate.size):
             j = int(np.searchsorted(plan.s, plan.s[i] + _LOOKAHEAD, side="right"))
@@ -460,7 +471,13 @@ class MujocoProber:
         n_seg = len(plan_slope)
         dt = self.control_period
         total = prof.duration + self.settle
-        max_ticks = math.ceil((2.0 * total + _YAW_WAIT_BUDGET) / dt)
+        # the time budget: the profile, the planned slow-downs near the yaw axis and the
+        # waits for branch flips (each at the planned yaw rate), twice over, plus a margin
+        rates = np.asarray(seg_rate)
+        ds = np.diff(plan.s)
+        slow = float(np.sum(ds * (1.0 / rates - 1.0))) / self.speed if ds.size else 0.0
+        turn = float(np.sum(np.abs(np.diff(plan.yaw)))) / self.max_yaw_rate
+        max_ticks = math.ceil((2.0 * (total + slow + turn) + _YAW_WAIT_BUDGET) / dt)
         hold_ticks = max(1, math.ceil(det.hold / dt))
         alpha = min(1.0, dt / 0.008)  # velocity filter, 8 ms time constant
         prismatic = arm.prismatic
@@ -479,12 +496,24 @@ class MujocoProber:
         gear = self.options.gear
         kx, dx = gains.stiffness, gains.damping
         kp, dp = gains.posture_stiffness, gains.posture_damping
+        k_axis, d_axis = gains.axis_yaw_stiffness, gains.axis_yaw_damping
+        axis_r = max(gains.axis_radius, 1e-9)
         friction = self.options.joint_damping
         armature = self.options.armature
         stroke_axis = arm.stroke_axis
         v_prev = 0.0
         yaw_i = off
         tip_geom, tile_ids, n_tiles = self._tip_geom, self._tile_ids, len(self._tile_labels)
+        dm, dd = self._dyn_model, self._dyn_data
+        use_residual = det.external_force > 0.0
+        tau_max = np.array([self.options.max_torque * (20.0 if prismatic and k == 0 else 1.0)
+                            for k in range(arm.n_joints)])  # fmt: skip
+        pushes: list[float] = []
+        yaw_cmd = float(self._q_hat[yaw_i])
+        flip_step = 2.0 * self.max_yaw_rate * dt
+        ramping = False
+        tau_prev = np.clip(self._tau, -tau_max, tau_max)
+        tau_lp = tau_prev - arm.state(self._q_hat)[2]
         while t_plan < total:
             if ticks >= max_ticks:
                 _log.warning("the yaw did not follow its plan: motion ended after %.2f s", t)
@@ -520,7 +549,19 @@ class MujocoProber:
             i = min(max(bisect.bisect_right(plan_s, s) - 1, 0), n_seg - 1)
             yaw_d = plan_yaw[i] + plan_slope[i] * (s - plan_s[i])
             yaw_e = yaw_d - q_hat[yaw_i]
-            tau[yaw_i] += kp * yaw_e + dp * plan_slope[i] * v
+            # near the yaw axis the yaw is held stiffly in joint space (see ImpedanceGains)
+            jy = jac[:, yaw_i]
+            near = 1.0 - math.sqrt(float(jy @ jy)) / axis_r
+            if near > 0.0:
+                kp_i, dp_i = kp + k_axis * near, dp + d_axis * near
+            else:
+                kp_i, dp_i = kp, dp
+            # the spring pulls towards a rate-limited copy of the planned yaw, so a branch flip
+            # is a turn at 2 × max_yaw_rate, not a step (the set point waits meanwhile)
+            step = yaw_d - yaw_cmd
+            ramping = abs(step) > flip_step
+            yaw_cmd = yaw_cmd + max(-flip_step, min(flip_step, step))
+            tau[yaw_i] += kp_i * (yaw_cmd - q_hat[yaw_i]) + dp_i * plan_slope[i] * v
             # where the yaw lags (a fast turn near the axis) the set point slows, down to a
             # stop, and waits for it; detection is off meanwhile (the tip is near the axis)
             lag_rate = min(1.0, max(0.0, 1.0 - (abs(yaw_e) - _YAW_LAG) / _YAW_LAG))
@@ -530,7 +571,7 @@ class MujocoProber:
             # damping on the yaw only (pitch and elbow are damped by D_x through J); the
             # gears' viscous friction is compensated (mapped through J⁻ᵀ, a joint drag becomes a
             # large tip force near the stretched or folded arm, which the detector would see)
-            tau[yaw_i] -= dp * qd_hat[yaw_i]
+            tau[yaw_i] -= dp_i * qd_hat[yaw_i]
             tau[off:] += friction * qd_hat[off:]
             if prismatic:
                 tau[0] = (
@@ -540,6 +581,10 @@ class MujocoProber:
                 )
             self._tau = tau
             d.ctrl[:] = tau / gear
+            # applied minus gravity torque, low-passed like the velocity estimate
+            tau_app = np.clip(tau, -tau_max, tau_max)
+            tau_lp += alpha * (0.5 * (tau_app + tau_prev) - grav - tau_lp)
+            tau_prev = tau_app
             mj.mj_step(m, d, nstep=self._substeps)
             t += dt
             qvel = d.qvel
@@ -566,7 +611,7 @@ class MujocoProber:
                 first_contact_t = t
             if len(trace) < 1 + int(t / 0.02):
                 trace.append(self.position)
-            if not detect or lag_rate < 1.0:
+            if not detect or lag_rate < 1.0 or ramping:
                 streak = 0
                 continue
             xdot_new = jac @ self._qd_hat
@@ -574,9 +619,27 @@ class MujocoProber:
             f_across = float(np.linalg.norm(f - f_along * tangent))
             if det.stalled(f_along, f_across, float(tangent @ xdot_new), v):
                 streak += 1
+                if use_residual:
+                    # the residual of the robot's model at the encoder state: the external
+                    # force that the wall (and nothing in free space) exerts on the tip
+                    # M q̈ + c + g − τ with q̈ the derivative of the filtered velocity: the
+                    # torque side is filtered alike (tau_lp), so fast yaw turns cancel out
+                    dd.qpos[:] = q_new
+                    dd.qvel[:] = self._qd_hat
+                    dd.qacc[:] = (self._qd_hat - qd_hat) / dt
+                    mj.mj_inverse(dm, dd)
+                    _, _, g_new = arm.state(q_new)
+                    tau_ext = dd.qfrc_inverse - g_new - tau_lp
+                    f_ext = external_tip_force(jac, tau_ext)
+                    pushes.append(-float(tangent @ f_ext) if f_along > det.force_threshold
+                                  else float(np.linalg.norm(f_ext)))  # fmt: skip
             else:
                 streak = 0
-            if streak >= hold_ticks:
+                pushes.clear()
+            if streak >= hold_ticks and (
+                not use_residual
+                or sum(pushes[-hold_ticks:]) / hold_ticks > det.external_force
+            ):
                 estimate = self.position
                 true_center = self.true_position
                 detected_t = t
