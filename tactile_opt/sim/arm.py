@@ -116,6 +116,20 @@ class ArmKinematics:
         object.__setattr__(self, "limits", frozen(lim))
         u, v = orthonormal_frame(yaw)
         object.__setattr__(self, "base_rotation", frozen(np.column_stack([u, v, yaw])))
+        # constants of the control loop's fast path (state)
+        m1, m2 = masses
+        m3 = self.tip_mass
+        g_local = self.base_rotation.T @ np.asarray(GRAVITY)
+        e1 = lengths[0] * (0.5 * m1 + m2 + m3)
+        e2 = lengths[1] * (0.5 * m2 + m3)
+        object.__setattr__(self, "_fast", (*(float(x) for x in g_local), e1, e2))
+        object.__setattr__(
+            self, "_stroke_local", tuple(float(x) for x in self.base_rotation.T @ self.stroke_axis)
+        )
+        total = self.carriage_mass + m1 + m2 + m3
+        object.__setattr__(
+            self, "_stroke_gravity", -total * float(np.asarray(GRAVITY) @ self.stroke_axis)
+        )
 
     @classmethod
     def from_workspace(cls, workspace: Workspace, **kwargs: object) -> ArmKinematics:
@@ -261,38 +275,39 @@ class ArmKinematics:
         off = 1 if self.stroke > 0 else 0
         q1, q2, q3 = float(q[off]), float(q[off + 1]), float(q[off + 2])
         l1, l2 = self.link_lengths
-        m1, m2 = self.link_masses
-        m3 = self.tip_mass
         c1, s1 = math.cos(q1), math.sin(q1)
         s2, c2 = math.sin(q2), math.cos(q2)
         s23, c23 = math.sin(q2 + q3), math.cos(q2 + q3)
-        r = self.base_rotation
-
-        def jac(a1: float, a2: float) -> FloatArray:
-            a = a1 * s2 + a2 * s23
-            da2 = a1 * c2 + a2 * c23
-            da3 = a2 * c23
-            return r @ np.array(
-                [
-                    [-s1 * a, c1 * da2, c1 * da3],
-                    [c1 * a, s1 * da2, s1 * da3],
-                    [0.0, a, a2 * s23],
-                ]
-            )
-
+        gx, gy, gz, e1, e2 = self._fast  # type: ignore[attr-defined]
         a = l1 * s2 + l2 * s23
-        x = self.shoulder + r @ np.array([c1 * a, s1 * a, -(l1 * c2 + l2 * c23)])
-        j = jac(l1, l2)
-        g = np.asarray(GRAVITY)
-        tau_arm = -(jac(l1 * (0.5 * m1 + m2 + m3), l2 * (0.5 * m2 + m3)).T @ g)
+        da2 = l1 * c2 + l2 * c23
+        da3 = l2 * c23
+        b3 = l2 * s23
+        # gravity: the same Jacobian with the mass-weighted links, against g in the base frame
+        ga = e1 * s2 + e2 * s23
+        gda2 = e1 * c2 + e2 * c23
+        gda3 = e2 * c23
+        t1 = -(-s1 * ga * gx + c1 * ga * gy)
+        t2 = -((c1 * gx + s1 * gy) * gda2 + ga * gz)
+        t3 = -((c1 * gx + s1 * gy) * gda3 + e2 * s23 * gz)
+        r = self.base_rotation
+        local = [
+            [-s1 * a, c1 * da2, c1 * da3],
+            [c1 * a, s1 * da2, s1 * da3],
+            [0.0, a, b3],
+        ]
+        p_local = (c1 * a, s1 * a, -(l1 * c2 + l2 * c23))
         if off:
-            s = float(q[0])
-            x = x + s * self.stroke_axis
-            j = np.column_stack([self.stroke_axis, j])
-            total = self.carriage_mass + m1 + m2 + m3
-            tau = np.concatenate([[-total * float(g @ self.stroke_axis)], tau_arm])
-            return x, j, tau
-        return x, j, tau_arm
+            sa = self._stroke_local  # type: ignore[attr-defined]
+            for k in range(3):
+                local[k].insert(0, sa[k])
+            j = r @ np.array(local)
+            sq = float(q[0])
+            x = self.shoulder + r @ np.array(p_local) + sq * self.stroke_axis
+            return x, j, np.array([self._stroke_gravity, t1, t2, t3])  # type: ignore[attr-defined]
+        j = r @ np.array(local)
+        x = self.shoulder + r @ np.array(p_local)
+        return x, j, np.array([t1, t2, t3])
 
     # -- statics -----------------------------------------------------------------------------
     def mass_points(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:

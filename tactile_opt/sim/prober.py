@@ -63,6 +63,9 @@ _MAX_BEND = 2.79
 #: Yaw change [rad] between fine plan samples that is a branch flip near the axis (the set
 #: point waits for it rather than slowing the whole motion).
 _FLIP = 0.3
+#: Largest distance of the tip from the yaw axis [m] at which a yaw jump in the plan is a
+#: branch flip (the set point waits while the yaw turns), not a joint limit.
+_FLIP_RADIUS = 0.003
 #: Yaw change [rad] between coarse plan samples above which they are refined.
 _FAST_YAW = 0.05
 #: A motion stopped by the reach of the arm ends this far inside it [m], so that the tracking
@@ -76,6 +79,10 @@ _YAW_LAG = 0.05
 _YAW_WAIT_BUDGET = 5.0
 #: Slowest clock rate of the set point near the yaw axis (fraction of the cruise speed).
 _MIN_RATE = 0.002
+#: Tiles within this distance [m] of the tip's reach collide; the set is renewed every
+#: ``_ACTIVE_EVERY`` control ticks or when the tip has moved ``_ACTIVE_RADIUS / 2``.
+_ACTIVE_RADIUS = 0.01
+_ACTIVE_EVERY = 10
 #: How far ahead the set point looks for fast yaw turns to slow down for [m].
 _LOOKAHEAD = 0.002
 
@@ -246,6 +253,7 @@ class MujocoProber:
         m.geom_sameframe[self._tile_ids] = 0  # poses are set at run time
         self._tile_labels: tuple[str, ...] = ()
         self._tile_normals = np.zeros((0, 3))
+        self._tile_centers = np.zeros((0, 3))
         self._check_gains()
         self.elapsed = 0.0  # simulated motion time [s]
         self.evaluations: list[ContactEvaluation] = []
@@ -360,6 +368,27 @@ class MujocoProber:
         )
         return self.encoder.compensate(reading, self._tau, prismatic=self.arm.prismatic)
 
+    def _encoder_constants(self) -> tuple[FloatArray, FloatArray, FloatArray, float, float]:
+        enc, n = self.encoder, self.arm.n_joints
+        steps = np.full(n, enc.resolution)
+        mask = np.ones(n)
+        if self.arm.prismatic:
+            steps[0] = enc.linear_resolution
+            mask[0] = 0.0
+        return (steps, 0.5 * enc.backlash * mask, 0.5 * enc.backlash_estimate * mask,  # type: ignore[operator]
+                1.0 / enc.torque_scale, self.options.armature)  # fmt: skip
+
+    def _fast_encoders(
+        self, tau: FloatArray, consts: tuple[FloatArray, FloatArray, FloatArray, float, float]
+    ) -> FloatArray:
+        """:meth:`_read_encoders` without noise (the same arithmetic as
+        :meth:`EncoderModel.measure` and :meth:`EncoderModel.compensate`)."""
+        steps, play, comp, inv_scale, armature = consts
+        d = self.data
+        transmitted = tau - armature * d.qacc
+        counts = np.round((d.qpos - play * np.tanh(transmitted * inv_scale)) / steps)
+        return counts * steps + comp * np.tanh(tau * inv_scale)
+
     # -- tiles -------------------------------------------------------------------------------
     def _park_tiles(self) -> None:
         self.model.geom_pos[self._tile_ids] = self._parked
@@ -367,6 +396,20 @@ class MujocoProber:
         self.model.geom_conaffinity[self._tile_ids] = 0  # parked tiles leave the broad phase
         self._tile_labels = ()
         self._tile_normals = np.zeros((0, 3))
+        self._tile_centers = np.zeros((0, 3))
+
+    def _activate_tiles(self, x: FloatArray) -> None:
+        """Let only the placed tiles within ``_ACTIVE_RADIUS`` (plus the tip and a tile's
+        reach) of the true tip position ``x`` collide: the others stay placed but leave the
+        broad phase, so a step costs what a step of a few tiles does (physics culling by the
+        simulator, not information for the robot)."""
+        n = len(self._tile_labels)
+        if n == 0:
+            return
+        h, th = self.options.tile_half_size, self.options.tile_half_thickness
+        reach = self.tip_radius + math.sqrt(2.0 * h * h + th * th) + _ACTIVE_RADIUS
+        dist2 = np.einsum("ij,ij->i", self._tile_centers - x, self._tile_centers - x)
+        self.model.geom_conaffinity[self._tile_ids[:n]] = dist2 <= reach * reach
 
     def _place_tiles(self, path_points: FloatArray, focus: FloatArray) -> int:
         walls = tuple(s.label for s in self.env.walls)
@@ -391,6 +434,7 @@ class MujocoProber:
         self.model.geom_conaffinity[ids] = 1
         self._tile_labels = tuple(tiles.labels[i] for i in order)
         self._tile_normals = tiles.normals[order]
+        self._tile_centers = np.asarray(tiles.centers[order])
         return int(order.size)
 
     # -- planning ------------------------------------------------------------------------------
@@ -436,6 +480,15 @@ class MujocoProber:
             return None
         if np.max(np.abs(q_new - q)[-2:]) > 0.5:  # an elbow flip: not a continuous motion
             return None
+        yaw_i = 1 if self.arm.prismatic else 0
+        if abs(float(q_new[yaw_i] - q[yaw_i])) > _FLIP:
+            # a yaw jump is a branch flip only at the axis (the tip barely moves while the yaw
+            # turns); farther out it is the yaw's joint limit (the continuous solution left
+            # the range and the nearest one is a turn away): the reach of the arm
+            sh = self.arm.shoulder_at(float(q_new[0]) if self.arm.prismatic else 0.0)
+            rho = float(np.linalg.norm(np.cross(x - sh, self.arm.yaw_axis)))
+            if rho > _FLIP_RADIUS:
+                return None
         return q_new
 
     def _segment_rates(self, plan: _Plan) -> list[float]:
@@ -509,6 +562,14 @@ class MujocoProber:
         tau_max = np.array([self.options.max_torque * (20.0 if prismatic and k == 0 else 1.0)
                             for k in range(arm.n_joints)])  # fmt: skip
         pushes: list[float] = []
+        # the encoder chain of _read_encoders, with its constants hoisted out of the loop
+        # (the noisy model keeps the general path: it draws from the generator)
+        read_encoders = self._read_encoders
+        slow_encoders = bool(_enc.noise_counts)
+        enc_consts = self._encoder_constants()
+        tip_xpos = d.site_xpos[self._tip_site]  # a view: always the current true tip
+        x_act, tick_act = [math.inf] * 3, -_ACTIVE_EVERY
+        act_move2 = (0.5 * _ACTIVE_RADIUS) ** 2
         yaw_cmd = float(self._q_hat[yaw_i])
         flip_step = 2.0 * self.max_yaw_rate * dt
         ramping = False
@@ -582,23 +643,29 @@ class MujocoProber:
             self._tau = tau
             d.ctrl[:] = tau / gear
             # applied minus gravity torque, low-passed like the velocity estimate
-            tau_app = np.clip(tau, -tau_max, tau_max)
+            tau_app = np.minimum(np.maximum(tau, -tau_max), tau_max)
             tau_lp += alpha * (0.5 * (tau_app + tau_prev) - grav - tau_lp)
             tau_prev = tau_app
+            if n_tiles:
+                xt = tip_xpos.tolist()
+                moved = (xt[0] - x_act[0]) ** 2 + (xt[1] - x_act[1]) ** 2 + (xt[2] - x_act[2]) ** 2
+                if ticks - tick_act >= _ACTIVE_EVERY or moved > act_move2:
+                    self._activate_tiles(tip_xpos)
+                    x_act, tick_act = xt, ticks
             mj.mj_step(m, d, nstep=self._substeps)
             t += dt
-            qvel = d.qvel
-            if not (np.all(np.isfinite(d.qpos)) and np.max(np.abs(qvel)) < _MAX_JOINT_SPEED):
+            qv = d.qvel.tolist()
+            if not (max(map(abs, qv)) < _MAX_JOINT_SPEED and math.isfinite(sum(d.qpos.tolist()))):
                 raise SimulationError(
                     f"simulation unstable at t = {self.elapsed + t:.3f} s (joint speeds "
-                    f"{np.asarray(qvel).tolist()}); lower the gains or the timestep"
+                    f"{qv}); lower the gains or the timestep"
                 )
-            q_new = self._read_encoders()
+            q_new = read_encoders() if slow_encoders else self._fast_encoders(tau, enc_consts)
             self._qd_hat = (1 - alpha) * qd_hat + alpha * (q_new - q_hat) / dt
             self._q_hat = q_new
             # ground truth, evaluation only: never used by the controller or the detector
             in_contact = False
-            for c in d.contact[: d.ncon]:
+            for c in d.contact[: d.ncon] if d.ncon else ():
                 g0, g1 = int(c.geom[0]), int(c.geom[1])
                 if tip_geom in (g0, g1) and c.dist < 0.0:
                     k = int(np.searchsorted(tile_ids, g1 if g0 == tip_geom else g0))
@@ -616,7 +683,7 @@ class MujocoProber:
                 continue
             xdot_new = jac @ self._qd_hat
             f_along = float(tangent @ f)
-            f_across = float(np.linalg.norm(f - f_along * tangent))
+            f_across = math.sqrt(max(float(f @ f) - f_along * f_along, 0.0))
             if det.stalled(f_along, f_across, float(tangent @ xdot_new), v):
                 streak += 1
                 if use_residual:

@@ -121,7 +121,7 @@ def quaternion_from_matrix(r: FloatArray) -> FloatArray:
 
 
 def _segment_distance(points: FloatArray, path: FloatArray) -> FloatArray:
-    """Distance of points to a polyline, shape (N,)."""
+    """Distance of points to a polyline, shape (N,) (exact; a loop over the segments)."""
     best = np.full(points.shape[0], np.inf)
     for a, b in itertools.pairwise(path):
         ab = b - a
@@ -129,6 +129,30 @@ def _segment_distance(points: FloatArray, path: FloatArray) -> FloatArray:
         t = np.clip(((points - a) @ ab) / den, 0.0, 1.0) if den > 0 else np.zeros(len(points))
         best = np.minimum(best, np.linalg.norm(points - (a + t[:, None] * ab), axis=1))
     return best
+
+
+def _near_polyline(points: FloatArray, path: FloatArray, radius: float) -> np.ndarray:
+    """Mask of points within ``radius`` of a polyline (and perhaps up to ``radius / 16``
+    beyond it), shape (N,).
+
+    The polyline is resampled every ``δ = radius / 8`` and searched with a k-d tree: a point
+    within ``radius`` of the polyline is within ``radius + δ/2`` of a sample, so the mask is a
+    superset of the exact one (:func:`_segment_distance`) by at most ``δ/2``: a few more wall
+    tiles at the edge of the corridor, at a fraction of the cost.
+    """
+    from scipy.spatial import cKDTree
+
+    if points.shape[0] == 0:
+        return np.zeros(0, dtype=bool)
+    delta = radius / 8.0
+    seg = np.diff(path, axis=0)
+    lengths = np.linalg.norm(seg, axis=1)
+    dense = [path[:1]]
+    for a, v, ell in zip(path[:-1], seg, lengths, strict=True):
+        n = max(1, int(np.ceil(ell / delta)))
+        dense.append(a + np.linspace(0.0, 1.0, n + 1)[1:, None] * v)
+    dist, _ = cKDTree(np.vstack(dense)).query(points, distance_upper_bound=radius + 0.5 * delta)
+    return np.isfinite(dist)
 
 
 def corridor_tiles(
@@ -170,7 +194,7 @@ def corridor_tiles(
     hi = pts.max(axis=0) + reach + h
     axes = [np.arange(lo[i], hi[i] + h, h) for i in range(3)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    grid = grid[_segment_distance(grid, pts) <= reach + h]
+    grid = grid[_near_polyline(grid, pts, reach + h)]
     centers, rots, walls, labels = [], [], [], []
     for lf in solid.leaves:
         if wall_labels is not None and lf.label not in wall_labels:
@@ -184,7 +208,7 @@ def corridor_tiles(
             p = p - np.asarray(surf._signed_distance(p))[:, None] * _surface_normal(surf, p)
         if p.shape[0] == 0:
             continue
-        p = p[_segment_distance(p, pts) <= reach]
+        p = p[_near_polyline(p, pts, reach)]
         if p.shape[0] == 0:
             continue
         # one point per lattice cell
