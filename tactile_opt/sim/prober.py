@@ -452,13 +452,13 @@ class MujocoProber:
         whole = True
         coarse = np.linspace(0.0, path.length, n + 1)
         for a, b in itertools.pairwise(coarse):
-            q_b = self._plan_point(path, float(b), q)
+            q_b = self._plan_point(path, float(b), q, flips=False)
             if q_b is not None and abs(q_b[yaw_i] - q[yaw_i]) > _FAST_YAW:
                 fine = np.linspace(a, b, 11)[1:]
             else:
                 fine = (b,)
             for s in fine:
-                q_new = q_b if s == b and len(fine) == 1 else self._plan_point(path, float(s), q)
+                q_new = q_b if len(fine) == 1 else self._plan_point(path, float(s), q)
                 if q_new is None:
                     whole = False
                     break
@@ -470,7 +470,9 @@ class MujocoProber:
         return _Plan(np.array(s_list), np.array(yaw_list), s_list[-1] if not whole else path.length,
                      whole)  # fmt: skip
 
-    def _plan_point(self, path: LinePath | ArcPath, s: float, q: FloatArray) -> FloatArray | None:
+    def _plan_point(
+        self, path: LinePath | ArcPath, s: float, q: FloatArray, *, flips: bool = True
+    ) -> FloatArray | None:
         x = path.point(s)
         if not self.workspace.contains(x[None, :])[0]:
             return None
@@ -481,7 +483,7 @@ class MujocoProber:
         if np.max(np.abs(q_new - q)[-2:]) > 0.5:  # an elbow flip: not a continuous motion
             return None
         yaw_i = 1 if self.arm.prismatic else 0
-        if abs(float(q_new[yaw_i] - q[yaw_i])) > _FLIP:
+        if flips and abs(float(q_new[yaw_i] - q[yaw_i])) > _FLIP:
             # a yaw jump is a branch flip only at the axis (the tip barely moves while the yaw
             # turns); farther out it is the yaw's joint limit (the continuous solution left
             # the range and the nearest one is a turn away): the reach of the arm
