@@ -699,6 +699,11 @@ class MujocoProber:
                     mj.mj_inverse(dm, dd)
                     _, _, g_new = arm.state(q_new)
                     tau_ext = dd.qfrc_inverse - g_new - tau_lp
+                    if near > 0.0:
+                        # near the yaw axis a tip force has almost no lever on the yaw, while
+                        # the yaw's fast turns leave model error there: its residual is
+                        # faded out like the stiff yaw gains are faded in
+                        tau_ext[yaw_i] *= 1.0 - near
                     f_ext = external_tip_force(jac, tau_ext)
                     pushes.append(-float(tangent @ f_ext) if f_along > det.force_threshold
                                   else float(np.linalg.norm(f_ext)))  # fmt: skip
