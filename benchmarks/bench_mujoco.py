@@ -2,9 +2,11 @@
 
 Run from the repository root::
 
-    python benchmarks/bench_mujoco.py [--touches 200] [--seed 0]
+    python benchmarks/bench_mujoco.py [--touches 200] [--seed 0] [--gains paper/gains/gains.json]
+        [--control-period 0.004] [--out benchmarks/results/mujoco.md]
 
-Writes ``benchmarks/results/mujoco.md``. Each touch starts from a random free point of the
+Writes ``benchmarks/results/mujoco.md`` (or ``--out``); ``--gains`` takes the ``"tuned"`` gains
+of a ``tune-gains`` output. Each touch starts from a random free point of the
 junction (``z`` in [-1.2, -0.2] m, within 6 cm of the main axis) and moves in a random
 direction (mostly across the bore) until the encoder-only detector fires. Errors are against
 MuJoCo's true tip centre at detection (the encoder/backlash chain), and against the exact
@@ -15,6 +17,8 @@ wall-clock time of whole motions (planning, tile placement, control loop, evalua
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import platform
 import time
 from pathlib import Path
@@ -22,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from tactile_opt.environments import junction
-from tactile_opt.sim import MujocoProber
+from tactile_opt.sim import ImpedanceGains, MujocoProber
 
 RESULTS = Path(__file__).parent / "results" / "mujoco.md"
 
@@ -39,10 +43,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--touches", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--gains", type=Path, default=None, help="gains.json of tune-gains")
+    ap.add_argument("--control-period", type=float, default=0.004)
+    ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args()
     env = junction()
     rng = np.random.default_rng(args.seed)
-    pr = MujocoProber(env, rng=np.random.default_rng(args.seed + 1))
+    gains = ImpedanceGains()
+    if args.gains is not None:
+        gains = dataclasses.replace(gains, **json.loads(args.gains.read_text())["tuned"])
+    pr = MujocoProber(env, rng=np.random.default_rng(args.seed + 1), gains=gains,
+                      control_period=args.control_period)  # fmt: skip
     free = env.eroded(pr.tip_radius + 0.01)
     rows, sim, wall, tries = [], 0.0, 0.0, 0
     while len(rows) < args.touches and tries < 3 * args.touches:
@@ -75,10 +86,13 @@ def main() -> None:
         vals = np.nanpercentile(a[:, col], pct) * scale
         return f"| {name} [{unit}] | " + " | ".join(f"{v:.4g}" for v in vals) + " |"
 
+    extra = (f" --gains {args.gains}" if args.gains else "") + (
+        f" --control-period {args.control_period:g}" if args.control_period != 0.004 else ""
+    )
     text = f"""# MuJoCo arm: speed and encoder-only contact error
 
 Command: `PYTHONPATH=. python benchmarks/bench_mujoco.py \\
-  --touches {args.touches} --seed {args.seed}`
+  --touches {args.touches} --seed {args.seed}{extra}`
 Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()},
 one core (shared). Junction (field dimensions), 4-DOF arm, tip radius {pr.tip_radius * 1e3:g} mm,
 speed {pr.speed * 100:g} cm/s, K_x {pr.gains.stiffness:g} N/m, D_x {pr.gains.damping:g} N·s/m,
@@ -106,8 +120,8 @@ Aim: median <= 1 mm. Missed detections (MuJoCo touched, detector silent): {misse
 False touches (detector fired, MuJoCo had no contact in the motion): **{false} of
 {len(detected)} detections ({100 * false / max(len(detected), 1):.1f} %)** (aim 0 %).
 """
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(text)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(text)
 
 
 if __name__ == "__main__":

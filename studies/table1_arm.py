@@ -30,17 +30,23 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--max-touches", type=int, default=250)
+    ap.add_argument("--strategies", nargs="+", default=list(PAPER), choices=list(PAPER))
     args = ap.parse_args(argv)
     seeds = np.random.SeedSequence(args.seed).spawn(args.trials)
     rows = []
-    for name in PAPER:
+    for name in args.strategies:
         runs = []
         for k, ss in enumerate(seeds):
             env = lab_tank()
             pr = MujocoProber(env, rng=np.random.default_rng(ss))
+            # the map is fitted to tip *centres*: it is compared with the tip-centre surfaces
+            # (radii less the tip radius; 2 % of those is within 2 % of the real radii once
+            # the map is offset by the tip radius)
+            truth = env.eroded(pr.tip_radius)
             tic = time.perf_counter()
-            rec = explore(env, name, seed=int(ss.generate_state(1)[0]), prober=pr,
-                          tolerance=0.02, noise=0.0001)  # fmt: skip
+            rec = explore(truth, name, seed=int(ss.generate_state(1)[0]), prober=pr,
+                          tolerance=0.02, noise=0.0001, max_touches=args.max_touches)  # fmt: skip
             evs = pr.evaluations
             false = sum(1 for ev in evs if ev.detected and ev.first_center is None)
             runs.append((rec.identified, rec.stop_reason, rec.n_touches, rec.path_length,

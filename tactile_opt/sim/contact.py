@@ -136,9 +136,12 @@ class ContactDetector:
         Commanded speeds below this [m/s] (start and end of a motion) never count as a stall
         by themselves; the force condition alone then decides.
     external_force : float
-        The confirmation test [N]: over the ``hold`` window the mean external tip force that
-        the robot's dynamics model infers from the encoders and the commanded torques
-        (:func:`external_tip_force`) must push against the motion by more than this. A stall
+        The confirmation test [N]: at every sample of the ``hold`` window the external tip
+        force that the robot's dynamics model infers from the encoders and the commanded
+        torques (:func:`external_tip_force`) must push against the commanded tip force by more
+        than this
+        (a consistent push: a tick-to-tick chatter of the discrete loop averages to a
+        spurious mean over an odd window, but changes sign). A stall
         of the tracking alone (the arm lagging near a singularity, a fast yaw turn, the start
         of a motion) has no external force and is not a touch. 0 switches the test off.
     """

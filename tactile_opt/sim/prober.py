@@ -705,14 +705,15 @@ class MujocoProber:
                         # faded out like the stiff yaw gains are faded in
                         tau_ext[yaw_i] *= 1.0 - near
                     f_ext = external_tip_force(jac, tau_ext)
-                    pushes.append(-float(tangent @ f_ext) if f_along > det.force_threshold
-                                  else float(np.linalg.norm(f_ext)))  # fmt: skip
+                    # the wall balances the commanded force: its push is the external
+                    # force against the commanded one
+                    pushes.append(-float(f @ f_ext) / max(math.sqrt(float(f @ f)), 1e-12))
             else:
                 streak = 0
                 pushes.clear()
             if streak >= hold_ticks and (
                 not use_residual
-                or sum(pushes[-hold_ticks:]) / hold_ticks > det.external_force
+                or min(pushes[-hold_ticks:]) > det.external_force
             ):
                 estimate = self.position
                 true_center = self.true_position
