@@ -1,4 +1,5 @@
-"""Encoder-only contact detection: encoders, backlash and its compensation, a stall detector.
+r"""Encoder-only contact detection: encoders, backlash and its compensation, a stall detector
+confirmed by a model residual.
 
 Nothing here reads the simulator's contact forces or touch sensors. The robot knows its joint
 encoders, the torques it commands and its own kinematics; the detector watches
@@ -12,10 +13,21 @@ encoders, the torques it commands and its own kinematics; the detector watches
 * the commanded force *across* the path, ``|f - (f·d) d|``, which builds when the tip slides on
   a wall met at a grazing angle (there the progress need not stall).
 
-A touch is declared when, for ``hold`` seconds, either ``f_a > force_threshold`` with the
-progress below ``stall_fraction`` × the commanded speed, or the cross force exceeds
-``force_threshold``. The touch point is the forward
-kinematics of the backlash-compensated encoder angles.
+A *stall* is, for ``hold`` seconds, either ``f_a > force_threshold`` with the progress below
+``stall_fraction`` × the commanded speed, or the cross force above ``force_threshold``. A stall
+alone also happens in free space (the tip lags its set point near the folded or stretched arm,
+during a fast yaw turn near the yaw axis, in the discrete loop's chatter with high damping), so
+a touch needs a second, dynamic test: the residual of the robot's own rigid-body model at the
+encoder state,
+
+.. math:: \hat τ_e = M(\hat q)\,\ddot{\hat q} + c(\hat q, \dot{\hat q}) + g(\hat q) - τ,
+
+(``\ddot{\hat q}`` the derivative of the filtered encoder velocity, the torque side filtered
+alike), mapped to a tip force ``\hat F_e`` (:func:`external_tip_force`), must push against
+the commanded force by more than ``external_force`` at *every* sample of the hold window. In
+free space ``\hat F_e ≈ 0`` whatever the tracking error; against a wall it balances the
+commanded force. The touch point is the forward kinematics of the backlash-compensated encoder
+angles.
 
 The encoder sits on the motor, before a gear with play ``backlash`` [rad at the joint]: the
 motor-side angle is the link angle shifted by half the play against the transmitted torque,

@@ -5,7 +5,15 @@ Each motion is planned (reach and joint limits checked along the path; where it 
 motion ends with status ``"workspace"``), the wall tiles are moved onto the wall within a
 corridor around the path (:func:`~tactile_opt.sim.walls.corridor_tiles`), and the closed loop
 runs: encoders → backlash compensation → forward kinematics → impedance torques → MuJoCo steps.
-The detector sees only encoder-derived quantities and the commanded torques. On a touch the tip
+The detector sees only encoder-derived quantities and the commanded torques (a stall confirmed
+by the residual of the robot's own dynamics model, see :mod:`tactile_opt.sim.contact`).
+
+Near the shoulder's yaw axis the Jacobian loses the yaw direction: the yaw follows a
+joint-space plan with gains that stiffen towards the axis; where the tip passes within a hair
+of the axis the plan's yaw flips branch (~π), and the set point waits while the yaw turns at a
+limited rate. A yaw jump away from the axis is the yaw's joint limit: the motion ends there
+with status ``"workspace"``. Only the wall tiles near the tip collide (the set is renewed as
+the tip moves), so a physics step costs what a step of a few tiles does. On a touch the tip
 backs off by ``retract`` along the path. MuJoCo's own contacts are recorded only for evaluation
 (:attr:`MujocoProber.evaluations`), and give the touch's ground-truth fields. Motion time is
 simulated time (:attr:`MujocoProber.elapsed`).

@@ -93,3 +93,44 @@ def test_the_residual_test_removes_a_free_space_stall(external_force, false_touc
     assert ev.first_center is None  # free space throughout
     assert ev.detected is false_touch
     assert r.status == ("contact" if false_touch else "max_travel")
+
+
+def test_workspace_is_thinned_to_a_well_conditioned_elbow():
+    env = lab_tank()
+    pr = MujocoProber(env, rng=np.random.default_rng(0))
+    ws = pr.workspace
+    assert env.workspace.inner_radius < ws.inner_radius < ws.outer_radius
+    assert ws.outer_radius < env.workspace.outer_radius
+    # a motion to the edge of the reach ends inside it, so the next motion can start
+    r = pr.move_line([0.2, -0.47, -0.86])
+    assert r.status == "workspace" and r.touch is None
+    assert ws.contains(r.end[None])[0]
+    assert pr.evaluations[-1].first_center is None and not pr.evaluations[-1].detected
+    r2 = pr.move_line([0.0, 0.0, 1.0], max_travel=0.02)
+    assert r2.status == "max_travel" and r2.length > 0.015
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"min_reach": 0.01}, "min_reach must be in"),
+        ({"max_reach": 0.5}, "max_reach must be in"),
+        ({"min_reach": 0.2, "max_reach": 0.1}, "must be < max_reach"),
+    ],
+)
+def test_bad_reach_raises(kwargs, match):
+    with pytest.raises(InvalidInputError, match=match):
+        Workspace(shoulder=(0.0, 0.0, 0.0), **kwargs)
+
+
+def test_explore_with_the_arm_terminates_with_a_status():
+    env = generic()
+    pr = MujocoProber(env, rng=np.random.default_rng(0))
+    rec = explore(env, "best-cone", prober=pr, tolerance=0.02, max_touches=4, max_motions=12)
+    assert rec.stop_reason in {"identified", "max_touches", "max_motions", "max_path", "stuck"}
+    assert rec.stop_reason != "stuck"
+    assert 1 <= rec.n_touches <= 4
+    # every declared touch had a true contact (no false touches)
+    detected = [ev for ev in pr.evaluations if ev.detected]
+    assert detected and all(ev.first_center is not None for ev in detected)
+    assert pr.elapsed > 0.0
