@@ -2,7 +2,11 @@
 
 USD, Best Cone and Semi-random driven by :class:`~tactile_opt.sim.MujocoProber` (encoder-only
 touches), a few trials each; touches, distance and time (the arm's simulated time and the
-motion-time model's) beside the paper's hardware. Writes ``paper/table1_arm.md``.
+motion-time model's) beside the paper's hardware. The touches are tip *centres* (ball tip of
+5 mm), so the map is compared with the tip-centre surfaces (``env.eroded(tip_radius)``: the
+radii less the tip radius); a map within 2 % of those is within 2 % of the real radii once
+offset by the tip radius. Writes ``paper/table1_arm.md`` (the table; the analysis below it is
+kept) and ``paper/table1_arm.json`` (every run).
 
 Run ``python studies/table1_arm.py [--trials 3] [--seed 0]`` from the repository root.
 """
@@ -10,7 +14,8 @@ Run ``python studies/table1_arm.py [--trials 3] [--seed 0]`` from the repository
 from __future__ import annotations
 
 import argparse
-import sys
+import json
+import logging
 import time
 from pathlib import Path
 
@@ -18,66 +23,107 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "paper" / "table1_arm.md"
+RUNS = ROOT / "paper" / "table1_arm.json"
 PAPER = {"usd": (68, 8.1, 311), "best-cone": (29, 4.5, 180), "semi-random": (67, 8.9, 382)}
 NAMES = {"usd": "USD", "best-cone": "Best Cone", "semi-random": "Semi-random"}
+#: The generated table ends here; text after this line in ``OUT`` is kept.
+MARK = "<!-- end of generated table -->"
+
+_log = logging.getLogger("table1_arm")
 
 
-def main(argv: list[str] | None = None) -> int:
+def _run(name: str, ss: np.random.SeedSequence, max_touches: int) -> dict:
     from tactile_opt.environments import lab_tank
     from tactile_opt.exploration import explore
     from tactile_opt.sim import MujocoProber
 
+    env = lab_tank()
+    pr = MujocoProber(env, rng=np.random.default_rng(ss))
+    truth = env.eroded(pr.tip_radius)
+    tic = time.perf_counter()
+    rec = explore(truth, name, seed=int(ss.generate_state(1)[0]), prober=pr, tolerance=0.02,
+                  noise=0.0001, max_touches=max_touches)  # fmt: skip
+    evs = pr.evaluations
+    return {
+        "strategy": name,
+        "identified": bool(rec.identified),
+        "stop_reason": rec.stop_reason,
+        "touches": rec.n_touches,
+        "distance": rec.path_length,
+        "arm_time": pr.elapsed,
+        "model_time": rec.motion_time,
+        "false_touches": sum(1 for ev in evs if ev.detected and ev.first_center is None),
+        "missed": sum(1 for ev in evs if ev.first_center is not None and not ev.detected),
+        "error_median": float(np.nanmedian([ev.error for ev in evs if ev.detected] or [np.nan])),
+        "wall_clock": time.perf_counter() - tic,
+    }
+
+
+def _extra(args: argparse.Namespace) -> str:
+    out = f" --max-touches {args.max_touches}" if args.max_touches != 250 else ""
+    if list(args.strategies) != list(PAPER):
+        out += " --strategies " + " ".join(args.strategies)
+    return out
+
+
+def _table(rows: list[dict], args: argparse.Namespace) -> str:
+    lines = [
+        "# Table I on the MuJoCo arm (lab tank, both radii within 2 %)",
+        "",
+        f"Command: `PYTHONPATH=. python studies/table1_arm.py --trials {args.trials} "
+        f"--seed {args.seed}{_extra(args)}` ({sum(r['wall_clock'] for r in rows):.0f} s wall "
+        f"clock for {len(rows)} runs, one core). Every run: `paper/table1_arm.json`.",
+        "",
+        "| strategy | identified | touches | distance [m] | arm time [s] | model time [s] | "
+        "false touches | missed | paper (touches / m / s) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name in args.strategies:
+        runs = [r for r in rows if r["strategy"] == name]
+        ok = sum(r["identified"] for r in runs)
+        reasons = ", ".join(sorted({r["stop_reason"] for r in runs if not r["identified"]}))
+
+        def ms(key: str, fmt: str, runs: list[dict] = runs) -> str:
+            v = np.array([r[key] for r in runs], dtype=float)
+            sd = v.std(ddof=1) if v.size > 1 else 0.0
+            return f"{v.mean():{fmt}} ± {sd:{fmt}}"
+
+        p = PAPER[name]
+        lines.append(
+            f"| {NAMES[name]} | {ok}/{len(runs)}{f' ({reasons})' if reasons else ''} | "
+            f"{ms('touches', '.1f')} | {ms('distance', '.2f')} | {ms('arm_time', '.0f')} | "
+            f"{ms('model_time', '.0f')} | {sum(r['false_touches'] for r in runs)} | "
+            f"{sum(r['missed'] for r in runs)} | {p[0]} / {p[1]} / {p[2]} |"
+        )
+    lines += [
+        "",
+        "Mean ± standard deviation over all trials (identified or not). Arm time: simulated "
+        "motion time of the MuJoCo arm; model time: the motion-time model of the geometric "
+        "studies on the same paths.",
+        "",
+        MARK,
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--max-touches", type=int, default=250)
     ap.add_argument("--strategies", nargs="+", default=list(PAPER), choices=list(PAPER))
     args = ap.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
     seeds = np.random.SeedSequence(args.seed).spawn(args.trials)
     rows = []
     for name in args.strategies:
-        runs = []
         for k, ss in enumerate(seeds):
-            env = lab_tank()
-            pr = MujocoProber(env, rng=np.random.default_rng(ss))
-            # the map is fitted to tip *centres*: it is compared with the tip-centre surfaces
-            # (radii less the tip radius; 2 % of those is within 2 % of the real radii once
-            # the map is offset by the tip radius)
-            truth = env.eroded(pr.tip_radius)
-            tic = time.perf_counter()
-            rec = explore(truth, name, seed=int(ss.generate_state(1)[0]), prober=pr,
-                          tolerance=0.02, noise=0.0001, max_touches=args.max_touches)  # fmt: skip
-            evs = pr.evaluations
-            false = sum(1 for ev in evs if ev.detected and ev.first_center is None)
-            runs.append((rec.identified, rec.stop_reason, rec.n_touches, rec.path_length,
-                         pr.elapsed, rec.motion_time, false,
-                         time.perf_counter() - tic))  # fmt: skip
-            print(f"{name} trial {k}: {runs[-1]}", file=sys.stderr)
-        rows.append((name, runs))
-    lines = [
-        "# Table I on the MuJoCo arm (lab tank, both radii within 2 %)",
-        "",
-        f"Command: `PYTHONPATH=. python studies/table1_arm.py --trials {args.trials} "
-        f"--seed {args.seed}`",
-        "",
-        "| strategy | identified | touches | distance [m] | arm time [s] | model time [s] | "
-        "false touches | paper (touches / m / s) |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for name, runs in rows:
-        a = np.array([r[2:7] for r in runs], dtype=float)
-        ok = sum(r[0] for r in runs)
-        reasons = ", ".join(sorted({r[1] for r in runs if not r[0]}))
-        m = a.mean(axis=0)
-        p = PAPER[name]
-        lines.append(
-            f"| {NAMES[name]} | {ok}/{len(runs)}{f' ({reasons})' if reasons else ''} | "
-            f"{m[0]:.1f} | {m[1]:.2f} | {m[2]:.0f} | {m[3]:.0f} | {int(a[:, 4].sum())} | "
-            f"{p[0]} / {p[1]} / {p[2]} |"
-        )
-    lines += ["", "Means over the trials (all trials, identified or not).", ""]
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text("\n".join(lines))
+            rows.append(_run(name, ss, args.max_touches))
+            _log.info("%s trial %d: %s", name, k, rows[-1])
+    RUNS.write_text(json.dumps(rows, indent=1))
+    old = OUT.read_text() if OUT.exists() else ""
+    kept = old.split(MARK, 1)[1] if MARK in old else ""
+    OUT.write_text(_table(rows, args) + kept)
     return 0
 
 

@@ -72,7 +72,7 @@ class ModelOptions:
     tip_radius: float = 0.005  # [m]
     friction: float = 0.3
     solref_timeconst: float = 0.005  # [s]
-    n_tiles: int = 1000
+    n_tiles: int = 2000
     tile_half_size: float = 0.0025  # [m]
     tile_half_thickness: float = 0.002  # [m]
 
