@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tactile_opt.environments import generic, junction
 from tactile_opt.errors import InvalidInputError
@@ -87,3 +89,19 @@ def test_mujoco_wall_matches_geometric_wall(name):
     errors = np.array(errors)
     assert np.median(errors) < 5e-5
     assert errors.max() < 3e-4
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.floats(0.003, 0.03))
+def test_corridor_mask_contains_the_exact_one_and_little_more(seed, radius):
+    """The k-d tree mask holds every point within ``radius`` of the polyline and none beyond
+    ``radius (1 + 1/16)`` (the resampling bound)."""
+    from tactile_opt.sim.walls import _near_polyline, _segment_distance
+
+    rng = np.random.default_rng(seed)
+    path = np.cumsum(rng.normal(0.0, 0.02, (int(rng.integers(2, 12)), 3)), axis=0)
+    pts = path[rng.integers(0, len(path), 600)] + rng.normal(0.0, 0.02, (600, 3))
+    exact = _segment_distance(pts, path)
+    mask = _near_polyline(pts, path, radius)
+    assert np.all(mask[exact <= radius])
+    assert np.all(exact[mask] <= radius * (1 + 1 / 16) + 1e-12)
