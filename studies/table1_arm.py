@@ -35,6 +35,7 @@ _log = logging.getLogger("table1_arm")
 def _run(name: str, ss: np.random.SeedSequence, max_touches: int) -> dict:
     from tactile_opt.environments import lab_tank
     from tactile_opt.exploration import explore
+    from tactile_opt.probing import GeometricProbe
     from tactile_opt.sim import MujocoProber
 
     env = lab_tank()
@@ -44,7 +45,17 @@ def _run(name: str, ss: np.random.SeedSequence, max_touches: int) -> dict:
     rec = explore(truth, name, seed=int(ss.generate_state(1)[0]), prober=pr, tolerance=0.02,
                   noise=0.0001, max_touches=max_touches)  # fmt: skip
     evs = pr.evaluations
+    # the same run on the geometric probe (same tip, noise, truth and strategy seed): what the
+    # arm changes
+    geo = explore(truth, name, seed=int(ss.generate_state(1)[0]), tolerance=0.02, noise=0.0001,
+                  prober=GeometricProbe(env, rng=np.random.default_rng(ss), noise=0.0001,
+                                        tip_radius=pr.tip_radius),
+                  max_touches=max_touches)  # fmt: skip
     return {
+        "geo_identified": bool(geo.identified),
+        "geo_touches": geo.n_touches,
+        "geo_distance": geo.path_length,
+        "geo_model_time": geo.motion_time,
         "strategy": name,
         "identified": bool(rec.identified),
         "stop_reason": rec.stop_reason,
@@ -75,8 +86,9 @@ def _table(rows: list[dict], args: argparse.Namespace) -> str:
         f"clock for {len(rows)} runs, one core). Every run: `paper/table1_arm.json`.",
         "",
         "| strategy | identified | touches | distance [m] | arm time [s] | model time [s] | "
-        "false touches | missed | paper (touches / m / s) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "false touches | missed | geometric probe, same seeds (identified, touches / m / s) | "
+        "paper (touches / m / s) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name in args.strategies:
         runs = [r for r in rows if r["strategy"] == name]
@@ -93,13 +105,16 @@ def _table(rows: list[dict], args: argparse.Namespace) -> str:
             f"| {NAMES[name]} | {ok}/{len(runs)}{f' ({reasons})' if reasons else ''} | "
             f"{ms('touches', '.1f')} | {ms('distance', '.2f')} | {ms('arm_time', '.0f')} | "
             f"{ms('model_time', '.0f')} | {sum(r['false_touches'] for r in runs)} | "
-            f"{sum(r['missed'] for r in runs)} | {p[0]} / {p[1]} / {p[2]} |"
+            f"{sum(r['missed'] for r in runs)} | {sum(r['geo_identified'] for r in runs)}/"
+            f"{len(runs)}, {ms('geo_touches', '.1f')} / {ms('geo_distance', '.2f')} / "
+            f"{ms('geo_model_time', '.0f')} | {p[0]} / {p[1]} / {p[2]} |"
         )
     lines += [
         "",
         "Mean ± standard deviation over all trials (identified or not). Arm time: simulated "
         "motion time of the MuJoCo arm; model time: the motion-time model of the geometric "
-        "studies on the same paths.",
+        "studies on the same paths. Geometric probe: the same strategy seed, tip radius, "
+        "noise (0.1 mm) and truth, exact geometry instead of the arm.",
         "",
         MARK,
     ]
