@@ -1,4 +1,5 @@
-"""Encoder-only contact detection: encoders, backlash and its compensation, a stall detector.
+r"""Encoder-only contact detection: encoders, backlash and its compensation, a stall detector
+confirmed by a model residual.
 
 Nothing here reads the simulator's contact forces or touch sensors. The robot knows its joint
 encoders, the torques it commands and its own kinematics; the detector watches
@@ -12,10 +13,21 @@ encoders, the torques it commands and its own kinematics; the detector watches
 * the commanded force *across* the path, ``|f - (f·d) d|``, which builds when the tip slides on
   a wall met at a grazing angle (there the progress need not stall).
 
-A touch is declared when, for ``hold`` seconds, either ``f_a > force_threshold`` with the
-progress below ``stall_fraction`` × the commanded speed, or the cross force exceeds
-``force_threshold``. The touch point is the forward
-kinematics of the backlash-compensated encoder angles.
+A *stall* is, for ``hold`` seconds, either ``f_a > force_threshold`` with the progress below
+``stall_fraction`` × the commanded speed, or the cross force above ``force_threshold``. A stall
+alone also happens in free space (the tip lags its set point near the folded or stretched arm,
+during a fast yaw turn near the yaw axis, in the discrete loop's chatter with high damping), so
+a touch needs a second, dynamic test: the residual of the robot's own rigid-body model at the
+encoder state,
+
+.. math:: \hat τ_e = M(\hat q)\,\ddot{\hat q} + c(\hat q, \dot{\hat q}) + g(\hat q) - τ,
+
+(``\ddot{\hat q}`` the derivative of the filtered encoder velocity, the torque side filtered
+alike), mapped to a tip force ``\hat F_e`` (:func:`external_tip_force`), must push against
+the commanded force by more than ``external_force`` at *every* sample of the hold window. In
+free space ``\hat F_e ≈ 0`` whatever the tracking error; against a wall it balances the
+commanded force. The touch point is the forward kinematics of the backlash-compensated encoder
+angles.
 
 The encoder sits on the motor, before a gear with play ``backlash`` [rad at the joint]: the
 motor-side angle is the link angle shifted by half the play against the transmitted torque,
@@ -35,7 +47,7 @@ import numpy as np
 from tactile_opt._validation import FloatArray, as_positive
 from tactile_opt.errors import InvalidInputError
 
-__all__ = ["ContactDetector", "EncoderModel"]
+__all__ = ["ContactDetector", "EncoderModel", "external_tip_force"]
 
 
 @dataclass(frozen=True)
@@ -135,12 +147,22 @@ class ContactDetector:
     min_speed : float
         Commanded speeds below this [m/s] (start and end of a motion) never count as a stall
         by themselves; the force condition alone then decides.
+    external_force : float
+        The confirmation test [N]: at every sample of the ``hold`` window the external tip
+        force that the robot's dynamics model infers from the encoders and the commanded
+        torques (:func:`external_tip_force`) must push against the commanded tip force by more
+        than this
+        (a consistent push: a tick-to-tick chatter of the discrete loop averages to a
+        spurious mean over an odd window, but changes sign). A stall
+        of the tracking alone (the arm lagging near a singularity, a fast yaw turn, the start
+        of a motion) has no external force and is not a touch. 0 switches the test off.
     """
 
     force_threshold: float = 0.5  # [N]
     stall_fraction: float = 0.3
     hold: float = 0.01  # [s]
     min_speed: float = 0.002  # [m/s]
+    external_force: float = 0.3  # [N]
 
     def __post_init__(self) -> None:
         object.__setattr__(
@@ -151,6 +173,10 @@ class ContactDetector:
             raise InvalidInputError(f"stall_fraction must be in (0, 1), got {frac}")
         object.__setattr__(self, "hold", as_positive(self.hold, "hold"))
         object.__setattr__(self, "min_speed", as_positive(self.min_speed, "min_speed"))
+        ext = float(self.external_force)
+        if not math.isfinite(ext) or ext < 0:
+            raise InvalidInputError(f"external_force must be finite and >= 0, got {ext}")
+        object.__setattr__(self, "external_force", ext)
 
     def stalled(
         self, force_along: float, force_across: float, progress: float, commanded_speed: float
@@ -173,3 +199,21 @@ class ContactDetector:
         if commanded_speed < self.min_speed:
             return True
         return progress < self.stall_fraction * commanded_speed
+
+
+def external_tip_force(
+    jacobian: FloatArray, external_torque: FloatArray, damping: float = 0.02
+) -> FloatArray:
+    """Tip force [N], shape (3,), that explains joint torques ``τ_e`` (n,) through ``Jᵀ``.
+
+    The damped least-squares solution ``F = (J Jᵀ + λ² I)⁻¹ J τ_e`` (``λ = damping`` [m]):
+    near a singular direction a force there moves no joint, so it is underestimated rather
+    than amplified from noise — the test errs towards a missed, never a false, touch.
+
+    ``τ_e = M(q) q̈ + c(q, q̇) - τ`` is the residual of the robot's rigid-body model at the
+    encoder state (``q̈`` from differences of the filtered encoder velocity, ``τ`` the
+    commanded motor torques after saturation).
+    """
+    jac = np.asarray(jacobian, dtype=float)
+    a = jac @ jac.T + (damping * damping) * np.eye(3)
+    return np.linalg.solve(a, jac @ np.asarray(external_torque, dtype=float))

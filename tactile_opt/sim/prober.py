@@ -5,7 +5,15 @@ Each motion is planned (reach and joint limits checked along the path; where it 
 motion ends with status ``"workspace"``), the wall tiles are moved onto the wall within a
 corridor around the path (:func:`~tactile_opt.sim.walls.corridor_tiles`), and the closed loop
 runs: encoders → backlash compensation → forward kinematics → impedance torques → MuJoCo steps.
-The detector sees only encoder-derived quantities and the commanded torques. On a touch the tip
+The detector sees only encoder-derived quantities and the commanded torques (a stall confirmed
+by the residual of the robot's own dynamics model, see :mod:`tactile_opt.sim.contact`).
+
+Near the shoulder's yaw axis the Jacobian loses the yaw direction: the yaw follows a
+joint-space plan with gains that stiffen towards the axis; where the tip passes within a hair
+of the axis the plan's yaw flips branch (~π), and the set point waits while the yaw turns at a
+limited rate. A yaw jump away from the axis is the yaw's joint limit: the motion ends there
+with status ``"workspace"``. Only the wall tiles near the tip collide (the set is renewed as
+the tip moves), so a physics step costs what a step of a few tiles does. On a touch the tip
 backs off by ``retract`` along the path. MuJoCo's own contacts are recorded only for evaluation
 (:attr:`MujocoProber.evaluations`), and give the touch's ground-truth fields. Motion time is
 simulated time (:attr:`MujocoProber.elapsed`).
@@ -33,7 +41,7 @@ from tactile_opt.errors import (
 from tactile_opt.probing.touch import ProbeResult, ProbeStatus, Touch
 from tactile_opt.probing.workspace import Workspace
 from tactile_opt.sim.arm import ArmKinematics
-from tactile_opt.sim.contact import ContactDetector, EncoderModel
+from tactile_opt.sim.contact import ContactDetector, EncoderModel, external_tip_force
 from tactile_opt.sim.controller import (
     ArcPath,
     ImpedanceGains,
@@ -63,6 +71,9 @@ _MAX_BEND = 2.79
 #: Yaw change [rad] between fine plan samples that is a branch flip near the axis (the set
 #: point waits for it rather than slowing the whole motion).
 _FLIP = 0.3
+#: Largest distance of the tip from the yaw axis [m] at which a yaw jump in the plan is a
+#: branch flip (the set point waits while the yaw turns), not a joint limit.
+_FLIP_RADIUS = 0.003
 #: Yaw change [rad] between coarse plan samples above which they are refined.
 _FAST_YAW = 0.05
 #: A motion stopped by the reach of the arm ends this far inside it [m], so that the tracking
@@ -75,7 +86,11 @@ _YAW_LAG = 0.05
 #: Extra time a motion may spend waiting for the yaw [s].
 _YAW_WAIT_BUDGET = 5.0
 #: Slowest clock rate of the set point near the yaw axis (fraction of the cruise speed).
-_MIN_RATE = 0.01
+_MIN_RATE = 0.002
+#: Tiles within this distance [m] of the tip's reach collide; the set is renewed every
+#: ``_ACTIVE_EVERY`` control ticks or when the tip has moved ``_ACTIVE_RADIUS / 2``.
+_ACTIVE_RADIUS = 0.01
+_ACTIVE_EVERY = 10
 #: How far ahead the set point looks for fast yaw turns to slow down for [m].
 _LOOKAHEAD = 0.002
 
@@ -231,6 +246,13 @@ class MujocoProber:
         self._mj = mujoco
         self.model = mujoco.MjModel.from_xml_string(arm_mjcf(self.arm, opt))
         self.data = mujoco.MjData(self.model)
+        # the robot's own dynamics model (no walls), evaluated at the encoder state by the
+        # detector's residual test: never the simulated world's state
+        self._dyn_model = mujoco.MjModel.from_xml_string(
+            arm_mjcf(self.arm, dataclasses.replace(opt, n_tiles=1))
+        )
+        self._dyn_model.geom_conaffinity[:] = 0
+        self._dyn_data = mujoco.MjData(self._dyn_model)
         m = self.model
         self._tile_ids = np.array([m.geom(f"tile{i}").id for i in range(opt.n_tiles)])
         self._tip_geom = m.geom("tip").id
@@ -239,6 +261,7 @@ class MujocoProber:
         m.geom_sameframe[self._tile_ids] = 0  # poses are set at run time
         self._tile_labels: tuple[str, ...] = ()
         self._tile_normals = np.zeros((0, 3))
+        self._tile_centers = np.zeros((0, 3))
         self._check_gains()
         self.elapsed = 0.0  # simulated motion time [s]
         self.evaluations: list[ContactEvaluation] = []
@@ -353,6 +376,27 @@ class MujocoProber:
         )
         return self.encoder.compensate(reading, self._tau, prismatic=self.arm.prismatic)
 
+    def _encoder_constants(self) -> tuple[FloatArray, FloatArray, FloatArray, float, float]:
+        enc, n = self.encoder, self.arm.n_joints
+        steps = np.full(n, enc.resolution)
+        mask = np.ones(n)
+        if self.arm.prismatic:
+            steps[0] = enc.linear_resolution
+            mask[0] = 0.0
+        return (steps, 0.5 * enc.backlash * mask, 0.5 * enc.backlash_estimate * mask,  # type: ignore[operator]
+                1.0 / enc.torque_scale, self.options.armature)  # fmt: skip
+
+    def _fast_encoders(
+        self, tau: FloatArray, consts: tuple[FloatArray, FloatArray, FloatArray, float, float]
+    ) -> FloatArray:
+        """:meth:`_read_encoders` without noise (the same arithmetic as
+        :meth:`EncoderModel.measure` and :meth:`EncoderModel.compensate`)."""
+        steps, play, comp, inv_scale, armature = consts
+        d = self.data
+        transmitted = tau - armature * d.qacc
+        counts = np.round((d.qpos - play * np.tanh(transmitted * inv_scale)) / steps)
+        return counts * steps + comp * np.tanh(tau * inv_scale)
+
     # -- tiles -------------------------------------------------------------------------------
     def _park_tiles(self) -> None:
         self.model.geom_pos[self._tile_ids] = self._parked
@@ -360,6 +404,20 @@ class MujocoProber:
         self.model.geom_conaffinity[self._tile_ids] = 0  # parked tiles leave the broad phase
         self._tile_labels = ()
         self._tile_normals = np.zeros((0, 3))
+        self._tile_centers = np.zeros((0, 3))
+
+    def _activate_tiles(self, x: FloatArray) -> None:
+        """Let only the placed tiles within ``_ACTIVE_RADIUS`` (plus the tip and a tile's
+        reach) of the true tip position ``x`` collide: the others stay placed but leave the
+        broad phase, so a step costs what a step of a few tiles does (physics culling by the
+        simulator, not information for the robot)."""
+        n = len(self._tile_labels)
+        if n == 0:
+            return
+        h, th = self.options.tile_half_size, self.options.tile_half_thickness
+        reach = self.tip_radius + math.sqrt(2.0 * h * h + th * th) + _ACTIVE_RADIUS
+        dist2 = np.einsum("ij,ij->i", self._tile_centers - x, self._tile_centers - x)
+        self.model.geom_conaffinity[self._tile_ids[:n]] = dist2 <= reach * reach
 
     def _place_tiles(self, path_points: FloatArray, focus: FloatArray) -> int:
         walls = tuple(s.label for s in self.env.walls)
@@ -384,6 +442,7 @@ class MujocoProber:
         self.model.geom_conaffinity[ids] = 1
         self._tile_labels = tuple(tiles.labels[i] for i in order)
         self._tile_normals = tiles.normals[order]
+        self._tile_centers = np.asarray(tiles.centers[order])
         return int(order.size)
 
     # -- planning ------------------------------------------------------------------------------
@@ -401,13 +460,13 @@ class MujocoProber:
         whole = True
         coarse = np.linspace(0.0, path.length, n + 1)
         for a, b in itertools.pairwise(coarse):
-            q_b = self._plan_point(path, float(b), q)
+            q_b = self._plan_point(path, float(b), q, flips=False)
             if q_b is not None and abs(q_b[yaw_i] - q[yaw_i]) > _FAST_YAW:
                 fine = np.linspace(a, b, 11)[1:]
             else:
                 fine = (b,)
             for s in fine:
-                q_new = q_b if s == b and len(fine) == 1 else self._plan_point(path, float(s), q)
+                q_new = q_b if len(fine) == 1 else self._plan_point(path, float(s), q)
                 if q_new is None:
                     whole = False
                     break
@@ -419,7 +478,9 @@ class MujocoProber:
         return _Plan(np.array(s_list), np.array(yaw_list), s_list[-1] if not whole else path.length,
                      whole)  # fmt: skip
 
-    def _plan_point(self, path: LinePath | ArcPath, s: float, q: FloatArray) -> FloatArray | None:
+    def _plan_point(
+        self, path: LinePath | ArcPath, s: float, q: FloatArray, *, flips: bool = True
+    ) -> FloatArray | None:
         x = path.point(s)
         if not self.workspace.contains(x[None, :])[0]:
             return None
@@ -429,6 +490,15 @@ class MujocoProber:
             return None
         if np.max(np.abs(q_new - q)[-2:]) > 0.5:  # an elbow flip: not a continuous motion
             return None
+        yaw_i = 1 if self.arm.prismatic else 0
+        if flips and abs(float(q_new[yaw_i] - q[yaw_i])) > _FLIP:
+            # a yaw jump is a branch flip only at the axis (the tip barely moves while the yaw
+            # turns); farther out it is the yaw's joint limit (the continuous solution left
+            # the range and the nearest one is a turn away): the reach of the arm
+            sh = self.arm.shoulder_at(float(q_new[0]) if self.arm.prismatic else 0.0)
+            rho = float(np.linalg.norm(np.cross(x - sh, self.arm.yaw_axis)))
+            if rho > _FLIP_RADIUS:
+                return None
         return q_new
 
     def _segment_rates(self, plan: _Plan) -> list[float]:
@@ -438,8 +508,12 @@ class MujocoProber:
         ds = np.diff(plan.s)
         if ds.size == 0:
             return [1.0]
-        slope = np.abs(np.diff(plan.yaw)) / np.maximum(ds, 1e-12)
+        dyaw = np.abs(np.diff(plan.yaw))
+        slope = dyaw / np.maximum(ds, 1e-12)
         rate = np.clip(self.max_yaw_rate / np.maximum(slope * self.speed, 1e-12), _MIN_RATE, 1.0)
+        # a branch flip (the tip passes within a hair of the axis) is not slowed for: the set
+        # point stops and waits while the yaw turns (the stiff near-axis yaw gains)
+        rate[dyaw > _FLIP] = 1.0
         out = rate.copy()
         for i in range(rate.size):
             j = int(np.searchsorted(plan.s, plan.s[i] + _LOOKAHEAD, side="right"))
@@ -460,7 +534,13 @@ class MujocoProber:
         n_seg = len(plan_slope)
         dt = self.control_period
         total = prof.duration + self.settle
-        max_ticks = math.ceil((2.0 * total + _YAW_WAIT_BUDGET) / dt)
+        # the time budget: the profile, the planned slow-downs near the yaw axis and the
+        # waits for branch flips (each at the planned yaw rate), twice over, plus a margin
+        rates = np.asarray(seg_rate)
+        ds = np.diff(plan.s)
+        slow = float(np.sum(ds * (1.0 / rates - 1.0))) / self.speed if ds.size else 0.0
+        turn = float(np.sum(np.abs(np.diff(plan.yaw)))) / self.max_yaw_rate
+        max_ticks = math.ceil((2.0 * (total + slow + turn) + _YAW_WAIT_BUDGET) / dt)
         hold_ticks = max(1, math.ceil(det.hold / dt))
         alpha = min(1.0, dt / 0.008)  # velocity filter, 8 ms time constant
         prismatic = arm.prismatic
@@ -479,12 +559,32 @@ class MujocoProber:
         gear = self.options.gear
         kx, dx = gains.stiffness, gains.damping
         kp, dp = gains.posture_stiffness, gains.posture_damping
+        k_axis, d_axis = gains.axis_yaw_stiffness, gains.axis_yaw_damping
+        axis_r = max(gains.axis_radius, 1e-9)
         friction = self.options.joint_damping
         armature = self.options.armature
         stroke_axis = arm.stroke_axis
         v_prev = 0.0
         yaw_i = off
         tip_geom, tile_ids, n_tiles = self._tip_geom, self._tile_ids, len(self._tile_labels)
+        dm, dd = self._dyn_model, self._dyn_data
+        use_residual = det.external_force > 0.0
+        tau_max = np.array([self.options.max_torque * (20.0 if prismatic and k == 0 else 1.0)
+                            for k in range(arm.n_joints)])  # fmt: skip
+        pushes: list[float] = []
+        # the encoder chain of _read_encoders, with its constants hoisted out of the loop
+        # (the noisy model keeps the general path: it draws from the generator)
+        read_encoders = self._read_encoders
+        slow_encoders = bool(_enc.noise_counts)
+        enc_consts = self._encoder_constants()
+        tip_xpos = d.site_xpos[self._tip_site]  # a view: always the current true tip
+        x_act, tick_act = [math.inf] * 3, -_ACTIVE_EVERY
+        act_move2 = (0.5 * _ACTIVE_RADIUS) ** 2
+        yaw_cmd = float(self._q_hat[yaw_i])
+        flip_step = 2.0 * self.max_yaw_rate * dt
+        ramping = False
+        tau_prev = np.clip(self._tau, -tau_max, tau_max)
+        tau_lp = tau_prev - arm.state(self._q_hat)[2]
         while t_plan < total:
             if ticks >= max_ticks:
                 _log.warning("the yaw did not follow its plan: motion ended after %.2f s", t)
@@ -520,7 +620,19 @@ class MujocoProber:
             i = min(max(bisect.bisect_right(plan_s, s) - 1, 0), n_seg - 1)
             yaw_d = plan_yaw[i] + plan_slope[i] * (s - plan_s[i])
             yaw_e = yaw_d - q_hat[yaw_i]
-            tau[yaw_i] += kp * yaw_e + dp * plan_slope[i] * v
+            # near the yaw axis the yaw is held stiffly in joint space (see ImpedanceGains)
+            jy = jac[:, yaw_i]
+            near = 1.0 - math.sqrt(float(jy @ jy)) / axis_r
+            if near > 0.0:
+                kp_i, dp_i = kp + k_axis * near, dp + d_axis * near
+            else:
+                kp_i, dp_i = kp, dp
+            # the spring pulls towards a rate-limited copy of the planned yaw, so a branch flip
+            # is a turn at 2 × max_yaw_rate, not a step (the set point waits meanwhile)
+            step = yaw_d - yaw_cmd
+            ramping = abs(step) > flip_step
+            yaw_cmd = yaw_cmd + max(-flip_step, min(flip_step, step))
+            tau[yaw_i] += kp_i * (yaw_cmd - q_hat[yaw_i]) + dp_i * plan_slope[i] * v
             # where the yaw lags (a fast turn near the axis) the set point slows, down to a
             # stop, and waits for it; detection is off meanwhile (the tip is near the axis)
             lag_rate = min(1.0, max(0.0, 1.0 - (abs(yaw_e) - _YAW_LAG) / _YAW_LAG))
@@ -530,7 +642,7 @@ class MujocoProber:
             # damping on the yaw only (pitch and elbow are damped by D_x through J); the
             # gears' viscous friction is compensated (mapped through J⁻ᵀ, a joint drag becomes a
             # large tip force near the stretched or folded arm, which the detector would see)
-            tau[yaw_i] -= dp * qd_hat[yaw_i]
+            tau[yaw_i] -= dp_i * qd_hat[yaw_i]
             tau[off:] += friction * qd_hat[off:]
             if prismatic:
                 tau[0] = (
@@ -540,20 +652,30 @@ class MujocoProber:
                 )
             self._tau = tau
             d.ctrl[:] = tau / gear
+            # applied minus gravity torque, low-passed like the velocity estimate
+            tau_app = np.minimum(np.maximum(tau, -tau_max), tau_max)
+            tau_lp += alpha * (0.5 * (tau_app + tau_prev) - grav - tau_lp)
+            tau_prev = tau_app
+            if n_tiles:
+                xt = tip_xpos.tolist()
+                moved = (xt[0] - x_act[0]) ** 2 + (xt[1] - x_act[1]) ** 2 + (xt[2] - x_act[2]) ** 2
+                if ticks - tick_act >= _ACTIVE_EVERY or moved > act_move2:
+                    self._activate_tiles(tip_xpos)
+                    x_act, tick_act = xt, ticks
             mj.mj_step(m, d, nstep=self._substeps)
             t += dt
-            qvel = d.qvel
-            if not (np.all(np.isfinite(d.qpos)) and np.max(np.abs(qvel)) < _MAX_JOINT_SPEED):
+            qv = d.qvel.tolist()
+            if not (max(map(abs, qv)) < _MAX_JOINT_SPEED and math.isfinite(sum(d.qpos.tolist()))):
                 raise SimulationError(
                     f"simulation unstable at t = {self.elapsed + t:.3f} s (joint speeds "
-                    f"{np.asarray(qvel).tolist()}); lower the gains or the timestep"
+                    f"{qv}); lower the gains or the timestep"
                 )
-            q_new = self._read_encoders()
+            q_new = read_encoders() if slow_encoders else self._fast_encoders(tau, enc_consts)
             self._qd_hat = (1 - alpha) * qd_hat + alpha * (q_new - q_hat) / dt
             self._q_hat = q_new
             # ground truth, evaluation only: never used by the controller or the detector
             in_contact = False
-            for c in d.contact[: d.ncon]:
+            for c in d.contact[: d.ncon] if d.ncon else ():
                 g0, g1 = int(c.geom[0]), int(c.geom[1])
                 if tip_geom in (g0, g1) and c.dist < 0.0:
                     k = int(np.searchsorted(tile_ids, g1 if g0 == tip_geom else g0))
@@ -566,17 +688,41 @@ class MujocoProber:
                 first_contact_t = t
             if len(trace) < 1 + int(t / 0.02):
                 trace.append(self.position)
-            if not detect or lag_rate < 1.0:
+            if not detect or lag_rate < 1.0 or ramping:
                 streak = 0
                 continue
             xdot_new = jac @ self._qd_hat
             f_along = float(tangent @ f)
-            f_across = float(np.linalg.norm(f - f_along * tangent))
+            f_across = math.sqrt(max(float(f @ f) - f_along * f_along, 0.0))
             if det.stalled(f_along, f_across, float(tangent @ xdot_new), v):
                 streak += 1
+                if use_residual:
+                    # the residual of the robot's model at the encoder state: the external
+                    # force that the wall (and nothing in free space) exerts on the tip
+                    # M q̈ + c + g − τ with q̈ the derivative of the filtered velocity: the
+                    # torque side is filtered alike (tau_lp), so fast yaw turns cancel out
+                    dd.qpos[:] = q_new
+                    dd.qvel[:] = self._qd_hat
+                    dd.qacc[:] = (self._qd_hat - qd_hat) / dt
+                    mj.mj_inverse(dm, dd)
+                    _, _, g_new = arm.state(q_new)
+                    tau_ext = dd.qfrc_inverse - g_new - tau_lp
+                    if near > 0.0:
+                        # near the yaw axis a tip force has almost no lever on the yaw, while
+                        # the yaw's fast turns leave model error there: its residual is
+                        # faded out like the stiff yaw gains are faded in
+                        tau_ext[yaw_i] *= 1.0 - near
+                    f_ext = external_tip_force(jac, tau_ext)
+                    # the wall balances the commanded force: its push is the external
+                    # force against the commanded one
+                    pushes.append(-float(f @ f_ext) / max(math.sqrt(float(f @ f)), 1e-12))
             else:
                 streak = 0
-            if streak >= hold_ticks:
+                pushes.clear()
+            if streak >= hold_ticks and (
+                not use_residual
+                or min(pushes[-hold_ticks:]) > det.external_force
+            ):
                 estimate = self.position
                 true_center = self.true_position
                 detected_t = t
