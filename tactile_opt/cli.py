@@ -163,8 +163,11 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         from tactile_opt.sim import MujocoProber
 
         prober = MujocoProber(env, rng=np.random.default_rng(args.seed))
+    # The map is of the ball tip's centres: judge it against the walls eroded by the tip
+    # radius (each radius less the tip radius), as the arm-driven Table I does.
+    truth_env = env if prober is None else env.eroded(prober.tip_radius)
     record = explore(
-        env,
+        truth_env,
         args.strategy,
         seed=args.seed,
         noise=args.noise,
@@ -214,7 +217,10 @@ def _cmd_explore(args: argparse.Namespace) -> int:
     )
     if prober is not None:
         print(f"  arm: simulated time {prober.elapsed:.1f} s")
-    truth = env.ground_truth
+    truth = truth_env.ground_truth
+    if prober is not None:
+        print(f"  (map of the tip centre, tip radius {1e3 * prober.tip_radius:g} mm: true "
+              "dimensions below are of the walls eroded by it)")
     for p in record.primitives:
         dims = ", ".join(
             f"{k} {v:.5f} ± {1.96 * p.std.get(k, float('nan')):.5f}"
