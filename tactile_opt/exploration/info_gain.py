@@ -67,6 +67,21 @@ __all__ = ["InfoGainSearch", "fibonacci_directions"]
 #: Rays per visited position of the completeness check, and positions it samples.
 _COMPLETE_RAYS = 48
 _COMPLETE_POSITIONS = 24
+#: Step back along a touch's approach to a point in free space [m].
+_FREE_STEP = 0.01
+#: Spacing of the samples kept of the travelled path [m].
+_PATH_STEP = 0.02
+
+
+def _resample(path: FloatArray, step: float) -> FloatArray:
+    """Points every ``step`` [m] along a polyline (K, 3), its vertices included, shape (N, 3)."""
+    path = path.reshape(-1, 3)
+    out = [path[:1]]
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        n = int(np.ceil(np.linalg.norm(b - a) / step))
+        if n > 0:
+            out.append(a + (b - a) * (np.arange(1, n + 1) / n)[:, None])
+    return np.vstack(out)
 
 
 def fibonacci_directions(m: int) -> FloatArray:
@@ -140,6 +155,9 @@ class InfoGainSearch(Strategy):
         allowed_half_angle: float = 1.3962634015954636,
         min_travel: float = 0.02,
         min_separation: float = 0.02,
+        novelty_power: float = 3.0,
+        free_coverage: float = 0.05,
+        touch_sides: bool = True,
     ) -> None:
         super().__init__(rng=rng)
         if criterion not in CRITERIA:
@@ -161,6 +179,9 @@ class InfoGainSearch(Strategy):
         self.allowed_half_angle = float(allowed_half_angle)
         self.min_travel = float(min_travel)
         self.min_separation = float(min_separation)
+        self.novelty_power = as_positive(novelty_power, "novelty_power")
+        self.free_coverage = as_positive(free_coverage, "free_coverage")
+        self.touch_sides = bool(touch_sides)
         self.solver = BestConeSolver()
         self.lattice: UsdLattice | None = None
         self.visited: list[FloatArray] = []
@@ -168,6 +189,9 @@ class InfoGainSearch(Strategy):
         self._last_free: FloatArray | None = None
         self._last_kind = "line"
         self._pending_lattice: UsdLattice | None = None
+        self._free_at: dict[int, FloatArray] = {}
+        self._travelled: list[FloatArray] = []
+        self._reseeded: set[int] = set()
         self.last_scores: dict[str, Any] = {}
 
     def describe(self) -> dict[str, Any]:
@@ -183,13 +207,30 @@ class InfoGainSearch(Strategy):
         }
 
     # -- the objective ---------------------------------------------------------------------------
-    def free_sides(self, view: View) -> list[float]:
-        """Sign of each map primitive's signed distance on its free side (where the tip has
-        been: the median over the visited positions; -1 when there are none)."""
+    def free_sides(self, view: View, *, from_touches: bool = False) -> list[float]:
+        """Sign of each map primitive's signed distance on its free side.
+
+        Default: where the tip has been (the median over the visited positions). With
+        ``from_touches``: where the primitive's supporting touches came from (the median sign
+        ``_FREE_STEP`` back along each touch's approach, where the tip was in free space),
+        falling back to the visited positions for a primitive without such touches. -1 when
+        there is nothing to go by.
+
+        The scoring keeps the visited-position rule: with the touch rule, rays inside the main
+        bore are predicted to stop on the lateral bore's (infinite) surface where it passes
+        through the main bore's free space, and the junction runs got worse (12 seeds: 122
+        touches against 54 at the oracle stop).
+        """
+        pts = view.map.points
         pos = np.asarray([*self.visited, view.position]).reshape(-1, 3)
         out = []
         for mp in view.map.primitives:
-            s = float(np.median(np.sign(mp.primitive.signed_distance(pos))))
+            idx = [int(i) for i in mp.indices if int(i) in self._free_at] if from_touches else []
+            if idx:
+                back = pts[idx] + _FREE_STEP * np.asarray([self._free_at[i] for i in idx])
+                s = float(np.median(np.sign(mp.primitive.signed_distance(back))))
+            else:
+                s = float(np.median(np.sign(mp.primitive.signed_distance(pos))))
             out.append(1.0 if s > 0 else -1.0)
         return out
 
@@ -223,7 +264,7 @@ class InfoGainSearch(Strategy):
         if np.any(hit) and len(touched):
             near = np.min(np.linalg.norm(x[hit, None, :] - touched[None, :, :], axis=2), axis=1)
             nov = np.ones(d.shape[0])
-            nov[hit] = np.minimum(1.0, near / self.coverage)
+            nov[hit] = np.minimum(1.0, near / self.coverage) ** self.novelty_power
             explore = explore * nov
             # a contact on top of an earlier touch only averages noise, and where the map's
             # kind is wrong it adds nothing at all: no gain closer than min_separation
@@ -283,6 +324,23 @@ class InfoGainSearch(Strategy):
         path = trial.next_path()
         return None if path is None else (path, trial)
 
+    def _reseed(self, view: View) -> tuple[list[Motion], UsdLattice] | None:
+        """A new lattice on the latest unexplained touch that no primitive's surface passes
+        near (a wall seen but not mapped yet), if one is left untried; each touch seeds at
+        most one lattice."""
+        pts = view.map.points
+        for i in np.flatnonzero(np.asarray(view.map.assignment) < 0)[::-1]:
+            i = int(i)
+            if i in self._reseeded or i not in self._free_at or not self.off_map(view, pts[i]):
+                continue
+            self._reseeded.add(i)
+            lat = UsdLattice(self.spacing, pts[i], self._free_at[i], self.rng)
+            lat.set_seed_index(i)
+            path = lat.next_path()
+            if path is not None:
+                return path, lat
+        return None
+
     def _score_lattice(self, view: View, path: Sequence[Motion], lat: UsdLattice) -> float:
         pid = current_primitive(view, lat)
         if pid is None:
@@ -303,9 +361,11 @@ class InfoGainSearch(Strategy):
             self._last_kind = "line"
             return [Line(self.random_direction(view=view))]
         lattice = self._lattice_candidate(view)
-        if lattice is not None and self._last_touch is not None:
-            if self.off_map(view, self._last_touch):  # seed phase: the map knows nothing here
-                return self._take_lattice(*lattice)
+        if lattice is None:
+            lattice = self._reseed(view) or lattice
+        if lattice is not None and self.off_map(view, lattice[1].points[0]):
+            # seed phase: the map knows nothing where the lattice grows
+            return self._take_lattice(*lattice)
         d = self._directions(view)
         s = self.score_lines(view, d)
         i = int(np.argmax(s["score"]))
@@ -330,6 +390,8 @@ class InfoGainSearch(Strategy):
     def observe(self, outcome: Outcome, view: View) -> None:
         if outcome.results:
             self.visited.append(np.asarray(outcome.results[-1].end, dtype=float))
+            for r in outcome.results:
+                self._travelled.append(_resample(np.asarray(r.path, dtype=float), _PATH_STEP))
         hit = outcome.touch_result
         upd = outcome.update
         if self._last_kind == "usd" and self._pending_lattice is not None:
@@ -343,6 +405,8 @@ class InfoGainSearch(Strategy):
         point = np.asarray(hit.touch.point, dtype=float)
         self._last_touch = point
         self._last_free = -np.asarray(hit.touch.approach, dtype=float)
+        if upd is not None and upd.index is not None:
+            self._free_at[int(upd.index)] = self._last_free
         if upd is None or not self.off_map(view, point):
             return
         if self.lattice is not None and not self.lattice.exhausted:
@@ -351,6 +415,8 @@ class InfoGainSearch(Strategy):
                 return  # still growing the lattice on this surface
         self.lattice = UsdLattice(self.spacing, point, self._last_free, self.rng)
         self.lattice.set_seed_index(upd.index)
+        if upd.index is not None:
+            self._reseeded.add(int(upd.index))
 
     @staticmethod
     def off_map(view: View, point: FloatArray) -> bool:
@@ -364,21 +430,27 @@ class InfoGainSearch(Strategy):
         return all(abs(float(m.primitive.signed_distance(p)[0])) > lim for m in view.map.primitives)
 
     # -- truth-free completeness -------------------------------------------------------------
-    def uncovered(self, view: View) -> FloatArray:
-        """Contacts the map predicts along a fixed set of rays from visited positions that lie
-        farther than ``coverage`` from every touch, shape (K, 3) [m]."""
+    def _complete_rays(self, view: View):  # noqa: ANN202 - private generator
+        """Per sampled visited position ``p``: ``(p, dirs, room, t, which)`` of the fixed
+        completeness rays (see :meth:`uncovered`)."""
         prims = view.map.primitives
-        pts = view.map.points
-        if not prims or not len(pts):
-            return np.empty((0, 3))
         visited = np.asarray([*self.visited, view.position]).reshape(-1, 3)
         step = max(1, len(visited) // _COMPLETE_POSITIONS)
-        sides = self.free_sides(view)
+        sides = self.free_sides(view, from_touches=self.touch_sides)
         dirs = fibonacci_directions(_COMPLETE_RAYS)
-        out = []
         for p in visited[::step]:
             room = view.workspace.exit_distance(np.broadcast_to(p, dirs.shape), dirs)
             t, which = first_exits([m.primitive for m in prims], sides, p, dirs, room)
+            yield p, dirs, room, t, which
+
+    def uncovered(self, view: View) -> FloatArray:
+        """Contacts the map predicts along a fixed set of rays from visited positions that lie
+        farther than ``coverage`` from every touch, shape (K, 3) [m]."""
+        pts = view.map.points
+        if not view.map.primitives or not len(pts):
+            return np.empty((0, 3))
+        out = []
+        for p, dirs, _room, t, which in self._complete_rays(view):
             hit = which >= 0
             if not np.any(hit):
                 continue
@@ -387,10 +459,40 @@ class InfoGainSearch(Strategy):
             out.append(x[near > self.coverage])
         return np.vstack(out) if out else np.empty((0, 3))
 
+    def unexplored(self, view: View) -> FloatArray:
+        """Free space the map claims but the tip has not verified, shape (K, 3) [m].
+
+        Along the completeness rays on which the map predicts no contact (rays into the rock
+        of a wall the tip rests against excluded), the point ``min(room, max_unknown)`` ahead
+        (``room``: the workspace exit) when it is farther than ``free_coverage`` from the path
+        the tip has travelled. A wall the map has not found yet (a plate closing an
+        open-ended cylinder, a cap the cylinder's fit absorbed) leaves such points: the map
+        says "free" where the tip has never been.
+        """
+        if not view.map.primitives or not self._travelled:
+            return np.empty((0, 3))
+        seen = np.vstack(self._travelled)
+        sides = self.free_sides(view, from_touches=True)
+        prims = view.map.primitives
+        out = []
+        for p, dirs, room, _t, which in self._complete_rays(view):
+            free = (which < 0) & (room > self.min_travel)
+            ahead = p + _FREE_STEP * dirs
+            for mp, side in zip(prims, sides, strict=True):
+                if abs(float(mp.primitive.signed_distance(p[None, :])[0])) < _FREE_STEP:
+                    # the tip rests against this wall: rays into its rock are no free direction
+                    free &= np.sign(mp.primitive.signed_distance(ahead)) == side
+            if not np.any(free):
+                continue
+            q = p + np.minimum(room[free], self.max_unknown)[:, None] * dirs[free]
+            near = np.array([np.min(np.linalg.norm(seen - x, axis=1)) for x in q])
+            out.append(q[near > self.free_coverage])
+        return np.vstack(out) if out else np.empty((0, 3))
+
     def complete(self, view: View) -> bool:
-        """No unexplained touch pending and no predicted contact left uncovered (see the
-        module docstring)."""
+        """No unexplained touch pending, no predicted contact left uncovered and no free
+        direction left unexplored (see the module docstring)."""
         pts = view.map.points
         if any(self.off_map(view, pts[i]) for i in np.flatnonzero(view.map.assignment < 0)):
             return False
-        return self.uncovered(view).shape[0] == 0
+        return self.uncovered(view).shape[0] == 0 and self.unexplored(view).shape[0] == 0
