@@ -3,11 +3,14 @@
 Usage::
 
     python benchmarks/bench_info_gain.py [--seeds 20] [--workers 2] [--max-touches 250]
+        [--max-touches-confidence 400]
 
 In ``junction()`` and ``generic()`` at 1 mm noise and 1 % tolerance, ``--seeds`` trials each,
 all in one run: ``best-cone``, ``info-gain`` and ``gpis`` with the paper's (oracle) stop, and
 ``info-gain`` with the truth-free stop (``stop="confidence"``) whose false stops (stopped, but
-not identified by the oracle) are counted. The Cramér–Rao floor of each environment is
+not identified by the oracle) are counted; the truth-free runs get their own touch limit
+(``--max-touches-confidence``: covering the junction's 2.6 m stroke takes ~200 touches). The
+Cramér–Rao floor of each environment is
 reported beside every strategy. Writes ``benchmarks/results/info_gain.md``.
 """
 
@@ -35,8 +38,14 @@ RUNS = (("best-cone", "oracle"), ("info-gain", "oracle"), ("gpis", "oracle"),
 
 def one(args: tuple[str, str, str, int, int]) -> dict:
     env_name, strategy, stop, seed, max_touches = args
+    tic = time.perf_counter()
     rec = explore(get(env_name), strategy, seed=seed, stop=stop, max_touches=max_touches)
-    return {**rec.summary(), "stop": stop, "oracle_ok": bool(rec.oracle_identified)}
+    return {
+        **rec.summary(),
+        "stop": stop,
+        "oracle_ok": bool(rec.oracle_identified),
+        "wall_s": time.perf_counter() - tic,
+    }
 
 
 def _ms(vals: list[float]) -> str:
@@ -51,14 +60,18 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--max-touches", type=int, default=250)
+    ap.add_argument("--max-touches-confidence", type=int, default=400)
     args = ap.parse_args()
     floors = {e: crb_floor(get(e), 0.01, 0.001) for e in ENVS}
+    limit = {"oracle": args.max_touches, "confidence": args.max_touches_confidence}
     jobs = [
-        (e, s, stop, seed, args.max_touches)
-        for e in ENVS
+        (e, s, stop, seed, limit[stop])
         for s, stop in RUNS
+        for e in ENVS
         for seed in range(args.seeds)
     ]
+    # the slow strategies first, so that the pool's last jobs are short
+    jobs.sort(key=lambda j: j[1] == "info-gain")
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         rows = list(pool.map(one, jobs, chunksize=1))
@@ -67,11 +80,13 @@ def main() -> None:
         "## Info-gain, truth-free stopping and the Cramér–Rao floor (issue 9)",
         "",
         f"Command: `python benchmarks/bench_info_gain.py --seeds {args.seeds} "
-        f"--workers {args.workers} --max-touches {args.max_touches}` "
+        f"--workers {args.workers} --max-touches {args.max_touches} "
+        f"--max-touches-confidence {args.max_touches_confidence}` "
         f"({len(rows)} runs in {wall:.0f} s wall on {args.workers} workers).",
         "",
         "1 mm noise, 1 % tolerance; `oracle`: stop when every wall is identified by the oracle "
-        f"(the paper's rule), else at {args.max_touches} touches / 60 m. Touches and path: "
+        f"(the paper's rule), else at {args.max_touches} touches / 60 m; `confidence`: the "
+        f"truth-free stop, else at {args.max_touches_confidence} touches. Touches and path: "
         "mean ± sd over all runs (a failed run counts with its touches at the limit). "
         "Ratios are to Best Cone's mean in the same environment (goal: <= 0.7); "
         "floor ratio = mean touches / CRB floor.",
@@ -92,9 +107,9 @@ def main() -> None:
         "",
         "### Strategies side by side",
         "",
-        "| env | strategy | stop | success | touches | path m | touches / BC | path / BC | "
-        "touches / floor |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| env | strategy | stop | success | touches | median touches | path m | touches / BC | "
+        "path / BC | touches / floor | wall s / run |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     verdict = []
     for e in ENVS:
@@ -107,10 +122,11 @@ def main() -> None:
             ok = sum(r["identified"] for r in rs)
             t = [r["touches"] for r in rs]
             p = [r["path_length_m"] for r in rs]
+            w = [r["wall_s"] for r in rs]
             lines.append(
-                f"| {e} | {s} | {stop} | {ok}/{len(rs)} | {_ms(t)} | {_ms(p)} | "
-                f"{np.mean(t) / bc_t:.2f} | {np.mean(p) / bc_p:.2f} | "
-                f"{np.mean(t) / floors[e].touches:.1f} |"
+                f"| {e} | {s} | {stop} | {ok}/{len(rs)} | {_ms(t)} | {np.median(t):.0f} | "
+                f"{_ms(p)} | {np.mean(t) / bc_t:.2f} | {np.mean(p) / bc_p:.2f} | "
+                f"{np.mean(t) / floors[e].touches:.1f} | {np.mean(w):.1f} |"
             )
             if s == "info-gain" and stop == "oracle":
                 met = ok >= bc_ok and np.mean(t) <= 0.7 * bc_t and np.mean(p) <= 0.7 * bc_p
@@ -126,10 +142,23 @@ def main() -> None:
         stopped = [r for r in rs if r["identified"]]
         false = [r for r in stopped if not r["oracle_ok"]]
         rate = len(false) / len(stopped) if stopped else float("nan")
+        orc = {
+            r["seed"]: r["touches"]
+            for r in rows
+            if r["env"] == e and r["strategy"] == "info-gain" and r["stop"] == "oracle"
+        }
+        pair = [(r["touches"], orc[r["seed"]]) for r in stopped if r["seed"] in orc]
+        cost = (
+            f"; at a true stop it used {np.mean([a for a, _ in pair]):.1f} touches against "
+            f"{np.mean([b for _, b in pair]):.1f} for the oracle stop on the same seeds "
+            f"({np.mean([a for a, _ in pair]) / np.mean([b for _, b in pair]):.2f}×)"
+            if pair
+            else ""
+        )
         lines.append(
             f"- {e}: stopped by confidence in {len(stopped)}/{len(rs)} runs; false stops "
             f"(not identified by the oracle at the stop) {len(false)}/{len(stopped)} = "
-            f"{100 * rate:.0f} % (goal <= 5 %)."
+            f"{100 * rate:.0f} % (goal <= 5 %){cost}."
         )
     allstop = [r for r in conf if r["identified"]]
     allfalse = [r for r in allstop if not r["oracle_ok"]]

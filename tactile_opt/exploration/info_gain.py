@@ -42,7 +42,8 @@ knows how to reach.
 from __future__ import annotations
 
 import copy
-from collections.abc import Sequence
+import itertools
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -77,7 +78,7 @@ def _resample(path: FloatArray, step: float) -> FloatArray:
     """Points every ``step`` [m] along a polyline (K, 3), its vertices included, shape (N, 3)."""
     path = path.reshape(-1, 3)
     out = [path[:1]]
-    for a, b in zip(path[:-1], path[1:], strict=True):
+    for a, b in itertools.pairwise(path):
         n = int(np.ceil(np.linalg.norm(b - a) / step))
         if n > 0:
             out.append(a + (b - a) * (np.arange(1, n + 1) / n)[:, None])
@@ -430,7 +431,7 @@ class InfoGainSearch(Strategy):
         return all(abs(float(m.primitive.signed_distance(p)[0])) > lim for m in view.map.primitives)
 
     # -- truth-free completeness -------------------------------------------------------------
-    def _complete_rays(self, view: View):  # noqa: ANN202 - private generator
+    def _complete_rays(self, view: View) -> Iterator[tuple[FloatArray, ...]]:
         """Per sampled visited position ``p``: ``(p, dirs, room, t, which)`` of the fixed
         completeness rays (see :meth:`uncovered`)."""
         prims = view.map.primitives
