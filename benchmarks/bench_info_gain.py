@@ -32,8 +32,12 @@ from tactile_opt.environments import get  # noqa: E402
 from tactile_opt.exploration import crb_floor, explore  # noqa: E402
 
 ENVS = ("junction", "generic")
-RUNS = (("best-cone", "oracle"), ("info-gain", "oracle"), ("gpis", "oracle"),
-        ("info-gain", "confidence"))
+RUNS = (
+    ("best-cone", "oracle"),
+    ("info-gain", "oracle"),
+    ("gpis", "oracle"),
+    ("info-gain", "confidence"),
+)
 
 
 def one(args: tuple[str, str, str, int, int]) -> dict:
@@ -136,7 +140,7 @@ def main() -> None:
                 )
     lines += ["", "Goal check (info-gain vs Best Cone): " + "; ".join(verdict) + "."]
     conf = [r for r in rows if r["stop"] == "confidence"]
-    lines += ["", "### Truth-free stop (info-gain, `stop=\"confidence\"`)", ""]
+    lines += ["", '### Truth-free stop (info-gain, `stop="confidence"`)', ""]
     for e in ENVS:
         rs = [r for r in conf if r["env"] == e]
         stopped = [r for r in rs if r["identified"]]
@@ -173,8 +177,12 @@ def main() -> None:
             key = f"{r['env']}/{r['strategy']}/{r['stop']}: {r['stop_reason']}"
             reasons[key] = reasons.get(key, 0) + 1
     if reasons:
-        lines += ["", "Failures by stop reason: "
-                  + "; ".join(f"{k} ×{v}" for k, v in sorted(reasons.items())) + "."]
+        lines += [
+            "",
+            "Failures by stop reason: "
+            + "; ".join(f"{k} ×{v}" for k, v in sorted(reasons.items()))
+            + ".",
+        ]
     lines += [
         "",
         f"Machine: {platform.machine()}, CPython {platform.python_version()}, "

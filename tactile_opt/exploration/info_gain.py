@@ -13,8 +13,10 @@ Every path is chosen by maximising, over a finite set of candidate paths ``c``,
   run's rule) or nothing is predicted.
 * ``E(c)`` — the exploration term: ``ν(x_c) · α(c)/π`` with ``α`` the empty-cone angle of the
   path's direction (the Best Cone objective, :func:`~.information.empty_cone_angles`) and the
-  novelty ``ν = min(1, dist(x_c, touches)/coverage)`` (``ν = 1`` when the map predicts no
-  contact: an unexplained direction).
+  novelty ``ν = min(1, dist(x_c, touches)/coverage)^p`` (``p = novelty_power``, default 3:
+  a contact a few centimetres from the last touches is worth almost nothing, so the tip goes
+  to wall it has not touched instead of creeping along a known one; ``ν = 1`` when the map
+  predicts no contact: an unexplained direction).
 * ``ℓ(c)`` — the expected path length [m]: to the predicted contact, or the capped travel
   ``max_unknown`` when the map predicts none; ``ℓ_0`` [m] prices a touch itself, so the ratio
   trades touches against metres.
@@ -29,14 +31,29 @@ point into the wall just touched (more than ``allowed_half_angle`` from its free
 are dropped. The maximisation is exhaustive over the candidates (they are few and the objective
 is cheap).
 
-While the last touch is unexplained (no primitive yet: the map predicts nothing there), the
-USD lattice grows on that surface until the map seeds a primitive, as in Best Cone.
+While a lattice grows from a touch no map surface passes near (no primitive yet: the map
+predicts nothing there), the USD lattice grows on that surface until the map seeds a
+primitive, as in Best Cone. When no lattice is active, the latest unexplained touch off every
+map surface (a wall seen once, e.g. the lateral bore grazed early while the main bore was still
+unmapped) seeds a new lattice; each touch seeds at most one.
 
 Truth-free completeness (:meth:`InfoGainSearch.complete`, used by the loop's
-``stop="confidence"`` together with the map's 95 % confidence): no unexplained touch is
-pending and every contact the map predicts, along a fixed set of rays from the places the tip
-has been, lies within ``coverage`` of a touch — the map has no unexplored wall left that it
-knows how to reach.
+``stop="confidence"`` together with the map's 95 % confidence of
+:func:`~tactile_opt.segmentation.truth_free_status`). From up to 24 of the places the tip has
+been, 48 fixed rays are cast against the map (free sides taken from the touches' approach
+directions); the map is complete when
+
+1. no unexplained touch lies off every map surface (a wall seen but not mapped);
+2. every contact the map predicts along the rays lies within ``coverage`` of a touch
+   (:meth:`uncovered`: no known wall left untouched);
+3. along every ray on which the map predicts *no* contact (rays into the rock of the wall the
+   tip rests on excluded), the point ``min(room, max_unknown)`` ahead lies within
+   ``free_coverage`` of the path the tip has travelled (:meth:`unexplored`: the map claims
+   free space only where the tip has verified it). This catches the wall that is missing
+   altogether — the plate closing the generic shape's cylinder, a cap the cylinder fit
+   absorbed — which (1) and (2) cannot see.
+
+Only the map, the touches and the tip's own path are used: a robot can evaluate it.
 """
 
 from __future__ import annotations
@@ -137,6 +154,14 @@ class InfoGainSearch(Strategy):
         Lines need this much room in the workspace [m].
     min_separation : float
         A predicted contact nearer than this to a touch carries no information gain [m].
+    novelty_power : float
+        ``p`` of the novelty ``ν`` (> 0).
+    free_coverage : float
+        Distance from the travelled path within which free space counts as verified by the
+        completeness test [m].
+    touch_sides : bool
+        Take the completeness rays' free sides from the touches' approach directions
+        (default) instead of the visited positions.
     """
 
     name = "info-gain"
@@ -205,6 +230,8 @@ class InfoGainSearch(Strategy):
             "max_unknown": self.max_unknown,
             "n_directions": self.n_directions,
             "spacing": self.spacing,
+            "novelty_power": self.novelty_power,
+            "free_coverage": self.free_coverage,
         }
 
     # -- the objective ---------------------------------------------------------------------------

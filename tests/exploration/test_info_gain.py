@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tactile_opt.environments import generic
 from tactile_opt.errors import InvalidInputError, UnknownNameError
 from tactile_opt.exploration import InfoGainSearch, View, explore
+from tactile_opt.exploration.info_gain import _resample
 from tactile_opt.exploration.information import (
     distance_gradients,
     empty_cone_angles,
@@ -125,6 +128,8 @@ def test_info_gain_runs_are_deterministic_and_touch_the_wall() -> None:
         ({"criterion": "E"}, InvalidInputError, "criterion must be one of D, A, got 'E'"),
         ({"weight": -1.0}, InvalidInputError, "weight must be finite and >= 0"),
         ({"n_directions": 3}, InvalidInputError, "n_directions must be >= 6"),
+        ({"novelty_power": 0.0}, InvalidInputError, "novelty_power"),
+        ({"free_coverage": -0.1}, InvalidInputError, "free_coverage"),
     ],
 )
 def test_bad_options(kwargs: dict, error: type, message: str) -> None:
@@ -135,3 +140,106 @@ def test_bad_options(kwargs: dict, error: type, message: str) -> None:
 def test_unknown_criterion_in_the_gain() -> None:
     with pytest.raises(UnknownNameError, match="unknown information criterion 'E'"):
         information_gain(np.eye(2), np.ones((1, 2)), SIGMA, "E")
+
+
+# -- truth-free completeness ----------------------------------------------------------------
+
+
+def _generic_walls(rng: np.random.Generator, with_top: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Noisy touches on the generic shape's body, cap and (optionally) top, with the unit
+    direction from each towards the free space (the reverse approach)."""
+    phi, z = rng.uniform(0, 2 * np.pi, 60), rng.uniform(0.01, 0.34, 60)
+    body = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
+    u = rng.normal(size=(40, 3))
+    u[:, 2] = -np.abs(u[:, 2])
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    u = u[u[:, 2] < -0.2]
+    r, a = 0.1 * np.sqrt(rng.uniform(0, 1, 30)), rng.uniform(0, 2 * np.pi, 30)
+    top = np.column_stack([r * np.cos(a), r * np.sin(a), np.full(30, 0.35)])
+    pts = [body, 0.115 * u] + ([top] if with_top else [])
+    free = [-body * [1, 1, 0] / 0.115, -u] + ([np.tile([0, 0, -1.0], (30, 1))] if with_top else [])
+    order = rng.permutation(sum(len(p) for p in pts))
+    return np.vstack(pts)[order] + rng.normal(0, SIGMA, (len(order), 3)), np.vstack(free)[order]
+
+
+def _explored_state(with_top: bool) -> tuple[InfoGainSearch, View]:
+    """A strategy that has travelled all of the generic shape's reachable free space (a 2 cm
+    grid) and touched its walls (all three, or all but the top plate)."""
+    pts, free = _generic_walls(np.random.default_rng(0), with_top)
+    m = MapState(sigma=SIGMA)
+    m.extend(pts)
+    grid = np.mgrid[-0.1:0.1:0.02, -0.1:0.1:0.02, -0.1:0.34:0.02].reshape(3, -1).T
+    grid = grid[GENERIC.signed_distance(grid) < -0.005]
+    grid = grid[GENERIC.workspace.contains(grid)]
+    strat = InfoGainSearch(rng=np.random.default_rng(1))
+    pick = np.random.default_rng(2).choice(len(grid), 30, replace=False)
+    strat.visited = [grid[i] for i in pick]
+    strat._travelled = [grid]
+    strat._free_at = {i: free[i] for i in range(len(pts))}
+    return strat, View(m, grid[pick[-1]], GENERIC.workspace, 0.01, lambda pid: False)
+
+
+def test_complete_needs_the_plate_that_closes_the_pipe() -> None:
+    strat, view = _explored_state(with_top=True)
+    assert sorted(p.kind for p in view.map.primitives) == ["cylinder", "plane", "sphere"]
+    assert strat.unexplored(view).shape == (0, 3) and strat.uncovered(view).shape == (0, 3)
+    assert strat.complete(view)
+    # without the plate the map is confident about the cylinder and the cap, but claims free
+    # space above the pipe where the tip has never been: not complete
+    strat, view = _explored_state(with_top=False)
+    assert sorted(p.kind for p in view.map.primitives) == ["cylinder", "sphere"]
+    q = strat.unexplored(view)
+    assert q.shape[0] > 0 and q[:, 2].max() > 0.35  # beyond the missing plate
+    assert not strat.complete(view)
+
+
+def test_touch_sides_follow_the_approach_not_the_visited_positions() -> None:
+    # a cap touched from inside while the tip spends its time above it (outside the sphere)
+    rng = np.random.default_rng(4)
+    u = rng.normal(size=(20, 3))
+    u[:, 2] = -np.abs(u[:, 2]) - 0.5
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    pts = 0.115 * u + rng.normal(0, SIGMA, (20, 3))
+    m = MapState(sigma=SIGMA)
+    m.extend(pts)
+    assert [p.kind for p in m.primitives] == ["sphere"]
+    strat = InfoGainSearch(rng=np.random.default_rng(0))
+    strat.visited = [np.array([0.0, 0.0, 0.2 + 0.01 * k]) for k in range(5)]
+    strat._free_at = {i: -u[i] for i in range(20)}
+    view = View(m, strat.visited[-1], GENERIC.workspace, 0.01, lambda pid: False)
+    assert strat.free_sides(view) == [1.0]
+    assert strat.free_sides(view, from_touches=True) == [-1.0]
+
+
+def test_an_unexplained_touch_off_every_surface_seeds_one_lattice() -> None:
+    rng = np.random.default_rng(3)
+    phi, z = rng.uniform(0, 2 * np.pi, 20), rng.uniform(-0.05, 0.05, 20)
+    bore = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
+    stray = np.array([[0.0, 0.0, -0.11]])  # 11 cm below the bore's touches, on no surface
+    m = MapState(sigma=SIGMA)
+    m.extend(np.vstack([bore + rng.normal(0, SIGMA, bore.shape), stray]))
+    assert m.assignment[-1] < 0
+    strat = InfoGainSearch(rng=np.random.default_rng(0))
+    strat._free_at = {20: np.array([0.0, 0.0, 1.0])}
+    view = View(m, np.zeros(3), GENERIC.workspace, 0.01, lambda pid: False)
+    assert strat.off_map(view, stray[0])
+    strat.next_path(view)
+    assert strat._last_kind == "usd"
+    np.testing.assert_allclose(strat._pending_lattice.points[0], stray[0])
+    strat.next_path(view)  # the same touch does not seed a second lattice
+    assert strat._last_kind == "line"
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    st.lists(st.tuples(*[st.floats(-1, 1, allow_nan=False)] * 3), min_size=1, max_size=6),
+    st.floats(0.005, 0.5),
+)
+def test_resampled_path_keeps_its_vertices_and_step(verts: list, step: float) -> None:
+    path = np.asarray(verts, dtype=float)
+    out = _resample(path, step)
+    np.testing.assert_array_equal(out[0], path[0])
+    np.testing.assert_allclose(out[-1], path[-1], atol=1e-12)
+    assert np.all(np.linalg.norm(np.diff(out, axis=0), axis=1) <= step + 1e-12)
+    for v in path:  # every vertex is a sample
+        assert np.min(np.linalg.norm(out - v, axis=1)) < 1e-12
