@@ -10,6 +10,11 @@ seen: there is at least one primitive, *every* primitive is supported and identi
 found with too few touches is not known yet), and at most ``MAX_UNEXPLAINED`` of the touches
 (a fraction, at least one touch) are unexplained (a group of unexplained touches is a wall not
 mapped yet).
+This rule only judges the walls the map has; it cannot see a wall that was never touched. The
+loop's ``stop="confidence"`` therefore also asks the strategy whether anything is left to
+explore (:meth:`~tactile_opt.exploration.strategy.Strategy.complete`; for ``info-gain``: no
+known wall left untouched and no free space claimed by the map that the tip has not travelled,
+see :mod:`tactile_opt.exploration.info_gain`).
 
 *Oracle* (the paper's stopping rule, for evaluation): every ground-truth wall must be matched by
 a mapped primitive of the same kind whose supporting points lie on that wall (median
