@@ -49,6 +49,7 @@ from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.geometry import Cylinder
 from tactile_opt.segmentation.mapped import MappedPrimitive, dimension_std
 from tactile_opt.segmentation.relations import RELATIONS, detect_relation
+from tactile_opt.segmentation.sampling import MAX_DOF, sample_consensus
 from tactile_opt.segmentation.seeds import (
     consistent,
     nearest_neighbours,
@@ -88,6 +89,9 @@ TANGENT_SLACK = 0.1
 #: The incremental map consolidates (merges, hands over, re-seeds) every this many touches,
 #: and whenever a primitive is created.
 CONSOLIDATE_EVERY = 5
+#: The incremental map retries sample-consensus seeds only when the unexplained points have
+#: grown by this factor since the last failed search (the batch ``segment`` always searches).
+CONSENSUS_GROWTH = 1.25
 
 
 @dataclass(frozen=True)
@@ -188,6 +192,9 @@ class MapState:
         Supporting points a primitive needs before the truth-free rule considers it.
     duplicate_distance : float
         Points closer than this to a stored point are duplicates and merged [m].
+    seed : int
+        Seed of the map's own :class:`numpy.random.Generator` (the draws of the
+        sample-consensus seeds, :mod:`~tactile_opt.segmentation.sampling`).
 
     Examples
     --------
@@ -211,6 +218,7 @@ class MapState:
         reach: float | None = None,
         min_support: int = 10,
         duplicate_distance: float = 1e-6,
+        seed: int = 0,
     ) -> None:
         self.sigma = as_positive(sigma, "MapState sigma")
         kinds = tuple(kinds)
@@ -245,6 +253,8 @@ class MapState:
         self._joint: dict[tuple, ConstrainedFitResult | None] = {}
         self._rejected: set[tuple[int, ...]] = set()  # seed groups that failed
         self._tried: set[tuple] = set()  # merges and simplifications that failed
+        self._rng = np.random.default_rng(seed)
+        self._consensus_at = 0  # unexplained points at the last failed consensus search
 
     # -- read access ---------------------------------------------------------------------------
     @property
@@ -620,10 +630,54 @@ class MapState:
             changed = self._simplify() or changed
             around = None if full else set(self._unexplained().tolist()) - before
             changed = self._reseed(around) or changed
+            changed = self._consensus_seeds(full) or changed
             changed_any = changed_any or changed
             if not changed:
                 break
         return changed_any
+
+    def _consensus_seeds(self, full: bool) -> bool:
+        """Seeds by sample consensus among the unexplained points
+        (:func:`~tactile_opt.segmentation.sampling.sample_consensus`): the hypothesis that
+        explains the most of them, if it explains at least ``seed_size`` and one kind explains
+        its consensus set at the strict seed level, becomes a new primitive; repeated until
+        none is found. This finds a sparse wall whose touches are never each other's nearest
+        neighbours. The incremental map searches again only once the unexplained points have
+        grown by ``CONSENSUS_GROWTH`` (``full``: always)."""
+        from tactile_opt.segmentation.seeds import SEED_ALPHA, SEED_MAX_RESIDUAL
+
+        created = False
+        kinds = [k for k in self.kinds if kind_spec(k).dof <= MAX_DOF]
+        while True:
+            pool = self._unexplained()
+            if pool.size < self.seed_size:
+                break
+            if not full and pool.size < CONSENSUS_GROWTH * self._consensus_at:
+                break
+            key = ("consensus", tuple(pool.tolist()))
+            if key in self._tried:
+                break
+            self._tried.add(key)
+            self._consensus_at = pool.size
+            cons = sample_consensus(self._pts[pool], kinds, self.sigma, self._rng,
+                                    gate=self.gate, min_inliers=self.seed_size)
+            if cons is None:
+                break
+            take = pool[cons.inliers]
+            chosen = simplest_explaining(
+                self._pts[take], kinds, self.sigma, max_release=0.25, alpha=SEED_ALPHA,
+                max_residual=SEED_MAX_RESIDUAL,
+                initial={cons.kind: cons.primitive},  # type: ignore[dict-item]
+            )
+            if chosen is None or chosen[1].size < self.seed_size - 1:
+                break
+            result, kept = chosen
+            rid = self._new_region(take[kept], result)
+            self._regions[rid].history.append(f"consensus@{kept.size}")
+            self._update(rid)
+            created = True
+            self._consensus_at = 0
+        return created
 
     def _merge_all(self) -> bool:
         """Try the union fit of every pair of the same kind (and of the pairs
