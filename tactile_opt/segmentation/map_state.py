@@ -92,6 +92,10 @@ CONSOLIDATE_EVERY = 5
 #: The incremental map retries sample-consensus seeds only when the unexplained points have
 #: grown by this factor since the last failed search (the batch ``segment`` always searches).
 CONSENSUS_GROWTH = 1.25
+#: A consensus seed needs ``seed_size`` points, of which ``seed_size − CONSENSUS_SHORT``
+#: unexplained (the others are taken from the primitives that held them, e.g. a top plate's
+#: touch on the rim that the body cylinder also explains).
+CONSENSUS_SHORT = 2
 
 
 @dataclass(frozen=True)
@@ -648,9 +652,10 @@ class MapState:
 
         created = False
         kinds = [k for k in self.kinds if kind_spec(k).dof <= MAX_DOF]
+        need = self.seed_size - CONSENSUS_SHORT
         while True:
             pool = self._unexplained()
-            if pool.size < self.seed_size:
+            if pool.size < need:
                 break
             if not full and pool.size < CONSENSUS_GROWTH * self._consensus_at:
                 break
@@ -659,11 +664,13 @@ class MapState:
                 break
             self._tried.add(key)
             self._consensus_at = pool.size
-            cons = sample_consensus(self._pts[pool], kinds, self.sigma, self._rng,
-                                    gate=self.gate, min_inliers=self.seed_size)
+            cand = self._assign[: self._n] < 0
+            cons = sample_consensus(self._pts[: self._n], kinds, self.sigma, self._rng,
+                                    gate=self.gate, min_inliers=self.seed_size,
+                                    candidates=cand, min_candidates=need)
             if cons is None:
                 break
-            take = pool[cons.inliers]
+            take = cons.inliers
             chosen = simplest_explaining(
                 self._pts[take], kinds, self.sigma, max_release=0.25, alpha=SEED_ALPHA,
                 max_residual=SEED_MAX_RESIDUAL,
@@ -672,9 +679,25 @@ class MapState:
             if chosen is None or chosen[1].size < self.seed_size - 1:
                 break
             result, kept = chosen
-            rid = self._new_region(take[kept], result)
-            self._regions[rid].history.append(f"consensus@{kept.size}")
-            self._update(rid)
+            take = take[kept]
+            donors = {int(r) for r in self._assign[take] if r >= 0}
+            for rid in donors:
+                region = self._regions[rid]
+                drop = set(take.tolist())
+                region.indices = [i for i in region.indices if i not in drop]
+                region.version += 1
+            self._assign[take] = -1
+            nid = self._new_region(take, result)
+            self._regions[nid].history.append(f"consensus@{take.size}")
+            for rid in sorted(donors):  # first dissolve the donors too small to stand
+                region = self._regions[rid]
+                if len(region.indices) <= kind_spec(region.fit.kind).dof + 1:
+                    self._dissolve(region)
+            for rid in sorted(donors):
+                if rid in self._regions:
+                    self._update(rid)
+            if nid in self._regions:
+                self._update(nid)
             created = True
             self._consensus_at = 0
         return created

@@ -93,22 +93,25 @@ def sample_consensus(
     *,
     gate: float = 3.0,
     min_inliers: int = 8,
+    candidates: np.ndarray | None = None,
+    min_candidates: int | None = None,
     max_draws: int = 60,
     sample_size: int = SAMPLE_SIZE,
     neighbourhood: int = 24,
 ) -> Consensus | None:
     """The primitive that explains the most of ``points`` by random sample consensus.
 
-    Each draw takes a random anchor point and ``sample_size − 1`` random points among its
-    ``neighbourhood`` nearest, fits the simplest kind that explains the sample, and counts the
+    Samples are drawn among the ``candidates`` (the unexplained points); the consensus counts
+    every point. Each draw takes a random anchor candidate and ``sample_size − 1`` random
+    candidates among its ``neighbourhood`` nearest, fits the simplest kind that explains the sample, and counts the
     points within ``gate·σ`` of that surface. The number of draws is
     ``min(max_draws, log(1 − CONFIDENCE) / log(1 − w^s))``, ``w`` the best consensus fraction
-    so far. The winner is refitted once on its consensus set (warm start) and recounted.
+    of the candidates so far. The winner is refitted once on its consensus set (warm start) and recounted.
 
     Parameters
     ----------
     points : (N, 3) ndarray
-        The unexplained touch points [m].
+        Touch points [m].
     kinds : sequence of str
         Kinds that may be hypothesised (those with at most ``MAX_DOF`` parameters are used).
     sigma : float
@@ -118,7 +121,12 @@ def sample_consensus(
     gate : float
         Consensus gate, in σ.
     min_inliers : int
-        Smallest consensus returned.
+        Smallest consensus returned (all points).
+    candidates : (N,) ndarray of bool, optional
+        Points samples are drawn from (default all).
+    min_candidates : int, optional
+        Smallest number of candidates in the consensus (default ``min_inliers``). Among the
+        hypotheses with enough candidates, the one explaining the most points wins.
     max_draws, sample_size, neighbourhood : int
         Limits of the search.
 
@@ -127,13 +135,25 @@ def sample_consensus(
     Consensus or None
         None when no hypothesis explains ``min_inliers`` points.
     """
-    n = points.shape[0]
+    cand = np.ones(points.shape[0], bool) if candidates is None else np.asarray(candidates, bool)
+    need_c = min_inliers if min_candidates is None else int(min_candidates)
+    pool = np.flatnonzero(cand)
+    n = pool.size
     use = sorted((k for k in kinds if kind_spec(k).dof <= MAX_DOF), key=lambda k: kind_spec(k).dof)
-    if n < max(min_inliers, sample_size) or not use:
+    if n < max(need_c, sample_size) or not use:
         return None
     lim = gate * sigma
-    dist = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    sub = points[pool]
+    dist = np.linalg.norm(sub[:, None, :] - sub[None, :, :], axis=2)
     near = np.argsort(dist, axis=1, kind="stable")[:, : max(sample_size, neighbourhood)]
+
+    def score(prim: Primitive) -> tuple[int, int, np.ndarray]:
+        inl = np.abs(prim.signed_distance(points)) <= lim
+        nc = int(np.count_nonzero(inl & cand))
+        total = int(np.count_nonzero(inl))
+        ok = nc >= need_c and total >= min_inliers
+        return (total if ok else -1), nc, inl
+
     best: tuple[int, Primitive] | None = None
     draws, needed = 0, max_draws
     while draws < min(needed, max_draws):
@@ -141,28 +161,25 @@ def sample_consensus(
         anchor = int(rng.integers(n))
         others = near[anchor][near[anchor] != anchor]
         pick = rng.choice(others, size=sample_size - 1, replace=False)
-        sample = points[np.concatenate([[anchor], pick])]
-        prim = _hypothesis(sample, use, sigma)
+        prim = _hypothesis(sub[np.concatenate([[anchor], pick])], use, sigma)
         if prim is None:
             continue
-        count = int(np.count_nonzero(np.abs(prim.signed_distance(points)) <= lim))
-        if best is None or count > best[0]:
+        count, nc, _ = score(prim)
+        if count > 0 and (best is None or count > best[0]):
             best = (count, prim)
-            w = count / n
+            w = nc / n
             if w >= 1.0:
                 break
             needed = int(np.ceil(np.log(1.0 - CONFIDENCE) / np.log(1.0 - w**sample_size)))
-    if best is None or best[0] < min_inliers:
+    if best is None:
         return None
     prim = best[1]
-    inliers = np.flatnonzero(np.abs(prim.signed_distance(points)) <= lim)
+    count, _, inl = score(prim)
     try:
-        res = fit(points[inliers], prim.kind, sigma=sigma, initial=prim)
-        again = np.flatnonzero(np.abs(res.primitive.signed_distance(points)) <= lim)
-        if res.converged and again.size >= inliers.size:
-            prim, inliers = res.primitive, again
+        res = fit(points[inl], prim.kind, sigma=sigma, initial=prim)
+        again, _, inl2 = score(res.primitive)
+        if res.converged and again >= count:
+            prim, inl = res.primitive, inl2
     except TactileOptError:
         pass
-    if inliers.size < min_inliers:
-        return None
-    return Consensus(prim.kind, prim, inliers)
+    return Consensus(prim.kind, prim, np.flatnonzero(inl))

@@ -97,7 +97,7 @@ def tangent_split(
     candidates : (N,) ndarray of bool, optional
         Points the sphere may take (default all; e.g. those no other primitive explains).
     min_points : int
-        Fewest points beyond the circle.
+        Fewest points the sphere takes (its own beyond the circle and the extra ones).
     min_gain : float
         Least gain (the split has one parameter more; ``t0`` is the best of several, so this
         is well above ``ln N``).
@@ -118,7 +118,10 @@ def tangent_split(
     te = (ext - p0) @ a
     t = (pts - p0) @ a
     total = float(np.sum(cylinder.signed_distance(pts) ** 2)) / sigma**2
-    ks = sorted({int(k) for k in np.geomspace(min_points, max(n // 2, min_points), 8)})
+    # the sphere may take few of the cylinder's points when unexplained cap touches make up
+    # the rest of its ``min_points``
+    first = 1 if ext.shape[0] else min_points
+    ks = sorted({int(k) for k in np.geomspace(first, max(n // 2, min_points), 10)})
     best: TangentSplit | None = None
     for side in (1, -1):
         order = np.argsort(-side * t, kind="stable")  # the outermost points first
@@ -127,7 +130,9 @@ def tangent_split(
                 break
             lo, hi = t[order[k - 1]], t[order[k]]
             beyond = (side * (t - hi) > 0) & cand  # the k outermost (those it may take)
-            if np.count_nonzero(beyond) < min_points:
+            if not beyond.any() or np.count_nonzero(beyond) + np.count_nonzero(
+                side * (te - lo) > 0
+            ) < min_points:
                 continue
             cyl = cylinder if refit is None else refit(~beyond)
             ca = cyl.axis
@@ -139,6 +144,8 @@ def tangent_split(
                     continue
                 dse = np.linalg.norm(ext - center, axis=1) - cyl.radius
                 took = (side * (te - t0) > 0) & (np.abs(dse) <= gate * sigma)
+                if np.count_nonzero(beyond) + np.count_nonzero(took) < min_points:
+                    continue
                 gain = total - stay - float(np.sum(ds * ds)) / sigma**2
                 gain += float(np.count_nonzero(took) * gate**2 - np.sum(dse[took] ** 2) / sigma**2)
                 if gain >= min_gain and (best is None or gain > best.gain):
