@@ -51,6 +51,7 @@ from tactile_opt.segmentation.mapped import MappedPrimitive, dimension_std
 from tactile_opt.segmentation.relations import RELATIONS, detect_relation
 from tactile_opt.segmentation.sampling import MAX_DOF, sample_consensus
 from tactile_opt.segmentation.seeds import (
+    _robust_inliers,
     consistent,
     nearest_neighbours,
     seed_fit,
@@ -96,6 +97,11 @@ CONSENSUS_GROWTH = 1.25
 #: unexplained (the others are taken from the primitives that held them, e.g. a top plate's
 #: touch on the rim that the body cylinder also explains).
 CONSENSUS_SHORT = 2
+#: Largest axis angle [rad] of two cylinder regions treated as the same cylinder.
+DUPLICATE_ANGLE = np.deg2rad(10.0)
+#: Cylinder regions with fewer than this many seed sizes of points are re-chosen with the
+#: simpler kinds (see ``MapState._rechoose_duplicates``).
+SMALL_REGION = 2
 
 
 @dataclass(frozen=True)
@@ -551,6 +557,7 @@ class MapState:
         idx = np.asarray(a.indices + b.indices)
         lim = self.gate * self.sigma
         best: tuple[FitResult, list[int]] | None = None
+        least = int(np.ceil((1.0 - MERGE_RELEASE) * idx.size))
         for start in (a.fit, b.fit):
             keep = idx
             try:
@@ -559,6 +566,12 @@ class MapState:
                 if out.any() and out.mean() <= MERGE_RELEASE:
                     keep = keep[~out]
                     res = fit(self._pts[keep], start.kind, sigma=self.sigma, initial=res)
+                if not consistent(res, self.sigma, keep.size - res.dof):
+                    # a touch of another wall pulls the union fit: let the majority win
+                    robust = _robust_inliers(self._pts[idx], start.kind, self.sigma, res,
+                                             res.dof + 1, least)
+                    if robust is not None:
+                        res, keep = robust[0], idx[robust[1]]
             except TactileOptError:
                 continue
             if not consistent(res, self.sigma, keep.size - res.dof):
@@ -632,6 +645,7 @@ class MapState:
             changed = self._merge_all() or changed
             changed = self._hand_over() or changed
             changed = self._simplify() or changed
+            changed = self._rechoose_duplicates() or changed
             around = None if full else set(self._unexplained().tolist()) - before
             changed = self._reseed(around) or changed
             changed = self._consensus_seeds(full) or changed
@@ -901,6 +915,79 @@ class MapState:
             self._update(rid)
             if sid in self._regions:
                 self._update(sid)
+            changed = True
+        return changed
+
+    def _duplicates(self) -> list[tuple[_Region, _Region]]:
+        """(smaller, larger) pairs of cylinder regions that are the same cylinder: radii within
+        ``TANGENT_SLACK``, axes within ``DUPLICATE_ANGLE`` and each axis within
+        ``TANGENT_SLACK·R`` of the other's points on it."""
+        cyls = sorted((r for r in self._regions.values() if r.fit.kind == "cylinder"),
+                      key=lambda r: len(r.indices))
+        out = []
+        for i, d in enumerate(cyls):
+            a = d.fit.primitive
+            for c in cyls[i + 1:]:
+                b = c.fit.primitive
+                q = a.point - b.point
+                off = float(np.linalg.norm(q - (q @ b.axis) * b.axis))
+                if (
+                    abs(a.radius - b.radius) <= TANGENT_SLACK * b.radius
+                    and abs(float(a.axis @ b.axis)) >= np.cos(DUPLICATE_ANGLE)
+                    and off <= TANGENT_SLACK * b.radius
+                ):
+                    out.append((d, c))
+                    break
+        return out
+
+    def _rechoose_duplicates(self) -> bool:
+        """A cylinder region that duplicates a larger one (the same cylinder, see
+        :meth:`_duplicates`) but did not merge with it, or a small one (fewer than
+        ``SMALL_REGION·seed_size`` points) next to other primitives, may be a seed that took a
+        touch or two of a neighbouring wall: five parameters bend a cylinder through a sphere
+        cap's touches and a body touch. Its points are refitted with the simpler kinds
+        by sample consensus (:func:`~tactile_opt.segmentation.sampling.sample_consensus`); a
+        kind that explains ``seed_size − CONSENSUS_SHORT`` and three quarters of them at the
+        seed level replaces the cylinder (Occam's rule), the rest are released."""
+        from tactile_opt.segmentation.seeds import SEED_ALPHA, SEED_MAX_RESIDUAL
+
+        changed = False
+        others = [k for k in self.kinds if k != "cylinder" and kind_spec(k).dof <= MAX_DOF]
+        small = [r for r in self._regions.values()
+                 if r.fit.kind == "cylinder" and len(r.indices) < SMALL_REGION * self.seed_size]
+        suspects = {d.id: d for d, _ in self._duplicates()}
+        if len(self._regions) > 1:
+            suspects.update((r.id, r) for r in small)
+        for d in sorted(suspects.values(), key=lambda r: r.id):
+            if d.id not in self._regions or not others:
+                continue
+            key = ("rechoose", d.id, d.version, len(d.indices))
+            if key in self._tried:
+                continue
+            self._tried.add(key)
+            idx = np.asarray(d.indices)
+            least = max(self.seed_size - CONSENSUS_SHORT, int(np.ceil(0.75 * idx.size)))
+            # sample consensus on the region's own points: a fit of all of them is pulled by
+            # the neighbouring wall's touch, so dropping the worst point drops a good one
+            cons = sample_consensus(self._pts[idx], others, self.sigma, self._rng,
+                                    gate=self.gate, min_inliers=least)
+            if cons is None:
+                continue
+            chosen = simplest_explaining(
+                self._pts[idx[cons.inliers]], [cons.kind], self.sigma, max_release=0.0,
+                alpha=SEED_ALPHA, max_residual=SEED_MAX_RESIDUAL,
+                initial={cons.kind: cons.primitive},  # type: ignore[dict-item]
+            )
+            if chosen is None or chosen[1].size < least:
+                continue
+            result, kept = chosen
+            kept = cons.inliers[kept]
+            d.history.append(f"cylinder->{result.kind}@{kept.size} (duplicate)")
+            self._assign[np.setdiff1d(idx, idx[kept])] = -1
+            d.fit, d.indices = result, [int(i) for i in idx[kept]]
+            d.selected_at = kept.size
+            d.version += 1
+            self._update(d.id)
             changed = True
         return changed
 

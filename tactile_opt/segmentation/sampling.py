@@ -101,12 +101,13 @@ def sample_consensus(
 ) -> Consensus | None:
     """The primitive that explains the most of ``points`` by random sample consensus.
 
-    Samples are drawn among the ``candidates`` (the unexplained points); the consensus counts
-    every point. Each draw takes a random anchor candidate and ``sample_size − 1`` random
-    candidates among its ``neighbourhood`` nearest, fits the simplest kind that explains the sample, and counts the
-    points within ``gate·σ`` of that surface. The number of draws is
-    ``min(max_draws, log(1 − CONFIDENCE) / log(1 − w^s))``, ``w`` the best consensus fraction
-    of the candidates so far. The winner is refitted once on its consensus set (warm start) and recounted.
+    Samples are drawn among the ``candidates`` (the unexplained points); the consensus
+    counts every point. Each draw takes a random anchor candidate and ``sample_size − 1``
+    random candidates among its ``neighbourhood`` nearest, fits the simplest kind that
+    explains the sample, and counts the points within ``gate·σ`` of that surface. The number
+    of draws is ``min(max_draws, log(1 − CONFIDENCE) / log(1 − w^s))``, ``w`` the best
+    consensus fraction of the candidates so far. The winner is refitted once on its consensus
+    set (warm start) and recounted.
 
     Parameters
     ----------
