@@ -97,6 +97,8 @@ CONSENSUS_GROWTH = 1.25
 #: unexplained (the others are taken from the primitives that held them, e.g. a top plate's
 #: touch on the rim that the body cylinder also explains).
 CONSENSUS_SHORT = 2
+#: ... and it may take at most this many points from other primitives.
+CONSENSUS_OTHERS = 1
 #: Largest axis angle [rad] of two cylinder regions treated as the same cylinder.
 DUPLICATE_ANGLE = np.deg2rad(10.0)
 #: Cylinder regions with fewer than this many seed sizes of points are re-chosen with the
@@ -681,7 +683,8 @@ class MapState:
             cand = self._assign[: self._n] < 0
             cons = sample_consensus(self._pts[: self._n], kinds, self.sigma, self._rng,
                                     gate=self.gate, min_inliers=self.seed_size,
-                                    candidates=cand, min_candidates=need)
+                                    candidates=cand, min_candidates=need,
+                                    max_others=CONSENSUS_OTHERS)
             if cons is None:
                 break
             take = cons.inliers

@@ -95,6 +95,7 @@ def sample_consensus(
     min_inliers: int = 8,
     candidates: np.ndarray | None = None,
     min_candidates: int | None = None,
+    max_others: int | None = None,
     max_draws: int = 60,
     sample_size: int = SAMPLE_SIZE,
     neighbourhood: int = 24,
@@ -126,8 +127,10 @@ def sample_consensus(
     candidates : (N,) ndarray of bool, optional
         Points samples are drawn from (default all).
     min_candidates : int, optional
-        Smallest number of candidates in the consensus (default ``min_inliers``). Among the
-        hypotheses with enough candidates, the one explaining the most points wins.
+        Smallest number of candidates in the consensus (default ``min_inliers``).
+    max_others : int, optional
+        Largest number of non-candidates in the consensus (default: no limit). Among the
+        hypotheses within both limits, the one explaining the most points wins.
     max_draws, sample_size, neighbourhood : int
         Limits of the search.
 
@@ -138,6 +141,7 @@ def sample_consensus(
     """
     cand = np.ones(points.shape[0], bool) if candidates is None else np.asarray(candidates, bool)
     need_c = min_inliers if min_candidates is None else int(min_candidates)
+    most = points.shape[0] if max_others is None else int(max_others)
     pool = np.flatnonzero(cand)
     n = pool.size
     use = sorted((k for k in kinds if kind_spec(k).dof <= MAX_DOF), key=lambda k: kind_spec(k).dof)
@@ -152,7 +156,7 @@ def sample_consensus(
         inl = np.abs(prim.signed_distance(points)) <= lim
         nc = int(np.count_nonzero(inl & cand))
         total = int(np.count_nonzero(inl))
-        ok = nc >= need_c and total >= min_inliers
+        ok = nc >= need_c and total >= min_inliers and total - nc <= most
         return (total if ok else -1), nc, inl
 
     best: tuple[int, Primitive] | None = None
