@@ -20,6 +20,27 @@ def test_junction_regression_seeds_find_both_bores(seed: int) -> None:
     assert case.oracle  # both bores within 1 % at these seeds
 
 
+@pytest.mark.parametrize(
+    ("env", "n", "seed", "kinds"),
+    [
+        # sparse lateral bore: every 10-nearest group mixed both bores (sample consensus)
+        (junction(), 33, 2471122328, ("cylinder", "cylinder")),
+        (junction(), 29, 2613302452, ("cylinder", "cylinder")),
+        # a cap of 8–11 touches seeded as a cylinder or swallowed by the body
+        (generic(), 41, 927708477, ("cylinder", "sphere")),
+        (generic(), 36, 673228719, ("cylinder", "sphere")),
+        # a top plate whose rim touch the body cylinder also explains
+        (generic(), 56, 2976135721, ("cylinder", "plane", "sphere")),
+    ],
+    ids=["junction-sparse-33", "junction-sparse-29", "generic-cap-41", "generic-cap-36",
+         "generic-top-56"],
+)
+def test_regression_cases_of_earlier_rounds(env, n: int, seed: int, kinds) -> None:
+    case = evaluate_case(env, n, SIGMA, seed)
+    assert case.found_kinds == kinds, case
+    assert case.correct_grey and case.shared == 0
+
+
 @pytest.mark.parametrize("env", [junction(), generic()], ids=lambda e: e.name)
 def test_no_point_in_two_primitives_and_support_matches_assignment(env) -> None:
     ts = random_touch_set(env, 50, SIGMA, np.random.default_rng(7))
@@ -44,9 +65,12 @@ def test_duplicates_are_merged_and_nan_raises() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 4 target (>= 95 %) not met yet; figures in "
-                   "benchmarks/results/segmentation.md", strict=False)
+@pytest.mark.xfail(reason="issue 4 target (>= 95 %, grey-zone criterion) met at seed 1 but "
+                   "94 % at seed 0; figures in benchmarks/results/segmentation.md",
+                   strict=False)
+@pytest.mark.parametrize("seed", [0, 1])
 @pytest.mark.parametrize("env", [junction(), generic()], ids=lambda e: e.name)
-def test_fifty_random_sets_right_kinds(env) -> None:
-    rows = evaluate(env, 50, SIGMA, 0, (20, 80))
-    assert np.mean([r.correct_supported for r in rows]) >= 0.95
+def test_fifty_random_sets_right_kinds(env, seed: int) -> None:
+    rows = evaluate(env, 50, SIGMA, seed, (20, 80))
+    assert sum(r.shared for r in rows) == 0
+    assert np.mean([r.correct_grey for r in rows]) >= 0.95

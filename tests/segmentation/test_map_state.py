@@ -135,3 +135,15 @@ def test_point_index_out_of_range() -> None:
     m = MapState(SIGMA)
     with pytest.raises(InvalidInputError, match="point index 0 out of range for a map of 0"):
         m.primitive_of_point(0)
+
+
+def test_same_seed_same_map() -> None:
+    from tactile_opt.environments import junction
+    from tactile_opt.segmentation import random_touch_set
+
+    ts = random_touch_set(junction(), 30, SIGMA, np.random.default_rng(3))
+    maps = [MapState(SIGMA, seed=4) for _ in range(2)]
+    for m in maps:
+        m.extend(ts.points)
+    assert np.array_equal(maps[0].assignment, maps[1].assignment)
+    assert [p.kind for p in maps[0].primitives] == [p.kind for p in maps[1].primitives]
