@@ -3,7 +3,11 @@
 Seeds are tried in order of compactness (the radius of each point's ``seed_size``-nearest
 neighbourhood, smallest first) among the points not yet assigned; each accepted seed grows as in
 :class:`~tactile_opt.segmentation.MapState` (warm refits, model choice as it grows, release,
-absorption, merging). Points no seed reaches stay outliers (``assignment == -1``).
+absorption, merging), then the consolidation pass of the map runs to a fixed point (including
+sample-consensus seeds among the points no seed reached,
+:mod:`~tactile_opt.segmentation.sampling`). Points no seed reaches stay outliers
+(``assignment == -1``). The consensus draws come from ``MapState(seed=...)`` (default 0), so
+the result is deterministic.
 """
 
 from __future__ import annotations
@@ -85,7 +89,7 @@ def segment(
         Primitive kinds to consider.
     **settings
         ``gate``, ``seed_size``, ``reach``, ``min_support``, ``tolerance``,
-        ``duplicate_distance`` as for :class:`~tactile_opt.segmentation.MapState`.
+        ``duplicate_distance``, ``seed`` as for :class:`~tactile_opt.segmentation.MapState`.
 
     Returns
     -------

@@ -22,6 +22,13 @@ One ``add`` does, in order:
    them lie within ``reach`` of it, they form a seed: every kind is fitted and the BIC winner,
    if consistent with the noise (χ² test), becomes a new primitive that then grows as in 3.
 
+Every ``CONSOLIDATE_EVERY`` touches (and at every new primitive) a consolidation pass gives
+points to the primitive that explains them best, merges, hands over and simplifies regions,
+re-chooses the kind of small or duplicate cylinders, splits tangent sphere caps off cylinders,
+re-seeds, and searches the unexplained points for a *sample-consensus* seed
+(:mod:`~tactile_opt.segmentation.sampling`): a sparse wall whose touches are never each other's
+nearest neighbours (a lateral bore's 8–14 touches over 2 m) still forms a seed.
+
 Constrained relations (:mod:`~tactile_opt.segmentation.relations`) are applied lazily, when
 :attr:`MapState.primitives` is read, and cached until their primitives change.
 """
