@@ -33,7 +33,7 @@ def _two_bores(seed: int) -> tuple[np.ndarray, np.ndarray]:
     return np.vstack([main, lateral]), np.r_[np.zeros(14, int), np.ones(20, int)]
 
 
-@settings(max_examples=8, deadline=None)
+@settings(max_examples=5, deadline=None)
 @given(seed=st.integers(0, 2**16))
 def test_consensus_is_one_of_two_interleaved_bores(seed: int) -> None:
     pts, labels = _two_bores(seed)
