@@ -22,6 +22,13 @@ One ``add`` does, in order:
    them lie within ``reach`` of it, they form a seed: every kind is fitted and the BIC winner,
    if consistent with the noise (χ² test), becomes a new primitive that then grows as in 3.
 
+Every ``CONSOLIDATE_EVERY`` touches (and at every new primitive) a consolidation pass gives
+points to the primitive that explains them best, merges, hands over and simplifies regions,
+re-chooses the kind of small or duplicate cylinders, splits tangent sphere caps off cylinders,
+re-seeds, and searches the unexplained points for a *sample-consensus* seed
+(:mod:`~tactile_opt.segmentation.sampling`): a sparse wall whose touches are never each other's
+nearest neighbours (a lateral bore's 8–14 touches over 2 m) still forms a seed.
+
 Constrained relations (:mod:`~tactile_opt.segmentation.relations`) are applied lazily, when
 :attr:`MapState.primitives` is read, and cached until their primitives change.
 """
@@ -49,7 +56,9 @@ from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.geometry import Cylinder
 from tactile_opt.segmentation.mapped import MappedPrimitive, dimension_std
 from tactile_opt.segmentation.relations import RELATIONS, detect_relation
+from tactile_opt.segmentation.sampling import MAX_DOF, sample_consensus
 from tactile_opt.segmentation.seeds import (
+    _robust_inliers,
     consistent,
     nearest_neighbours,
     seed_fit,
@@ -88,6 +97,20 @@ TANGENT_SLACK = 0.1
 #: The incremental map consolidates (merges, hands over, re-seeds) every this many touches,
 #: and whenever a primitive is created.
 CONSOLIDATE_EVERY = 5
+#: The incremental map retries sample-consensus seeds only when the unexplained points have
+#: grown by this factor since the last failed search (the batch ``segment`` always searches).
+CONSENSUS_GROWTH = 1.25
+#: A consensus seed needs ``seed_size`` points, of which ``seed_size − CONSENSUS_SHORT``
+#: unexplained (the others are taken from the primitives that held them, e.g. a top plate's
+#: touch on the rim that the body cylinder also explains).
+CONSENSUS_SHORT = 2
+#: ... and it may take at most this many points from other primitives.
+CONSENSUS_OTHERS = 1
+#: Largest axis angle [rad] of two cylinder regions treated as the same cylinder.
+DUPLICATE_ANGLE = np.deg2rad(10.0)
+#: Cylinder regions with fewer than this many seed sizes of points are re-chosen with the
+#: simpler kinds (see ``MapState._rechoose_duplicates``).
+SMALL_REGION = 2
 
 
 @dataclass(frozen=True)
@@ -188,6 +211,9 @@ class MapState:
         Supporting points a primitive needs before the truth-free rule considers it.
     duplicate_distance : float
         Points closer than this to a stored point are duplicates and merged [m].
+    seed : int
+        Seed of the map's own :class:`numpy.random.Generator` (the draws of the
+        sample-consensus seeds, :mod:`~tactile_opt.segmentation.sampling`).
 
     Examples
     --------
@@ -211,6 +237,7 @@ class MapState:
         reach: float | None = None,
         min_support: int = 10,
         duplicate_distance: float = 1e-6,
+        seed: int = 0,
     ) -> None:
         self.sigma = as_positive(sigma, "MapState sigma")
         kinds = tuple(kinds)
@@ -245,6 +272,8 @@ class MapState:
         self._joint: dict[tuple, ConstrainedFitResult | None] = {}
         self._rejected: set[tuple[int, ...]] = set()  # seed groups that failed
         self._tried: set[tuple] = set()  # merges and simplifications that failed
+        self._rng = np.random.default_rng(seed)
+        self._consensus_at = 0  # unexplained points at the last failed consensus search
 
     # -- read access ---------------------------------------------------------------------------
     @property
@@ -537,6 +566,7 @@ class MapState:
         idx = np.asarray(a.indices + b.indices)
         lim = self.gate * self.sigma
         best: tuple[FitResult, list[int]] | None = None
+        least = int(np.ceil((1.0 - MERGE_RELEASE) * idx.size))
         for start in (a.fit, b.fit):
             keep = idx
             try:
@@ -545,6 +575,12 @@ class MapState:
                 if out.any() and out.mean() <= MERGE_RELEASE:
                     keep = keep[~out]
                     res = fit(self._pts[keep], start.kind, sigma=self.sigma, initial=res)
+                if not consistent(res, self.sigma, keep.size - res.dof):
+                    # a touch of another wall pulls the union fit: let the majority win
+                    robust = _robust_inliers(self._pts[idx], start.kind, self.sigma, res,
+                                             res.dof + 1, least)
+                    if robust is not None:
+                        res, keep = robust[0], idx[robust[1]]
             except TactileOptError:
                 continue
             if not consistent(res, self.sigma, keep.size - res.dof):
@@ -618,12 +654,77 @@ class MapState:
             changed = self._merge_all() or changed
             changed = self._hand_over() or changed
             changed = self._simplify() or changed
+            changed = self._rechoose_duplicates() or changed
             around = None if full else set(self._unexplained().tolist()) - before
             changed = self._reseed(around) or changed
+            changed = self._consensus_seeds(full) or changed
             changed_any = changed_any or changed
             if not changed:
                 break
         return changed_any
+
+    def _consensus_seeds(self, full: bool) -> bool:
+        """Seeds by sample consensus among the unexplained points
+        (:func:`~tactile_opt.segmentation.sampling.sample_consensus`): the hypothesis that
+        explains the most of them, if it explains at least ``seed_size`` and one kind explains
+        its consensus set at the strict seed level, becomes a new primitive; repeated until
+        none is found. This finds a sparse wall whose touches are never each other's nearest
+        neighbours. The incremental map searches again only once the unexplained points have
+        grown by ``CONSENSUS_GROWTH`` (``full``: always)."""
+        from tactile_opt.segmentation.seeds import SEED_ALPHA, SEED_MAX_RESIDUAL
+
+        created = False
+        kinds = [k for k in self.kinds if kind_spec(k).dof <= MAX_DOF]
+        need = self.seed_size - CONSENSUS_SHORT
+        while True:
+            pool = self._unexplained()
+            if pool.size < need:
+                break
+            if not full and pool.size < CONSENSUS_GROWTH * self._consensus_at:
+                break
+            key = ("consensus", tuple(pool.tolist()))
+            if key in self._tried:
+                break
+            self._tried.add(key)
+            self._consensus_at = pool.size
+            cand = self._assign[: self._n] < 0
+            cons = sample_consensus(self._pts[: self._n], kinds, self.sigma, self._rng,
+                                    gate=self.gate, min_inliers=self.seed_size,
+                                    candidates=cand, min_candidates=need,
+                                    max_others=CONSENSUS_OTHERS)
+            if cons is None:
+                break
+            take = cons.inliers
+            chosen = simplest_explaining(
+                self._pts[take], kinds, self.sigma, max_release=0.25, alpha=SEED_ALPHA,
+                max_residual=SEED_MAX_RESIDUAL,
+                initial={cons.kind: cons.primitive},  # type: ignore[dict-item]
+            )
+            if chosen is None or chosen[1].size < self.seed_size - 1:
+                break
+            result, kept = chosen
+            take = take[kept]
+            donors = {int(r) for r in self._assign[take] if r >= 0}
+            for rid in donors:
+                region = self._regions[rid]
+                drop = set(take.tolist())
+                region.indices = [i for i in region.indices if i not in drop]
+                region.version += 1
+            self._assign[take] = -1
+            nid = self._new_region(take, result)
+            self._regions[nid].history.append(f"consensus@{take.size}")
+            for rid in sorted(donors):  # first dissolve the donors too small to stand
+                region = self._regions[rid]
+                if len(region.indices) <= kind_spec(region.fit.kind).dof + 1:
+                    self._dissolve(region)
+            for rid in sorted(donors):
+                if rid in self._regions:
+                    self._update(rid)
+            if nid in self._regions:
+                self._update(nid)
+            created = True
+            self._consensus_at = 0
+        return created
 
     def _merge_all(self) -> bool:
         """Try the union fit of every pair of the same kind (and of the pairs
@@ -824,6 +925,79 @@ class MapState:
             self._update(rid)
             if sid in self._regions:
                 self._update(sid)
+            changed = True
+        return changed
+
+    def _duplicates(self) -> list[tuple[_Region, _Region]]:
+        """(smaller, larger) pairs of cylinder regions that are the same cylinder: radii within
+        ``TANGENT_SLACK``, axes within ``DUPLICATE_ANGLE`` and each axis within
+        ``TANGENT_SLACK·R`` of the other's points on it."""
+        cyls = sorted((r for r in self._regions.values() if r.fit.kind == "cylinder"),
+                      key=lambda r: len(r.indices))
+        out = []
+        for i, d in enumerate(cyls):
+            a = d.fit.primitive
+            for c in cyls[i + 1:]:
+                b = c.fit.primitive
+                q = a.point - b.point
+                off = float(np.linalg.norm(q - (q @ b.axis) * b.axis))
+                if (
+                    abs(a.radius - b.radius) <= TANGENT_SLACK * b.radius
+                    and abs(float(a.axis @ b.axis)) >= np.cos(DUPLICATE_ANGLE)
+                    and off <= TANGENT_SLACK * b.radius
+                ):
+                    out.append((d, c))
+                    break
+        return out
+
+    def _rechoose_duplicates(self) -> bool:
+        """A cylinder region that duplicates a larger one (the same cylinder, see
+        :meth:`_duplicates`) but did not merge with it, or a small one (fewer than
+        ``SMALL_REGION·seed_size`` points) next to other primitives, may be a seed that took a
+        touch or two of a neighbouring wall: five parameters bend a cylinder through a sphere
+        cap's touches and a body touch. Its points are refitted with the simpler kinds
+        by sample consensus (:func:`~tactile_opt.segmentation.sampling.sample_consensus`); a
+        kind that explains ``seed_size − CONSENSUS_SHORT`` and three quarters of them at the
+        seed level replaces the cylinder (Occam's rule), the rest are released."""
+        from tactile_opt.segmentation.seeds import SEED_ALPHA, SEED_MAX_RESIDUAL
+
+        changed = False
+        others = [k for k in self.kinds if k != "cylinder" and kind_spec(k).dof <= MAX_DOF]
+        small = [r for r in self._regions.values()
+                 if r.fit.kind == "cylinder" and len(r.indices) < SMALL_REGION * self.seed_size]
+        suspects = {d.id: d for d, _ in self._duplicates()}
+        if len(self._regions) > 1:
+            suspects.update((r.id, r) for r in small)
+        for d in sorted(suspects.values(), key=lambda r: r.id):
+            if d.id not in self._regions or not others:
+                continue
+            key = ("rechoose", d.id, d.version, len(d.indices))
+            if key in self._tried:
+                continue
+            self._tried.add(key)
+            idx = np.asarray(d.indices)
+            least = max(self.seed_size - CONSENSUS_SHORT, int(np.ceil(0.75 * idx.size)))
+            # sample consensus on the region's own points: a fit of all of them is pulled by
+            # the neighbouring wall's touch, so dropping the worst point drops a good one
+            cons = sample_consensus(self._pts[idx], others, self.sigma, self._rng,
+                                    gate=self.gate, min_inliers=least)
+            if cons is None:
+                continue
+            chosen = simplest_explaining(
+                self._pts[idx[cons.inliers]], [cons.kind], self.sigma, max_release=0.0,
+                alpha=SEED_ALPHA, max_residual=SEED_MAX_RESIDUAL,
+                initial={cons.kind: cons.primitive},  # type: ignore[dict-item]
+            )
+            if chosen is None or chosen[1].size < least:
+                continue
+            result, kept = chosen
+            kept = cons.inliers[kept]
+            d.history.append(f"cylinder->{result.kind}@{kept.size} (duplicate)")
+            self._assign[np.setdiff1d(idx, idx[kept])] = -1
+            d.fit, d.indices = result, [int(i) for i in idx[kept]]
+            d.selected_at = kept.size
+            d.version += 1
+            self._update(d.id)
             changed = True
         return changed
 
