@@ -3,7 +3,8 @@
 Run from the repository root::
 
     python benchmarks/bench_mujoco.py [--touches 200] [--seed 0] [--gains paper/gains/gains.json]
-        [--control-period 0.004] [--out benchmarks/results/mujoco.md]
+        [--control-period 0.004] [--medium vacuum] [--no-buoyancy-compensation]
+        [--out benchmarks/results/mujoco.md] [--json out.json]
 
 Writes ``benchmarks/results/mujoco.md`` (or ``--out``); ``--gains`` takes the ``"tuned"`` gains
 of a ``tune-gains`` output. Each touch starts from a random free point of the
@@ -12,6 +13,8 @@ direction (mostly across the bore) until the encoder-only detector fires. Errors
 MuJoCo's true tip centre at detection (the encoder/backlash chain), and against the exact
 geometric wall (the tip-centre surface: what a fitted map sees). Speed is simulated time over
 wall-clock time of whole motions (planning, tile placement, control loop, evaluation).
+``--medium`` puts the arm in a fluid preset (:data:`tactile_opt.sim.medium.MEDIA`); the touch
+time is the simulated time per touch (all motions, those that ended without one included).
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ import numpy as np
 
 from tactile_opt.environments import junction
 from tactile_opt.sim import ImpedanceGains, MujocoProber
+from tactile_opt.sim.medium import MEDIA
 
 RESULTS = Path(__file__).parent / "results" / "mujoco.md"
 
@@ -45,7 +49,10 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--gains", type=Path, default=None, help="gains.json of tune-gains")
     ap.add_argument("--control-period", type=float, default=0.004)
+    ap.add_argument("--medium", choices=sorted(MEDIA), default="vacuum")
+    ap.add_argument("--no-buoyancy-compensation", action="store_true")
     ap.add_argument("--out", type=Path, default=RESULTS)
+    ap.add_argument("--json", type=Path, default=None, help="also write the figures as JSON")
     args = ap.parse_args()
     env = junction()
     rng = np.random.default_rng(args.seed)
@@ -53,7 +60,8 @@ def main() -> None:
     if args.gains is not None:
         gains = dataclasses.replace(gains, **json.loads(args.gains.read_text())["tuned"])
     pr = MujocoProber(env, rng=np.random.default_rng(args.seed + 1), gains=gains,
-                      control_period=args.control_period)  # fmt: skip
+                      control_period=args.control_period, medium=args.medium,
+                      compensate_buoyancy=not args.no_buoyancy_compensation)  # fmt: skip
     free = env.eroded(pr.tip_radius + 0.01)
     rows, sim, wall, tries = [], 0.0, 0.0, 0
     while len(rows) < args.touches and tries < 3 * args.touches:
@@ -88,7 +96,27 @@ def main() -> None:
 
     extra = (f" --gains {args.gains}" if args.gains else "") + (
         f" --control-period {args.control_period:g}" if args.control_period != 0.004 else ""
+    ) + (f" --medium {args.medium}" if args.medium != "vacuum" else "") + (
+        " --no-buoyancy-compensation" if args.no_buoyancy_compensation else ""
     )
+    med = pr.medium
+    if args.json is not None:
+        err = a[:, 0] if len(rows) else np.array([np.nan])
+        summary = {
+            "medium": med.name, "density": med.density, "viscosity": med.viscosity,
+            "buoyancy_compensated": not args.no_buoyancy_compensation,
+            "touches": len(rows), "motions": tries, "simulated_s": sim, "wall_s": wall,
+            "time_per_touch_s": sim / max(len(rows), 1),
+            "error_p50_mm": float(np.nanpercentile(err, 50) * 1e3),
+            "error_p90_mm": float(np.nanpercentile(err, 90) * 1e3),
+            "wall_p50_mm": float(np.nanpercentile(a[:, 1], 50) * 1e3) if len(rows) else None,
+            "delay_p50_ms": float(np.nanpercentile(a[:, 3], 50) * 1e3) if len(rows) else None,
+            "delay_p90_ms": float(np.nanpercentile(a[:, 3], 90) * 1e3) if len(rows) else None,
+            "missed": missed, "false": false, "detections": len(detected),
+            "seed": args.seed,
+        }  # fmt: skip
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(summary, indent=2))
     text = f"""# MuJoCo arm: speed and encoder-only contact error
 
 Command: `PYTHONPATH=. python benchmarks/bench_mujoco.py \\
@@ -99,6 +127,8 @@ speed {pr.speed * 100:g} cm/s, K_x {pr.gains.stiffness:g} N/m, D_x {pr.gains.dam
 physics step {pr.options.timestep * 1e3:g} ms, control period {pr.control_period * 1e3:g} ms,
 encoders {2 * np.pi / pr.encoder.resolution:.0f} counts/rev at the joint, backlash
 {np.degrees(pr.encoder.backlash):g}° (compensated), tile pool {pr.options.n_tiles}.
+Medium: {med.name} (ρ = {med.density:g} kg/m³, μ = {med.viscosity:g} Pa·s; buoyancy
+{"compensated" if pr.compensate_buoyancy else "not compensated"}).
 
 ## Speed
 

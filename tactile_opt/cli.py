@@ -162,7 +162,13 @@ def _cmd_explore(args: argparse.Namespace) -> int:
     if args.prober == "arm":
         from tactile_opt.sim import MujocoProber
 
-        prober = MujocoProber(env, rng=np.random.default_rng(args.seed))
+        prober = MujocoProber(env, rng=np.random.default_rng(args.seed), medium=args.medium)
+    elif args.medium != "vacuum":
+        from tactile_opt.errors import InvalidInputError
+
+        raise InvalidInputError(
+            f"--medium {args.medium} needs --prober arm (the geometric probe has no dynamics)"
+        )
     # The map is of the ball tip's centres: judge it against the walls eroded by the tip
     # radius (each radius less the tip radius), as the arm-driven Table I does.
     truth_env = env if prober is None else env.eroded(prober.tip_radius)
@@ -203,6 +209,7 @@ def _cmd_explore(args: argparse.Namespace) -> int:
             out["figure"] = str(args.figure)
         if prober is not None:
             out["simulated_time"] = prober.elapsed
+            out["medium"] = prober.medium.name
         print(json.dumps(out, indent=2))
         return 0
     verdict = "identified" if record.identified else f"NOT identified ({record.stop_reason})"
@@ -216,7 +223,7 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         f"median compute {1e3 * float(np.median(record.compute_times)):.1f} ms per step"
     )
     if prober is not None:
-        print(f"  arm: simulated time {prober.elapsed:.1f} s")
+        print(f"  arm: simulated time {prober.elapsed:.1f} s in {prober.medium.name}")
     truth = truth_env.ground_truth
     if prober is not None:
         print(f"  (map of the tip centre, tip radius {1e3 * prober.tip_radius:g} mm: true "
@@ -244,12 +251,14 @@ DEFAULT_FIGURES = "paper/figures"
 
 def _study_configs(args: argparse.Namespace) -> list:
     from tactile_opt.studies import get_study
-    from tactile_opt.studies.catalogue import EXTENSION_STUDIES, PAPER_STUDIES
+    from tactile_opt.studies.catalogue import ARM_STUDIES, EXTENSION_STUDIES, PAPER_STUDIES
 
     if args.name in ("all", "reproduce"):
         names: tuple[str, ...] = PAPER_STUDIES
     elif args.name == "beyond":
         names = EXTENSION_STUDIES
+    elif args.name == "arm":
+        names = ARM_STUDIES
     else:
         names = (args.name,)
     if getattr(args, "with_extensions", False):
@@ -454,6 +463,12 @@ def _parser() -> argparse.ArgumentParser:
         help="geometric: exact contacts plus noise; arm: the MuJoCo arm (encoder-only touches, "
         "simulated time)",
     )
+    px.add_argument(
+        "--medium",
+        default="vacuum",
+        help="fluid around the arm (with --prober arm): vacuum | air | water | sucrose "
+        "(60 wt %% sucrose, a viscous well fluid); see tactile_opt.sim.medium",
+    )
     px.add_argument("--max-touches", type=int, default=250)
     px.add_argument("--max-path", type=float, default=60.0, help="[m]")
     px.add_argument(
@@ -482,7 +497,8 @@ def _parser() -> argparse.ArgumentParser:
     ps.add_argument(
         "name",
         help="fig5 | irregular | eccentricity | table1 | all (the paper's four) | "
-        "beyond_fig5 | beyond_irregular | beyond_table1 | beyond (those three) | FILE.toml",
+        "beyond_fig5 | beyond_irregular | beyond_table1 | beyond (those three) | "
+        "irregular_arm | eccentricity_arm | arm (those two, on the MuJoCo arm) | FILE.toml",
     )
     _add_sweep_options(ps)
     ps.set_defaults(func=_cmd_study, out=None)

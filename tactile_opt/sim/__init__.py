@@ -14,12 +14,14 @@ from tactile_opt.sim.controller import (
     SpeedProfile,
     impedance_force,
 )
+from tactile_opt.sim.medium import MEDIA, Medium, medium_from_name
 from tactile_opt.sim.mjcf import ModelOptions, arm_mjcf, parked_positions
 from tactile_opt.sim.prober import ContactEvaluation, MujocoProber
 from tactile_opt.sim.walls import TileSet, corridor_tiles, quaternion_from_matrix
 
 __all__ = [
     "GRAVITY",
+    "MEDIA",
     "ArcPath",
     "ArmKinematics",
     "ContactDetector",
@@ -27,6 +29,7 @@ __all__ = [
     "EncoderModel",
     "ImpedanceGains",
     "LinePath",
+    "Medium",
     "ModelOptions",
     "MujocoProber",
     "SpeedProfile",
@@ -34,6 +37,7 @@ __all__ = [
     "arm_mjcf",
     "corridor_tiles",
     "impedance_force",
+    "medium_from_name",
     "parked_positions",
     "quaternion_from_matrix",
 ]

@@ -20,6 +20,7 @@ import numpy as np
 
 from tactile_opt.errors import InvalidInputError
 from tactile_opt.sim.arm import ArmKinematics
+from tactile_opt.sim.medium import MEDIA, Medium
 from tactile_opt.sim.walls import quaternion_from_matrix
 
 __all__ = ["ModelOptions", "arm_mjcf", "parked_positions"]
@@ -62,6 +63,15 @@ class ModelOptions:
         Half-width of the square tiles [m].
     tile_half_thickness : float
         Half-thickness of the tiles [m].
+    medium : Medium
+        The fluid around the arm (see :mod:`tactile_opt.sim.medium`): sets MuJoCo's
+        ``density`` and ``viscosity`` and, when active, the ellipsoid fluid model on the link,
+        stylus and tip geoms.
+    link_radius : float
+        Radius of the link tubes [m] (their drag and buoyancy; links never collide).
+    stylus_length : float
+        Length of the thin stylus (radius ``0.3 tip_radius``) between the forearm tube and
+        the tip ball [m], so that the tube never reaches the wall before the tip.
     """
 
     timestep: float = 0.002  # [s]
@@ -75,11 +85,15 @@ class ModelOptions:
     n_tiles: int = 2000
     tile_half_size: float = 0.0025  # [m]
     tile_half_thickness: float = 0.002  # [m]
+    medium: Medium = MEDIA["vacuum"]
+    link_radius: float = 0.01  # [m]
+    stylus_length: float = 0.04  # [m]
 
     def __post_init__(self) -> None:
         for name in (
             "timestep", "gear", "max_torque", "armature", "tip_radius", "friction",
-            "solref_timeconst", "tile_half_size", "tile_half_thickness",
+            "solref_timeconst", "tile_half_size", "tile_half_thickness", "link_radius",
+            "stylus_length",
         ):  # fmt: skip
             v = float(getattr(self, name))
             if not (math.isfinite(v) and v > 0):
@@ -94,6 +108,15 @@ class ModelOptions:
             )
         if not isinstance(self.n_tiles, int) or self.n_tiles < 1:
             raise InvalidInputError(f"n_tiles must be a positive int, got {self.n_tiles!r}")
+        if not isinstance(self.medium, Medium):
+            raise InvalidInputError(
+                f"medium must be a Medium (see tactile_opt.sim.medium.MEDIA), got {self.medium!r}"
+            )
+        if self.stylus_length <= self.tip_radius:
+            raise InvalidInputError(
+                f"stylus_length {self.stylus_length} m must exceed the tip radius "
+                f"{self.tip_radius} m"
+            )
 
 
 def parked_positions(n: int) -> np.ndarray:
@@ -126,7 +149,10 @@ def arm_mjcf(arm: ArmKinematics, options: ModelOptions | None = None) -> str:
     lim = arm.limits
     off = 1 if arm.prismatic else 0
     tip_r = opt.tip_radius
-    link_r = 0.3 * tip_r
+    stylus_r = 0.3 * tip_r
+    link_r = opt.link_radius
+    stylus = min(opt.stylus_length, 0.5 * l2)
+    fluid = ' fluidshape="ellipsoid"' if opt.medium.active else ""
 
     def joint(name: str, kind: str, axis: str, k: int) -> str:
         return (
@@ -144,16 +170,19 @@ def arm_mjcf(arm: ArmKinematics, options: ModelOptions | None = None) -> str:
             {joint("pitch", "hinge", "0 -1 0", off + 1)}
             <inertial pos="0 0 {-l1 / 2:.9g}" mass="{m1:.9g}" diaginertia="1e-6 1e-6 1e-6"/>
             <geom name="upper" type="capsule" fromto="0 0 0 0 0 {-l1:.9g}" size="{link_r:.9g}"
-                  contype="0" conaffinity="0" mass="0"/>
+                  contype="0" conaffinity="0" mass="0"{fluid}/>
             <body name="fore" pos="0 0 {-l1:.9g}">
               {joint("elbow", "hinge", "0 -1 0", off + 2)}
               <inertial pos="0 0 {-l2 / 2:.9g}" mass="{m2:.9g}" diaginertia="1e-6 1e-6 1e-6"/>
-              <geom name="fore" type="capsule" fromto="0 0 0 0 0 {-(l2 - tip_r):.9g}"
-                    size="{link_r:.9g}" contype="0" conaffinity="0" mass="0"/>
+              <geom name="fore" type="capsule" fromto="0 0 0 0 0 {-(l2 - stylus):.9g}"
+                    size="{link_r:.9g}" contype="0" conaffinity="0" mass="0"{fluid}/>
+              <geom name="stylus" type="capsule"
+                    fromto="0 0 {-(l2 - stylus):.9g} 0 0 {-(l2 - tip_r):.9g}"
+                    size="{stylus_r:.9g}" contype="0" conaffinity="0" mass="0"{fluid}/>
               <body name="tip" pos="0 0 {-l2:.9g}">
                 <inertial pos="0 0 0" mass="{arm.tip_mass:.9g}" diaginertia="1e-7 1e-7 1e-7"/>
                 <geom name="tip" type="sphere" size="{tip_r:.9g}" contype="1" conaffinity="0"
-                      condim="3" friction="{opt.friction:.9g} 0.005 0.0001" mass="0"/>
+                      condim="3" friction="{opt.friction:.9g} 0.005 0.0001" mass="0"{fluid}/>
                 <site name="tip" pos="0 0 0" size="{0.5 * tip_r:.9g}"/>
               </body>
             </body>
@@ -189,7 +218,8 @@ def arm_mjcf(arm: ArmKinematics, options: ModelOptions | None = None) -> str:
     )
     return f"""<mujoco model="tactile_arm">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="{opt.timestep:.9g}" integrator="implicitfast" gravity="0 0 -9.81">
+  <option timestep="{opt.timestep:.9g}" integrator="implicitfast" gravity="0 0 -9.81"
+          density="{opt.medium.density:.9g}" viscosity="{opt.medium.viscosity:.9g}">
     <flag warmstart="enable" midphase="disable"/>
   </option>
   <default>

@@ -40,7 +40,7 @@ from tactile_opt.errors import (
 )
 from tactile_opt.probing.touch import ProbeResult, ProbeStatus, Touch
 from tactile_opt.probing.workspace import Workspace
-from tactile_opt.sim.arm import ArmKinematics
+from tactile_opt.sim.arm import GRAVITY, ArmKinematics
 from tactile_opt.sim.contact import ContactDetector, EncoderModel, external_tip_force
 from tactile_opt.sim.controller import (
     ArcPath,
@@ -48,6 +48,7 @@ from tactile_opt.sim.controller import (
     LinePath,
     SpeedProfile,
 )
+from tactile_opt.sim.medium import Medium, medium_from_name
 from tactile_opt.sim.mjcf import ModelOptions, arm_mjcf, parked_positions
 from tactile_opt.sim.walls import corridor_tiles, quaternion_from_matrix
 
@@ -180,6 +181,14 @@ class MujocoProber:
     max_yaw_rate : float
         Fastest planned yaw rate [rad/s]: where a motion passes near the yaw axis the set point
         slows so that the yaw, which follows a joint-space plan, keeps up.
+    medium : str or Medium, optional
+        The fluid around the arm: a preset name of :data:`~tactile_opt.sim.medium.MEDIA`
+        (``"vacuum"``, ``"air"``, ``"water"``, ``"sucrose"``) or a :class:`Medium`; default
+        ``options.medium`` (vacuum). Drag is MuJoCo's ellipsoid fluid model; buoyancy, which
+        MuJoCo lacks, is applied to the links (see :mod:`tactile_opt.sim.medium`).
+    compensate_buoyancy : bool
+        Whether the gravity compensation subtracts the displaced fluid's weight (the fluid's
+        density is known). ``False`` only to measure what ignoring it costs.
     """
 
     def __init__(
@@ -202,6 +211,8 @@ class MujocoProber:
         start: ArrayLike | None = None,
         limits: ArrayLike | None = None,
         max_yaw_rate: float = 2.0,
+        medium: str | Medium | None = None,
+        compensate_buoyancy: bool = True,
     ) -> None:
         import dataclasses
 
@@ -223,7 +234,18 @@ class MujocoProber:
         self.gains = gains or ImpedanceGains()
         self.encoder = encoder or EncoderModel()
         self.detector = detector or ContactDetector()
-        opt = dataclasses.replace(options or ModelOptions(), tip_radius=self.tip_radius)
+        opt = options or ModelOptions()
+        if not isinstance(opt, ModelOptions):
+            raise InvalidInputError(f"options must be ModelOptions, got {type(opt).__name__}")
+        opt = dataclasses.replace(
+            opt,
+            tip_radius=self.tip_radius,
+            medium=opt.medium if medium is None else medium_from_name(medium),
+        )
+        if not isinstance(compensate_buoyancy, bool):
+            raise InvalidInputError(
+                f"compensate_buoyancy must be a bool, got {compensate_buoyancy!r}"
+            )
         self.options = opt
         self.retract = as_positive(retract, "retract")
         self.corridor = as_positive(corridor, "corridor")
@@ -262,6 +284,20 @@ class MujocoProber:
         self._tile_labels: tuple[str, ...] = ()
         self._tile_normals = np.zeros((0, 3))
         self._tile_centers = np.zeros((0, 3))
+        self._body_ids = [m.body(b).id for b in ("upper", "fore", "tip")]
+        self._buoyancy = self._displaced_masses()
+        self._buoy_arm = None
+        self._buoy_stroke = 0.0
+        if compensate_buoyancy and opt.medium.density > 0.0:
+            v1, v2, vt = self._buoyancy
+            self._buoy_arm = dataclasses.replace(
+                self.arm, link_masses=(v1, v2), tip_mass=vt, carriage_mass=1.0
+            )
+            # the stroke's share without the placeholder carriage mass
+            self._buoy_stroke = -float(sum(self._buoyancy)) * float(
+                np.asarray(GRAVITY) @ self.arm.stroke_axis
+            )
+        self.compensate_buoyancy = compensate_buoyancy
         self._check_gains()
         self.elapsed = 0.0  # simulated motion time [s]
         self.evaluations: list[ContactEvaluation] = []
@@ -270,6 +306,40 @@ class MujocoProber:
         self.reset(start)
 
     # -- set-up ------------------------------------------------------------------------------
+    @property
+    def medium(self) -> Medium:
+        """The fluid around the arm."""
+        return self.options.medium
+
+    def _displaced_masses(self) -> tuple[float, float, float]:
+        """Masses of fluid displaced by the upper arm, the forearm (tube and stylus) and the
+        tip ball [kg]: the weight each link loses, applied at its centre (the link midpoint,
+        the tip centre), where the point-mass model puts its mass."""
+        opt, rho = self.options, self.options.medium.density
+        l1, l2 = self.arm.link_lengths
+        stylus = min(opt.stylus_length, 0.5 * l2)
+        r, rs, rt = opt.link_radius, 0.3 * opt.tip_radius, opt.tip_radius
+        v1 = math.pi * r * r * l1
+        v2 = math.pi * r * r * (l2 - stylus) + math.pi * rs * rs * (stylus - rt)
+        vt = 4.0 / 3.0 * math.pi * rt**3
+        return (rho * v1, rho * v2, rho * vt)
+
+    def _apply_buoyancy(self) -> None:
+        g = np.asarray(GRAVITY)
+        for body, mass in zip(self._body_ids, self._buoyancy, strict=True):
+            self.data.xfrc_applied[body, :3] = -mass * g
+
+    def _gravity(self, q: FloatArray) -> FloatArray:
+        """The controller's gravity torque at ``q``: the arm's weight less the displaced
+        fluid's (when compensated), (n,) [N·m, N]."""
+        g = self.arm.gravity_torque(q)
+        if self._buoy_arm is not None:
+            b = self._buoy_arm.state(q)[2]
+            if self.arm.prismatic:
+                b[0] = self._buoy_stroke
+            g = g - b
+        return g
+
     def _check_gains(self) -> None:
         """Reject gains that the explicit control loop cannot hold stable.
 
@@ -325,8 +395,9 @@ class MujocoProber:
         self._mj.mj_resetData(self.model, d)
         d.qpos[:] = q
         self._mj.mj_forward(self.model, d)
+        self._apply_buoyancy()
         self._park_tiles()
-        self._tau = self.arm.gravity_torque(q)
+        self._tau = self._gravity(q)
         self._q_hat = self._read_encoders()
         self._qd_hat = np.zeros(self.arm.n_joints)
 
@@ -584,7 +655,8 @@ class MujocoProber:
         flip_step = 2.0 * self.max_yaw_rate * dt
         ramping = False
         tau_prev = np.clip(self._tau, -tau_max, tau_max)
-        tau_lp = tau_prev - arm.state(self._q_hat)[2]
+        tau_lp = tau_prev - self._gravity(self._q_hat)
+        buoy_arm, buoy_stroke = self._buoy_arm, self._buoy_stroke
         while t_plan < total:
             if ticks >= max_ticks:
                 _log.warning("the yaw did not follow its plan: motion ended after %.2f s", t)
@@ -593,6 +665,11 @@ class MujocoProber:
             ticks += 1
             q_hat, qd_hat = self._q_hat, self._qd_hat
             x, jac, grav = arm.state(q_hat)
+            if buoy_arm is not None:  # the displaced fluid's weight, known to the robot
+                b = buoy_arm.state(q_hat)[2]
+                if prismatic:
+                    b[0] = buoy_stroke
+                grav = grav - b
             xdot = jac @ qd_hat
             s, v = prof.at(t_plan)
             v *= rate

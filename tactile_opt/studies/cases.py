@@ -21,10 +21,18 @@ if TYPE_CHECKING:
     from tactile_opt.geometry import Primitive
     from tactile_opt.studies.plan import Case
 
-__all__ = ["EvaluatedEnvironment", "build_environment", "elliptic_wall_label", "run_case"]
+__all__ = [
+    "EvaluatedEnvironment",
+    "build_environment",
+    "elliptic_wall_label",
+    "judged_environment",
+    "run_case",
+]
 
 #: Spawn key of the irregular walls' stream under a case's seed (``explore`` uses 0 and 1).
 _WALL_STREAM = 2
+#: Spawn key of the arm's encoder-noise stream under a case's seed.
+_ARM_STREAM = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,6 +106,38 @@ def build_environment(case: Case) -> Environment:
     return env
 
 
+def _plain(env: Environment) -> Environment:
+    """The walls of ``env`` as a plain :class:`Environment` (no evaluation truth): what the
+    probe touches (``Environment.eroded`` and friends rebuild plain environments)."""
+    if not isinstance(env, EvaluatedEnvironment):
+        return env
+    return Environment(**{f.name: getattr(env, f.name) for f in dataclasses.fields(Environment)
+                          if f.init})  # fmt: skip
+
+
+def judged_environment(case: Case, env: Environment, tip_radius: float) -> Environment:
+    """What the map of ``case`` is judged against when the probe reports the centre of a ball
+    tip of ``tip_radius`` [m]: ``env`` (from :func:`build_environment`) eroded by the tip
+    radius, and for an elliptic bore the mean-radius circle eroded alike."""
+    if tip_radius == 0.0:
+        return env
+    if isinstance(env, EvaluatedEnvironment):
+        # erode the plain walls, then judge against the eroded mean-radius circle
+        eroded = _plain(env).eroded(tip_radius)
+        circular = build_environment(dataclasses.replace(case, eccentricity=0.0))
+        circular = circular.eroded(tip_radius)
+        truth = {label: circular.surface_spec(label).primitive for label in env.evaluation_truth}
+        return EvaluatedEnvironment.wrap(eroded, truth)
+    return env.eroded(tip_radius)
+
+
+def _arm_prober(case: Case, env: Environment) -> Any:
+    from tactile_opt.sim import MujocoProber
+
+    rng = np.random.default_rng(np.random.SeedSequence(case.seed, spawn_key=(_ARM_STREAM,)))
+    return MujocoProber(_plain(env), rng=rng)
+
+
 def map_sigma(case: Case, env: Environment) -> float:
     """The noise level the map is told [m]: the touch noise combined with the walls' expected
     deviation from ideal primitives.
@@ -159,10 +199,20 @@ def run_case(case: Case) -> dict[str, Any]:
         bore (also at e = 0), ``cylinder_identified``: that wall matched by a cylinder of the
         mean radius within tolerance), ``record`` (touch points, labels and the final map, for
         Figure 8-style maps) and ``timing`` (compute times, which vary from run to run).
+        On the arm (``case.prober == "arm"``) the walls are touched by the MuJoCo arm, the map
+        is judged against :func:`judged_environment`, and ``metrics`` adds ``arm_time`` (its
+        simulated time [s]), ``false_touches``, ``missed_touches`` and
+        ``median_contact_error`` (encoder-only estimate against MuJoCo's tip centre [m]).
     """
     from tactile_opt.exploration import explore
 
     env = build_environment(case)
+    prober = None
+    if case.prober == "arm":
+        prober = _arm_prober(case, env)
+        env = judged_environment(case, env, prober.tip_radius)
+    elif case.prober != "geometric":
+        raise ConfigError(f"Case.prober: unknown prober {case.prober!r}; valid: geometric, arm")
     record = explore(
         env,
         case.strategy,
@@ -173,6 +223,7 @@ def run_case(case: Case) -> dict[str, Any]:
         max_touches=case.max_touches,
         max_path=case.max_path,
         sigma=map_sigma(case, env),
+        prober=prober,
     )
     metrics = record.summary()
     median_compute = metrics.pop("median_compute_s")
@@ -186,6 +237,19 @@ def run_case(case: Case) -> dict[str, Any]:
             "walls": walls,
         }
     )
+    if prober is not None:
+        evs = prober.evaluations
+        errors = [ev.error for ev in evs if ev.detected and np.isfinite(ev.error)]
+        metrics.update(
+            {
+                "arm_time": float(prober.elapsed),
+                "false_touches": sum(1 for ev in evs if ev.detected and ev.first_center is None),
+                "missed_touches": sum(
+                    1 for ev in evs if ev.first_center is not None and not ev.detected
+                ),
+                "median_contact_error": float(np.median(errors)) if errors else None,
+            }
+        )
     if isinstance(env, EvaluatedEnvironment):
         (label,) = env.evaluation_truth
     else:

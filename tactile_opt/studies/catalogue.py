@@ -1,6 +1,8 @@
 """The paper's studies, as configs: ``fig5``, ``irregular``, ``eccentricity``, ``table1``, and
 ours beyond it: ``beyond_fig5``, ``beyond_irregular`` and ``beyond_table1`` (info-gain and GPIS
-beside Best Cone in those three settings; ``beyond`` names the three together).
+beside Best Cone in those three settings; ``beyond`` names the three together), and reduced
+versions of the robustness sweeps on the MuJoCo arm, ``irregular_arm`` and ``eccentricity_arm``
+(``arm`` names the two; not part of ``all``/``reproduce``, which stay geometric and fast).
 
 Each is reproduced by ``tactile-opt study NAME`` (or ``python studies/NAME.py``); ``all`` runs
 the four in order. Trial counts follow the paper where it gives one (Figure 5: 20); the
@@ -15,7 +17,7 @@ from pathlib import Path
 from tactile_opt.errors import UnknownNameError
 from tactile_opt.studies.config import StudyConfig, load_config
 
-__all__ = ["EXTENSION_STUDIES", "PAPER_STUDIES", "STUDIES", "get_study"]
+__all__ = ["ARM_STUDIES", "EXTENSION_STUDIES", "PAPER_STUDIES", "STUDIES", "get_study"]
 
 #: The paper's studies by name.
 STUDIES: dict[str, StudyConfig] = {
@@ -89,6 +91,33 @@ STUDIES: dict[str, StudyConfig] = {
         trials=10,
         seed=11,
     ),
+    "irregular_arm": StudyConfig(
+        name="irregular_arm",
+        description="The irregular-walls sweep on the MuJoCo arm (reduced): Best Cone in the "
+        "junction, irregularity 0.1/1/2 % of the radius, touches of the ball tip's centre "
+        "from the encoders, judged against the walls eroded by the tip radius; the map "
+        "assumes 1 mm noise as in the geometric sweep.",
+        environments=("junction",),
+        strategies=("best-cone",),
+        irregularities=(0.001, 0.01, 0.02),
+        trials=3,
+        seed=6,
+        max_touches=150,
+        prober="arm",
+    ),
+    "eccentricity_arm": StudyConfig(
+        name="eccentricity_arm",
+        description="The eccentricity sweep on the MuJoCo arm (reduced): Best Cone in the "
+        "generic shape with an elliptic body, e = 0 and 0.5, judged against the mean-radius "
+        "cylinder eroded by the tip radius.",
+        environments=("generic",),
+        strategies=("best-cone",),
+        eccentricities=(0.0, 0.5),
+        trials=3,
+        seed=7,
+        max_touches=150,
+        prober="arm",
+    ),
 }
 
 #: The studies of the paper itself, in the order ``study all`` / ``reproduce`` runs them.
@@ -97,6 +126,10 @@ PAPER_STUDIES = ("fig5", "irregular", "eccentricity", "table1")
 #: Ours, beyond the paper: info-gain and GPIS in Figure 5's, the irregular and Table I's
 #: settings (``study beyond`` runs the three; ``reproduce --with-extensions`` adds them).
 EXTENSION_STUDIES = ("beyond_fig5", "beyond_irregular", "beyond_table1")
+
+#: The robustness sweeps on the MuJoCo arm, reduced (``study arm`` runs the two; minutes, not
+#: seconds, per case).
+ARM_STUDIES = ("irregular_arm", "eccentricity_arm")
 
 
 def get_study(name_or_path: str | Path) -> StudyConfig:

@@ -27,6 +27,8 @@ from tactile_opt.errors import ConfigError
 __all__ = ["StudyConfig", "load_config"]
 
 _STOP_RULES = ("oracle", "confidence")
+#: Probes a case can run on: the geometric probe (exact contacts plus noise) or the MuJoCo arm.
+PROBERS = ("geometric", "arm")
 
 
 def _names(value: Any, field: str) -> tuple[str, ...]:
@@ -115,6 +117,10 @@ class StudyConfig:
         The wall made elliptic when an eccentricity is > 0 (``"auto"``: ``main_bore`` if the
         environment has one, else its first wall, e.g. the generic shape's ``body``). A run on an
         elliptic wall is judged against the circular cylinder of the ellipse's mean radius.
+    prober : {"geometric", "arm"}
+        What touches the walls: the geometric probe (default; fast) or the MuJoCo arm
+        (:class:`~tactile_opt.sim.MujocoProber`: encoder-only touches of the ball tip's centre,
+        judged against the walls eroded by the tip radius; much slower).
     description : str
         What the study reproduces.
     """
@@ -133,6 +139,7 @@ class StudyConfig:
     max_path: float = 60.0
     correlation_length: float = 0.05
     elliptic_wall: str = "auto"
+    prober: str = "geometric"
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -185,6 +192,10 @@ class StudyConfig:
             raise ConfigError(
                 f"StudyConfig.elliptic_wall must be a wall label or 'auto', "
                 f"got {self.elliptic_wall!r}"
+            )
+        if self.prober not in PROBERS:
+            raise ConfigError(
+                f"StudyConfig.prober: unknown prober {self.prober!r}; valid: {', '.join(PROBERS)}"
             )
         if not isinstance(self.description, str):
             raise ConfigError("StudyConfig.description must be a string")

@@ -5,7 +5,9 @@ Writes, for each paper study present in the store: ``fig5_path_length.png`` and
 and ``irregular_touches.png``, ``eccentricity.png`` (rates with 95 % Wilson bands),
 ``table1.md``, and ``results.md`` with every table; for our ``beyond_*`` studies
 ``beyond_fig5_path_length.png``, ``beyond_fig5_touches.png``,
-``beyond_irregular_convergence.png``, ``beyond_irregular_touches.png`` and ``beyond_table1.md``.
+``beyond_irregular_convergence.png``, ``beyond_irregular_touches.png`` and ``beyond_table1.md``;
+for the sweeps on the MuJoCo arm ``irregular_arm_convergence.png``, ``irregular_arm_touches.png``
+and ``eccentricity_arm.png``.
 """
 
 from __future__ import annotations
@@ -50,38 +52,40 @@ def _fig5(store: ResultStore, out: Path, study: str = "fig5") -> list[Path]:
     return written
 
 
-def _irregular(store: ResultStore, out: Path) -> list[Path]:
+def _irregular(store: ResultStore, out: Path, study: str = "irregular") -> list[Path]:
     from tactile_opt.plotting import plot_mean_band, plot_rate_band
 
-    groups = report.irregular_summary(store)
+    groups = report.irregular_summary(store, study)
+    title = "Best Cone on irregular walls" + (" (MuJoCo arm)" if study.endswith("_arm") else "")
     x = [100 * g["irregularity"] for g in groups]
     paper_touches = {100 * k: v for k, v in report.PAPER["irregular_touches"].items()}
     return [
         plot_rate_band(
             x, [g["rate"] for g in groups], [g["rate_lo"] for g in groups],
-            [g["rate_hi"] for g in groups], out / "irregular_convergence.png",
+            [g["rate_hi"] for g in groups], out / f"{study}_convergence.png",
             xlabel="wall irregularity σ [% of radius]", ylabel="convergence rate",
-            title="Best Cone on irregular walls",
+            title=title,
         ),
         plot_mean_band(
             x, [g["touches_mean_ok"] for g in groups], [g["touches_sd_ok"] for g in groups],
-            out / "irregular_touches.png", xlabel="wall irregularity σ [% of radius]",
-            ylabel="touches to identify (converged runs)", title="Best Cone on irregular walls",
+            out / f"{study}_touches.png", xlabel="wall irregularity σ [% of radius]",
+            ylabel="touches to identify (converged runs)", title=title,
             reference=paper_touches,
         ),
     ]  # fmt: skip
 
 
-def _eccentricity(store: ResultStore, out: Path) -> list[Path]:
+def _eccentricity(store: ResultStore, out: Path, study: str = "eccentricity") -> list[Path]:
     from tactile_opt.plotting import plot_rate_band
 
-    groups = report.eccentricity_summary(store)
+    groups = report.eccentricity_summary(store, study)
+    arm = " (MuJoCo arm)" if study.endswith("_arm") else ""
     return [
         plot_rate_band(
             [g["eccentricity"] for g in groups], [g["rate"] for g in groups],
             [g["rate_lo"] for g in groups], [g["rate_hi"] for g in groups],
-            out / "eccentricity.png", xlabel="eccentricity of the body",
-            ylabel="fraction identified as a cylinder", title="Elliptic bore (generic shape)",
+            out / f"{study}.png", xlabel="eccentricity of the body",
+            ylabel="fraction identified as a cylinder", title=f"Elliptic bore (generic shape){arm}",
             reference=report.PAPER["eccentricity_rate"],
         )
     ]  # fmt: skip
@@ -131,6 +135,8 @@ _MAKERS = {
     "beyond_fig5": lambda db, out: _fig5(db, out, "beyond_fig5"),
     "beyond_irregular": _beyond_irregular,
     "beyond_table1": lambda db, out: _table1(db, out, "beyond_table1"),
+    "irregular_arm": lambda db, out: _irregular(db, out, "irregular_arm"),
+    "eccentricity_arm": lambda db, out: _eccentricity(db, out, "eccentricity_arm"),
 }
 
 

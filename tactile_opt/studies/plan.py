@@ -43,7 +43,7 @@ class Case:
         Repetition index (from 0).
     seed : int
         The case's own seed (seeds the run; the irregular walls use a stream spawned from it).
-    tolerance, stop, max_touches, max_path, correlation_length, elliptic_wall
+    tolerance, stop, max_touches, max_path, correlation_length, elliptic_wall, prober
         Run settings copied from the :class:`StudyConfig`.
     """
 
@@ -61,6 +61,7 @@ class Case:
     max_path: float = 60.0
     correlation_length: float = 0.05
     elliptic_wall: str = "auto"
+    prober: str = "geometric"
 
     @property
     def id(self) -> str:
@@ -71,8 +72,13 @@ class Case:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form (the case's full config)."""
-        return dataclasses.asdict(self)
+        """JSON-ready form (the case's full config). ``prober`` is left out when it is the
+        default ``"geometric"``, so the stored configs of geometric sweeps, which predate the
+        field, still match on resume."""
+        out = dataclasses.asdict(self)
+        if out["prober"] == "geometric":
+            del out["prober"]
+        return out
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Case:
@@ -127,6 +133,7 @@ def plan(config: StudyConfig, *, check: bool = True) -> tuple[Case, ...]:
             max_path=config.max_path,
             correlation_length=config.correlation_length,
             elliptic_wall=config.elliptic_wall,
+            prober=config.prober,
         )
         for (env, strategy, noise, irr, ecc), stream in zip(combos, streams, strict=True)
         for trial, ss in enumerate(stream.spawn(config.trials))

@@ -217,11 +217,16 @@ SECTIONS = {
                          irregular_summary, _irregular_md),
     "beyond_table1": ("Beyond the paper: Table I's junction with info-gain and GPIS",
                       table1_summary, _table1_md),
+    "irregular_arm": ("On the MuJoCo arm: irregular walls (Best Cone, junction)",
+                      irregular_summary, _irregular_md),
+    "eccentricity_arm": ("On the MuJoCo arm: elliptic bore (Best Cone, generic shape)",
+                         eccentricity_summary, _eccentricity_md),
 }  # fmt: skip
 
 
 def study_markdown(store: ResultStore, study: str) -> str:
-    """The Markdown table of one of the paper's studies (or of our ``beyond_*`` ones)."""
+    """The Markdown table of one of the paper's studies (or of our ``beyond_*`` and ``*_arm``
+    ones)."""
     if study not in SECTIONS:
         raise InvalidInputError(f"no table for study {study!r}; valid: {', '.join(SECTIONS)}")
     title, summary, table = SECTIONS[study]
@@ -229,7 +234,8 @@ def study_markdown(store: ResultStore, study: str) -> str:
 
 
 def report_markdown(store: ResultStore) -> str:
-    """Markdown tables of every paper (and ``beyond_*``) study present in the store."""
+    """Markdown tables of every paper (and ``beyond_*``, ``*_arm``) study present in the
+    store."""
     present = set(store.studies())
     parts = [study_markdown(store, s) for s in SECTIONS if s in present]
     return "\n".join(parts) if parts else "No study results in the store.\n"

@@ -30,3 +30,25 @@ def test_explore_on_the_arm_is_judged_against_the_tip_centre_walls(
         # within 2 % of the tip-centre radius, and hence not of the real wall (the tip is 5 %+)
         assert abs(p["dimensions"]["radius"] - (real - tip)) <= 0.02 * (real - tip)
         assert abs(p["dimensions"]["radius"] - real) > 0.02 * real
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--prober", "arm", "--medium", "honey"], "unknown medium 'honey'; valid: air, sucrose"),
+        (["--medium", "water"], "--medium water needs --prober arm"),
+    ],
+)
+def test_explore_rejects_a_bad_medium(capsys: pytest.CaptureFixture, extra, message) -> None:
+    argv = ["explore", "--env", "lab_tank", "--max-touches", "3", *extra]
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_explore_on_the_arm_in_water(capsys: pytest.CaptureFixture) -> None:
+    argv = ["explore", "--env", "lab_tank", "--strategy", "best-cone", "--prober", "arm",
+            "--medium", "water", "--seed", "0", "--max-touches", "6", "--json"]  # fmt: skip
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["medium"] == "water"
+    assert out["touches"] == 6 and out["simulated_time"] > 0.0

@@ -9,7 +9,8 @@ from studies_helpers import tiny_config
 
 from tactile_opt.errors import ConfigError, UnknownNameError
 from tactile_opt.studies import STUDIES, StudyConfig, get_study, load_config
-from tactile_opt.studies.catalogue import EXTENSION_STUDIES, PAPER_STUDIES
+from tactile_opt.studies.catalogue import ARM_STUDIES, EXTENSION_STUDIES, PAPER_STUDIES
+from tactile_opt.studies.plan import Case, plan
 
 BAD = [
     ({"name": ""}, r"StudyConfig\.name"),
@@ -35,6 +36,7 @@ BAD = [
     ({"max_path": -1.0}, r"StudyConfig\.max_path"),
     ({"correlation_length": 0}, r"StudyConfig\.correlation_length"),
     ({"elliptic_wall": ""}, r"StudyConfig\.elliptic_wall"),
+    ({"prober": "robot"}, r"StudyConfig\.prober: unknown prober 'robot'; valid: geometric, arm"),
 ]
 
 
@@ -54,7 +56,7 @@ def test_valid_config_normalises_lists_and_counts_cases() -> None:
 
 
 def test_paper_studies_are_valid_and_sized() -> None:
-    assert set(STUDIES) == {*PAPER_STUDIES, *EXTENSION_STUDIES}
+    assert set(STUDIES) == {*PAPER_STUDIES, *EXTENSION_STUDIES, *ARM_STUDIES}
     assert STUDIES["fig5"].n_cases == 2 * 4 * 20  # the paper: 20 trials per strategy
     for name in EXTENSION_STUDIES:  # each beside Best Cone, in one study run
         assert STUDIES[name].strategies == ("best-cone", "info-gain", "gpis")
@@ -108,3 +110,33 @@ def test_bad_toml_names_file_and_field(tmp_path: Path, text: str, message: str) 
 def test_missing_toml_file(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="cannot read study config"):
         load_config(tmp_path / "absent.toml")
+
+
+def test_arm_studies_are_reduced_and_not_reproduced() -> None:
+    assert ARM_STUDIES == ("irregular_arm", "eccentricity_arm")
+    assert not set(ARM_STUDIES) & set(PAPER_STUDIES)
+    for name in ARM_STUDIES:
+        c = STUDIES[name]
+        assert c.prober == "arm" and c.strategies == ("best-cone",)
+        assert 3 <= c.trials <= 4 and c.n_cases <= 12
+        assert all(case.prober == "arm" for case in plan(c, check=False))
+    assert STUDIES["irregular_arm"].irregularities == (0.001, 0.01, 0.02)
+    assert STUDIES["eccentricity_arm"].eccentricities == (0.0, 0.5)
+    assert all(STUDIES[n].prober == "geometric" for n in (*PAPER_STUDIES, *EXTENSION_STUDIES))
+
+
+def test_prober_round_trips_through_toml_and_the_stored_case(tmp_path: Path) -> None:
+    p = _write(
+        tmp_path,
+        'name = "mine"\nenvironments = ["generic"]\nstrategies = ["best-cone"]\n'
+        'prober = "arm"\ntrials = 1\n',
+    )
+    c = load_config(p)
+    assert c.prober == "arm"
+    assert StudyConfig.from_mapping(c.to_dict()) == c
+    (case,) = plan(c, check=False)
+    assert case.to_dict()["prober"] == "arm" and Case.from_dict(case.to_dict()) == case
+    # a geometric case stores exactly the fields it stored before the prober existed, so
+    # stores of earlier sweeps still resume
+    (geo,) = plan(c.replace(prober="geometric"), check=False)
+    assert "prober" not in geo.to_dict() and Case.from_dict(geo.to_dict()) == geo
