@@ -1,4 +1,4 @@
-"""A picture of the MuJoCo arm touching the lateral bore of the junction: ``paper/arm_junction.png``.
+"""A picture of the MuJoCo arm touching the lateral bore of the junction (paper/arm_junction.png).
 
 The arm starts in the main bore at ``z = -1.2 m`` and moves towards the side pocket of the
 lateral bore until the encoder-only detector declares the touch; the scene at that moment is
@@ -55,7 +55,7 @@ def main() -> None:
     _log.info("touch on %s at %s (true %s)", touch.label, touch.point, touch.true_point)
     q_touch = pr.arm.inverse(touch.true_point, s=float(pr.data.qpos[0]), q_ref=pr.data.qpos)
     pr.data.qpos[:] = q_touch
-    sh, el, _ = pr.arm.points(q_touch)
+    sh = pr.arm.points(q_touch)[0]
     view = ArmView(tuple(0.5 * (sh + touch.true_point) + np.array([0.03, 0.0, 0.0])),
                    distance=0.95, azimuth=70.0, elevation=-18.0)  # fmt: skip
     out = args.out

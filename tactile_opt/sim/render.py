@@ -73,7 +73,8 @@ class ArmView:
     elevation: float = -15.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "lookat", tuple(float(v) for v in as_vector3(self.lookat, "lookat")))
+        look = tuple(float(v) for v in as_vector3(self.lookat, "lookat"))
+        object.__setattr__(self, "lookat", look)
         object.__setattr__(self, "distance", as_positive(self.distance, "distance"))
 
     @property
