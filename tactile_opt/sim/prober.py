@@ -517,7 +517,7 @@ class MujocoProber:
         return int(order.size)
 
     # -- planning ------------------------------------------------------------------------------
-    def _plan(self, path: LinePath | ArcPath) -> _Plan:
+    def _plan(self, path: LinePath | ArcPath, *, in_workspace: bool = True) -> _Plan:
         """Joint-space plan of ``path``: the longest prefix reachable within the workspace and
         the joint limits without an elbow flip, and the yaw along it.
 
@@ -531,13 +531,14 @@ class MujocoProber:
         whole = True
         coarse = np.linspace(0.0, path.length, n + 1)
         for a, b in itertools.pairwise(coarse):
-            q_b = self._plan_point(path, float(b), q, flips=False)
+            q_b = self._plan_point(path, float(b), q, flips=False, in_workspace=in_workspace)
             if q_b is not None and abs(q_b[yaw_i] - q[yaw_i]) > _FAST_YAW:
                 fine = np.linspace(a, b, 11)[1:]
             else:
                 fine = (b,)
             for s in fine:
-                q_new = q_b if len(fine) == 1 else self._plan_point(path, float(s), q)
+                q_new = (q_b if len(fine) == 1
+                         else self._plan_point(path, float(s), q, in_workspace=in_workspace))  # fmt: skip
                 if q_new is None:
                     whole = False
                     break
@@ -550,10 +551,16 @@ class MujocoProber:
                      whole)  # fmt: skip
 
     def _plan_point(
-        self, path: LinePath | ArcPath, s: float, q: FloatArray, *, flips: bool = True
+        self,
+        path: LinePath | ArcPath,
+        s: float,
+        q: FloatArray,
+        *,
+        flips: bool = True,
+        in_workspace: bool = True,
     ) -> FloatArray | None:
         x = path.point(s)
-        if not self.workspace.contains(x[None, :])[0]:
+        if in_workspace and not self.workspace.contains(x[None, :])[0]:
             return None
         try:
             q_new = self._ik(x, q)
@@ -855,10 +862,35 @@ class MujocoProber:
             _, trace_back, _, _ = self._run(back, self._plan(back), detect=False)
             trace += trace_back[1:]
             status = "contact"
+        self._recover(trace)
         pts = np.vstack(trace)
         length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
         self._park_tiles()
         return ProbeResult(status, touch, pts, length, self.position)
+
+    def _recover(self, trace: list[FloatArray]) -> None:
+        """Bring the tip back inside the reach if a motion left it just beyond (the tracking
+        error of a nearly stretched arm can exceed the end margin): a short detection-free
+        move towards the stroke axis, appended to ``trace``. Without it every later path
+        would start outside the workspace and have zero length (measured: runs "stuck")."""
+        p = self.position
+        ws = self.workspace
+        if ws.contains(p[None, :])[0]:
+            return
+        a = ws.stroke_axis
+        t = min(max(float((p - ws.shoulder) @ a), 0.0), ws.stroke) if ws.stroke > 0 else 0.0
+        v = p - (ws.shoulder + t * a)
+        r = float(np.linalg.norm(v))
+        if r <= ws.outer_radius or r < 1e-9:
+            _log.warning("tip at %s is outside the workspace, not beyond its reach", p.tolist())
+            return
+        path = LinePath(p, -v / r, r - ws.outer_radius + _END_MARGIN)
+        plan = self._plan(path, in_workspace=False)
+        if not plan.whole:
+            _log.warning("cannot bring the tip at %s back inside the reach", p.tolist())
+            return
+        _, trace_back, _, _ = self._run(path, plan, detect=False)
+        trace += trace_back[1:]
 
     def _focus(self, path: LinePath | ArcPath) -> FloatArray:
         """Where the wall is expected along the path (for tile priority when the pool is
