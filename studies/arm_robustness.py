@@ -30,7 +30,7 @@ OUT = ROOT / "paper" / "arm_robustness.md"
 MARK = "<!-- end of generated tables -->"
 
 
-def _arm_figures(store, study: str) -> str:  # noqa: ANN001 (ResultStore)
+def _arm_figures(store, study: str) -> str:
     from tactile_opt.studies.report import markdown_table
 
     rows = []
@@ -55,7 +55,7 @@ def _arm_figures(store, study: str) -> str:  # noqa: ANN001 (ResultStore)
     return markdown_table(head, rows)
 
 
-def _within(store, study: str, cap: int) -> str:  # noqa: ANN001
+def _within(store, study: str, cap: int) -> str:
     from tactile_opt.studies.report import markdown_table, wilson_interval
 
     groups: dict[float, list] = {}

@@ -537,8 +537,10 @@ class MujocoProber:
             else:
                 fine = (b,)
             for s in fine:
-                q_new = (q_b if len(fine) == 1
-                         else self._plan_point(path, float(s), q, in_workspace=in_workspace))  # fmt: skip
+                if len(fine) == 1:
+                    q_new = q_b
+                else:
+                    q_new = self._plan_point(path, float(s), q, in_workspace=in_workspace)
                 if q_new is None:
                     whole = False
                     break
@@ -840,7 +842,11 @@ class MujocoProber:
     def _motion(self, path: LinePath | ArcPath, plan: _Plan, status: ProbeStatus) -> ProbeResult:
         if path.length <= 0.0:
             p = self.position
-            return ProbeResult(status, None, np.vstack([p, p]), 0.0, p)
+            trace = [p, p]
+            self._recover(trace)  # a tip left outside the workspace: nothing else can move
+            pts = np.vstack(trace)
+            length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+            return ProbeResult(status, None, pts, length, self.position)
         focus = self._focus(path)
         self._place_tiles(path.polyline(0.004), focus)
         self._lost_plan = False
@@ -869,10 +875,11 @@ class MujocoProber:
         return ProbeResult(status, touch, pts, length, self.position)
 
     def _recover(self, trace: list[FloatArray]) -> None:
-        """Bring the tip back inside the reach if a motion left it just beyond (the tracking
-        error of a nearly stretched arm can exceed the end margin): a short detection-free
-        move towards the stroke axis, appended to ``trace``. Without it every later path
-        would start outside the workspace and have zero length (measured: runs "stuck")."""
+        """Bring the tip back inside the workspace if a motion left it just outside (the
+        tracking error of a nearly stretched or folded arm can exceed the end margin): a short
+        detection-free move towards (beyond the reach) or away from (too near the shoulder)
+        the stroke segment, appended to ``trace``. Without it every later path would start
+        outside the workspace and have zero length (measured: runs ended "stuck")."""
         p = self.position
         ws = self.workspace
         if ws.contains(p[None, :])[0]:
@@ -881,10 +888,15 @@ class MujocoProber:
         t = min(max(float((p - ws.shoulder) @ a), 0.0), ws.stroke) if ws.stroke > 0 else 0.0
         v = p - (ws.shoulder + t * a)
         r = float(np.linalg.norm(v))
-        if r <= ws.outer_radius or r < 1e-9:
-            _log.warning("tip at %s is outside the workspace, not beyond its reach", p.tolist())
+        if r < 1e-9:
+            _log.warning("tip at %s is on the stroke axis: cannot recover", p.tolist())
             return
-        path = LinePath(p, -v / r, r - ws.outer_radius + _END_MARGIN)
+        if r > ws.outer_radius:  # beyond the reach: towards the segment
+            path = LinePath(p, -v / r, r - ws.outer_radius + _END_MARGIN)
+        else:  # nearer both shoulder ends than the inner radius: away from the segment
+            far = max(float(np.linalg.norm(p - ws.shoulder)),
+                      float(np.linalg.norm(p - ws.shoulder_end)))  # fmt: skip
+            path = LinePath(p, v / r, max(ws.inner_radius - far, 0.0) + _END_MARGIN)
         plan = self._plan(path, in_workspace=False)
         if not plan.whole:
             _log.warning("cannot bring the tip at %s back inside the reach", p.tolist())
@@ -917,7 +929,8 @@ class MujocoProber:
         joint limits) or ``max_travel`` [m]."""
         dvec = np.asarray(as_unit_vector3(direction, "direction"))
         p0 = self.position
-        t_ws = float(self.workspace.exit_distance(p0[None, :], dvec[None, :])[0])
+        inside = bool(self.workspace.contains(p0[None, :])[0])  # else: recover first
+        t_ws = float(self.workspace.exit_distance(p0[None, :], dvec[None, :])[0]) if inside else 0.0
         limit, status = max(t_ws - _END_MARGIN, 0.0), "workspace"
         if max_travel is not None:
             max_travel = as_positive(max_travel, "max_travel")
