@@ -682,6 +682,8 @@ class MapState:
                 break
             if not full and pool.size < CONSENSUS_GROWTH * self._consensus_at:
                 break
+            if not full and not self._established():
+                break
             key = ("consensus", tuple(pool.tolist()))
             if key in self._tried:
                 break
@@ -725,6 +727,18 @@ class MapState:
             created = True
             self._consensus_at = 0
         return created
+
+    def _established(self) -> bool:
+        """Whether some primitive holds at least ``SMALL_REGION·seed_size`` points.
+
+        The incremental map searches for consensus seeds only then: the search is for a sparse
+        wall beside a wall already mapped. While no wall is established every touch is
+        unexplained, and among 20 touches spread over three walls that meet (a bore, its cap,
+        its top plate) a 5-parameter cylinder explains 8 touches of all three by chance; such a
+        seed takes the body touches that follow and the map fragments.
+        """
+        least = SMALL_REGION * self.seed_size
+        return any(len(r.indices) >= least for r in self._regions.values())
 
     def _merge_all(self) -> bool:
         """Try the union fit of every pair of the same kind (and of the pairs

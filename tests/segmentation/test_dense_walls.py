@@ -1,0 +1,89 @@
+"""Dense touch sets on every wall segment into exactly the walls: one primitive per wall.
+
+The regression these guard against: sample-consensus seeds searched while no wall was mapped
+yet took 8 touches of three walls (body, cap, top plate) as one chance cylinder, and a dense,
+easy touch set fragmented into ten primitives.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from tactile_opt.environments import Environment, generic, junction
+from tactile_opt.segmentation import MapState, segment
+from tactile_opt.segmentation.evaluation import grey_zone_correct, random_touch_set
+from tactile_opt.segmentation.fit_and_grow import snapshot
+
+SIGMA = 0.001
+GENERIC, JUNCTION = generic(), junction()
+
+
+def dense_touches(
+    env: Environment, seed: int, lo: int = 20, hi: int = 40
+) -> tuple[np.ndarray, np.ndarray]:
+    """``lo``–``hi`` ray-cast touches on every wall of ``env``, in random order."""
+    rng = np.random.default_rng(seed)
+    ts = random_touch_set(env, 400, SIGMA, rng)
+    pick = []
+    for lab in env.ground_truth:
+        idx = np.flatnonzero(ts.labels == lab)
+        k = int(rng.integers(lo, hi + 1))
+        assert idx.size >= k, f"only {idx.size} touches on {lab}"
+        pick.append(rng.choice(idx, size=k, replace=False))
+    order = rng.permutation(np.concatenate(pick))
+    return ts.points[order], ts.labels[order]
+
+
+def one_per_wall(env: Environment, primitives: tuple, labels: np.ndarray) -> bool:
+    kinds = {lab: p.kind for lab, p in env.ground_truth.items()}
+    return len(primitives) == len(kinds) and grey_zone_correct(primitives, labels, kinds, 1)
+
+
+def describe(primitives: tuple) -> list[tuple[str, int]]:
+    return [(p.kind, p.n_points) for p in primitives]
+
+
+@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(env=st.sampled_from([GENERIC, JUNCTION]), seed=st.integers(0, 2**32 - 1))
+def test_dense_touches_give_one_primitive_per_wall(env: Environment, seed: int) -> None:
+    pts, labels = dense_touches(env, seed)
+    batch = segment(pts, SIGMA).primitives
+    assert one_per_wall(env, batch, labels), describe(batch)
+    m = MapState(SIGMA)
+    for p in pts:  # one touch at a time, as the exploration loop adds them
+        m.add(p)
+    inc = snapshot(m).primitives
+    assert one_per_wall(env, inc, labels), describe(inc)
+
+
+def _generic_walls(rng: np.random.Generator) -> np.ndarray:
+    """The regression set: 60 body, ~32 cap, 30 top touches of the generic shape, shuffled."""
+    phi, z = rng.uniform(0, 2 * np.pi, 60), rng.uniform(0.01, 0.34, 60)
+    body = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
+    u = rng.normal(size=(40, 3))
+    u[:, 2] = -np.abs(u[:, 2])
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    u = u[u[:, 2] < -0.2]
+    r, a = 0.1 * np.sqrt(rng.uniform(0, 1, 30)), rng.uniform(0, 2 * np.pi, 30)
+    top = np.column_stack([r * np.cos(a), r * np.sin(a), np.full(30, 0.35)])
+    pts = [body, 0.115 * u, top]
+    order = rng.permutation(sum(len(p) for p in pts))
+    return np.vstack(pts)[order] + rng.normal(0, SIGMA, (len(order), 3))
+
+
+def test_dense_generic_set_does_not_fragment() -> None:
+    """Seed 0 of the regression: ten primitives (chance cylinders of 8–18 touches) before."""
+    rng = np.random.default_rng(0)
+    pts = _generic_walls(rng)
+    n_cap = len(pts) - 90
+    m = MapState(sigma=SIGMA)
+    m.extend(pts)
+    found = Counter(p.kind for p in m.primitives)
+    assert found == Counter(["cylinder", "sphere", "plane"]), describe(m.primitives)
+    sizes = {p.kind: p.n_points for p in m.primitives}
+    # all but a few touches near the seams (body–cap, body–top) on their own wall
+    assert sizes["cylinder"] >= 55 and sizes["plane"] >= 27 and sizes["sphere"] >= n_cap - 5
