@@ -106,6 +106,10 @@ CONSENSUS_GROWTH = 1.25
 CONSENSUS_SHORT = 2
 #: ... and it may take at most this many points from other primitives.
 CONSENSUS_OTHERS = 1
+#: While no primitive holds ``SMALL_REGION·seed_size`` points, an incremental consensus seed
+#: must explain at least this fraction of the unexplained points (see
+#: ``MapState._established``).
+CONSENSUS_MAJORITY = 0.5
 #: Largest axis angle [rad] of two cylinder regions treated as the same cylinder.
 DUPLICATE_ANGLE = np.deg2rad(10.0)
 #: Cylinder regions with fewer than this many seed sizes of points are re-chosen with the
@@ -682,8 +686,9 @@ class MapState:
                 break
             if not full and pool.size < CONSENSUS_GROWTH * self._consensus_at:
                 break
+            least = self.seed_size
             if not full and not self._established():
-                break
+                least = max(least, int(np.ceil(CONSENSUS_MAJORITY * pool.size)))
             key = ("consensus", tuple(pool.tolist()))
             if key in self._tried:
                 break
@@ -691,7 +696,7 @@ class MapState:
             self._consensus_at = pool.size
             cand = self._assign[: self._n] < 0
             cons = sample_consensus(self._pts[: self._n], kinds, self.sigma, self._rng,
-                                    gate=self.gate, min_inliers=self.seed_size,
+                                    gate=self.gate, min_inliers=least,
                                     candidates=cand, min_candidates=need,
                                     max_others=CONSENSUS_OTHERS)
             if cons is None:
@@ -731,11 +736,12 @@ class MapState:
     def _established(self) -> bool:
         """Whether some primitive holds at least ``SMALL_REGION·seed_size`` points.
 
-        The incremental map searches for consensus seeds only then: the search is for a sparse
-        wall beside a wall already mapped. While no wall is established every touch is
-        unexplained, and among 20 touches spread over three walls that meet (a bore, its cap,
-        its top plate) a 5-parameter cylinder explains 8 touches of all three by chance; such a
-        seed takes the body touches that follow and the map fragments.
+        Until then the incremental map accepts a consensus seed only when it explains at least
+        ``CONSENSUS_MAJORITY`` of the unexplained touches (the largest wall of a sparse set).
+        While no wall is established every touch is unexplained, and among 20 touches spread
+        over three walls that meet (a bore, its cap, its top plate) a 5-parameter cylinder
+        explains 8 touches of all three by chance; such a seed takes the body touches that
+        follow and the map fragments.
         """
         least = SMALL_REGION * self.seed_size
         return any(len(r.indices) >= least for r in self._regions.values())

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections import Counter
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -47,10 +48,9 @@ def describe(primitives: tuple) -> list[tuple[str, int]]:
     return [(p.kind, p.n_points) for p in primitives]
 
 
-@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(env=st.sampled_from([GENERIC, JUNCTION]), seed=st.integers(0, 2**32 - 1))
-def test_dense_touches_give_one_primitive_per_wall(env: Environment, seed: int) -> None:
-    pts, labels = dense_touches(env, seed)
+def check_one_per_wall(env: Environment, pts: np.ndarray, labels: np.ndarray) -> None:
+    """Batch ``segment`` and ``MapState.add`` one touch at a time both find one primitive of
+    the right kind per wall."""
     batch = segment(pts, SIGMA).primitives
     assert one_per_wall(env, batch, labels), describe(batch)
     m = MapState(SIGMA)
@@ -58,6 +58,23 @@ def test_dense_touches_give_one_primitive_per_wall(env: Environment, seed: int) 
         m.add(p)
     inc = snapshot(m).primitives
     assert one_per_wall(env, inc, labels), describe(inc)
+
+
+SEEDS = st.integers(0, 2**32 - 1)
+ENVS = st.sampled_from([GENERIC, JUNCTION])
+
+
+@settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(env=ENVS, seed=SEEDS)
+def test_dense_touches_give_one_primitive_per_wall(env: Environment, seed: int) -> None:
+    check_one_per_wall(env, *dense_touches(env, seed))
+
+
+@pytest.mark.slow
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(env=ENVS, seed=SEEDS)
+def test_dense_touches_give_one_primitive_per_wall_many(env: Environment, seed: int) -> None:
+    check_one_per_wall(env, *dense_touches(env, seed))
 
 
 def _generic_walls(rng: np.random.Generator) -> np.ndarray:
@@ -87,3 +104,21 @@ def test_dense_generic_set_does_not_fragment() -> None:
     sizes = {p.kind: p.n_points for p in m.primitives}
     # all but a few touches near the seams (body–cap, body–top) on their own wall
     assert sizes["cylinder"] >= 55 and sizes["plane"] >= 27 and sizes["sphere"] >= n_cap - 5
+
+
+def generic_labels(pts: np.ndarray) -> np.ndarray:
+    """The wall of each touch of :func:`_generic_walls` (nearest of body, cap, top)."""
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    d = np.column_stack([
+        np.where((pts[:, 2] > 0) & (pts[:, 2] < 0.35), np.abs(r - 0.115), np.inf),
+        np.where(pts[:, 2] <= 0, np.abs(np.linalg.norm(pts, axis=1) - 0.115), np.inf),
+        np.where(r <= 0.1 + 5 * SIGMA, np.abs(pts[:, 2] - 0.35), np.inf),
+    ])
+    return np.array(["body", "cap", "top"])[np.argmin(d, axis=1)]
+
+
+@settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=SEEDS)
+def test_dense_generic_sets_give_one_primitive_per_wall(seed: int) -> None:
+    pts = _generic_walls(np.random.default_rng(seed))
+    check_one_per_wall(GENERIC, pts, generic_labels(pts))
