@@ -110,6 +110,9 @@ CONSENSUS_OTHERS = 1
 #: must explain at least this fraction of the unexplained points (see
 #: ``MapState._established``).
 CONSENSUS_MAJORITY = 0.5
+#: Cylinder regions with fewer points must own ``seed_size − CONSENSUS_SHORT`` points that no
+#: other primitive explains (see ``MapState._drop_unsupported``).
+SMALL_CYLINDER = 12
 #: Largest axis angle [rad] of two cylinder regions treated as the same cylinder.
 DUPLICATE_ANGLE = np.deg2rad(10.0)
 #: Cylinder regions with fewer than this many seed sizes of points are re-chosen with the
@@ -276,6 +279,7 @@ class MapState:
         self._joint: dict[tuple, ConstrainedFitResult | None] = {}
         self._rejected: set[tuple[int, ...]] = set()  # seed groups that failed
         self._tried: set[tuple] = set()  # merges and simplifications that failed
+        self._dropped: set[tuple[int, ...]] = set()  # point sets of dropped small cylinders
         self._rng = np.random.default_rng(seed)
         self._consensus_at = 0  # unexplained points at the last failed consensus search
 
@@ -478,6 +482,9 @@ class MapState:
             self._rejected.add(key)
             return None
         result, kept = seeded
+        if tuple(sorted(int(i) for i in group[kept])) in self._dropped:
+            self._rejected.add(key)
+            return None
         rid = self._new_region(group[kept], result)
         self._update(rid)
         return rid if rid in self._regions else None
@@ -662,6 +669,7 @@ class MapState:
             around = None if full else set(self._unexplained().tolist()) - before
             changed = self._reseed(around) or changed
             changed = self._consensus_seeds(full) or changed
+            changed = self._drop_unsupported() or changed
             changed_any = changed_any or changed
             if not changed:
                 break
@@ -711,6 +719,8 @@ class MapState:
                 break
             result, kept = chosen
             take = take[kept]
+            if tuple(sorted(int(i) for i in take)) in self._dropped:
+                break
             donors = {int(r) for r in self._assign[take] if r >= 0}
             for rid in donors:
                 region = self._regions[rid]
@@ -1018,6 +1028,48 @@ class MapState:
             d.selected_at = kept.size
             d.version += 1
             self._update(d.id)
+            changed = True
+        return changed
+
+    def _drop_unsupported(self) -> bool:
+        """Dissolve a small cylinder whose own touches could not seed a primitive.
+
+        A cylinder region of fewer than ``SMALL_CYLINDER`` points has at most 6 residual
+        degrees of freedom: five parameters bend it through a few touches of each of two or
+        three walls and the χ² test passes. Its *own* points are those farther than the widest
+        gate of ``add`` (``gate·σ·√(1 + PREDICTION_CAP²)``) from every other primitive's surface
+        (no proximity test: the question is whether other surfaces explain them); when fewer
+        than ``seed_size − CONSENSUS_SHORT`` of them remain (the least a consensus seed starts
+        from), the region rests on touches that other primitives explain, and it is dissolved:
+        the other primitives take back their touches, the rest wait unexplained (a wall of
+        fewer touches than a seed is not required). A seed of exactly the dropped points is
+        not formed again.
+        """
+        if len(self._regions) < 2:
+            return False
+        changed = False
+        lim = self.gate * self.sigma * np.hypot(1.0, PREDICTION_CAP)
+        need = self.seed_size - CONSENSUS_SHORT
+        for rid in sorted(self._regions, key=lambda r: len(self._regions[r].indices)):
+            region = self._regions.get(rid)
+            if region is None or region.fit.kind != "cylinder" or len(self._regions) < 2:
+                continue
+            if len(region.indices) >= SMALL_CYLINDER:
+                continue
+            pts = self._pts[region.indices]
+            shared = np.zeros(len(region.indices), dtype=bool)
+            for q in self._regions.values():
+                if q.id != rid:
+                    shared |= np.abs(q.fit.primitive.signed_distance(pts)) <= lim
+            if np.count_nonzero(~shared) >= need:
+                continue
+            _log.debug("dropping cylinder %d (%d points, %d own)", rid, len(region.indices),
+                       int(np.count_nonzero(~shared)))
+            self._dropped.add(tuple(sorted(region.indices)))
+            self._dissolve(region)
+            for q in list(self._regions.values()):
+                if q.id in self._regions and self._absorb(q):
+                    self._update(q.id)
             changed = True
         return changed
 
