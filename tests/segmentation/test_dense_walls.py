@@ -122,3 +122,28 @@ def generic_labels(pts: np.ndarray) -> np.ndarray:
 def test_dense_generic_sets_give_one_primitive_per_wall(seed: int) -> None:
     pts = _generic_walls(np.random.default_rng(seed))
     check_one_per_wall(GENERIC, pts, generic_labels(pts))
+
+
+def test_small_mixed_cylinder_is_dropped_and_the_lateral_found() -> None:
+    """junction, 34 touches (10 lateral, 24 main): a seed cylinder of 5 main-bore and 3
+    lateral touches owned only 3 touches no other surface explains; once it is dissolved the
+    main bore takes its touches back and the lateral seeds on its own 10."""
+    rng = np.random.default_rng(3917595041)
+    ts = random_touch_set(JUNCTION, 34, SIGMA, rng)
+    seg = segment(ts.points, SIGMA)
+    assert one_per_wall(JUNCTION, seg.primitives, ts.labels), describe(seg.primitives)
+
+
+def test_a_sparse_lateral_of_nine_touches_is_kept() -> None:
+    """The drop rule does not remove a true small cylinder: 9 lateral touches away from the
+    main bore (more than 5 σ off its surface) stay a lateral cylinder."""
+    rng = np.random.default_rng(7)
+    ts = random_touch_set(JUNCTION, 400, SIGMA, rng)
+    main = JUNCTION.ground_truth["main_bore"]
+    lat = np.flatnonzero((ts.labels == "lateral_bore")
+                         & (np.abs(main.signed_distance(ts.points)) > 5 * SIGMA))
+    pick = np.concatenate([rng.choice(np.flatnonzero(ts.labels == "main_bore"), 30, False),
+                           rng.choice(lat, 9, False)])
+    pts, labels = ts.points[pick], ts.labels[pick]
+    seg = segment(pts, SIGMA)
+    assert one_per_wall(JUNCTION, seg.primitives, labels), describe(seg.primitives)
