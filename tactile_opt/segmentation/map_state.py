@@ -106,6 +106,13 @@ CONSENSUS_GROWTH = 1.25
 CONSENSUS_SHORT = 2
 #: ... and it may take at most this many points from other primitives.
 CONSENSUS_OTHERS = 1
+#: While no primitive holds ``SMALL_REGION·seed_size`` points, an incremental consensus seed
+#: must explain at least this fraction of the unexplained points (see
+#: ``MapState._established``).
+CONSENSUS_MAJORITY = 0.5
+#: Cylinder regions with fewer points must own ``seed_size − CONSENSUS_SHORT`` points that no
+#: other primitive explains (see ``MapState._drop_unsupported``).
+SMALL_CYLINDER = 12
 #: Largest axis angle [rad] of two cylinder regions treated as the same cylinder.
 DUPLICATE_ANGLE = np.deg2rad(10.0)
 #: Cylinder regions with fewer than this many seed sizes of points are re-chosen with the
@@ -272,6 +279,7 @@ class MapState:
         self._joint: dict[tuple, ConstrainedFitResult | None] = {}
         self._rejected: set[tuple[int, ...]] = set()  # seed groups that failed
         self._tried: set[tuple] = set()  # merges and simplifications that failed
+        self._dropped: set[tuple[int, ...]] = set()  # point sets of dropped small cylinders
         self._rng = np.random.default_rng(seed)
         self._consensus_at = 0  # unexplained points at the last failed consensus search
 
@@ -474,6 +482,9 @@ class MapState:
             self._rejected.add(key)
             return None
         result, kept = seeded
+        if tuple(sorted(int(i) for i in group[kept])) in self._dropped:
+            self._rejected.add(key)
+            return None
         rid = self._new_region(group[kept], result)
         self._update(rid)
         return rid if rid in self._regions else None
@@ -658,6 +669,7 @@ class MapState:
             around = None if full else set(self._unexplained().tolist()) - before
             changed = self._reseed(around) or changed
             changed = self._consensus_seeds(full) or changed
+            changed = self._drop_unsupported() or changed
             changed_any = changed_any or changed
             if not changed:
                 break
@@ -682,6 +694,9 @@ class MapState:
                 break
             if not full and pool.size < CONSENSUS_GROWTH * self._consensus_at:
                 break
+            least = self.seed_size
+            if not full and not self._established():
+                least = max(least, int(np.ceil(CONSENSUS_MAJORITY * pool.size)))
             key = ("consensus", tuple(pool.tolist()))
             if key in self._tried:
                 break
@@ -689,7 +704,7 @@ class MapState:
             self._consensus_at = pool.size
             cand = self._assign[: self._n] < 0
             cons = sample_consensus(self._pts[: self._n], kinds, self.sigma, self._rng,
-                                    gate=self.gate, min_inliers=self.seed_size,
+                                    gate=self.gate, min_inliers=least,
                                     candidates=cand, min_candidates=need,
                                     max_others=CONSENSUS_OTHERS)
             if cons is None:
@@ -704,6 +719,8 @@ class MapState:
                 break
             result, kept = chosen
             take = take[kept]
+            if tuple(sorted(int(i) for i in take)) in self._dropped:
+                break
             donors = {int(r) for r in self._assign[take] if r >= 0}
             for rid in donors:
                 region = self._regions[rid]
@@ -725,6 +742,19 @@ class MapState:
             created = True
             self._consensus_at = 0
         return created
+
+    def _established(self) -> bool:
+        """Whether some primitive holds at least ``SMALL_REGION·seed_size`` points.
+
+        Until then the incremental map accepts a consensus seed only when it explains at least
+        ``CONSENSUS_MAJORITY`` of the unexplained touches (the largest wall of a sparse set).
+        While no wall is established every touch is unexplained, and among 20 touches spread
+        over three walls that meet (a bore, its cap, its top plate) a 5-parameter cylinder
+        explains 8 touches of all three by chance; such a seed takes the body touches that
+        follow and the map fragments.
+        """
+        least = SMALL_REGION * self.seed_size
+        return any(len(r.indices) >= least for r in self._regions.values())
 
     def _merge_all(self) -> bool:
         """Try the union fit of every pair of the same kind (and of the pairs
@@ -998,6 +1028,48 @@ class MapState:
             d.selected_at = kept.size
             d.version += 1
             self._update(d.id)
+            changed = True
+        return changed
+
+    def _drop_unsupported(self) -> bool:
+        """Dissolve a small cylinder whose own touches could not seed a primitive.
+
+        A cylinder region of fewer than ``SMALL_CYLINDER`` points has at most 6 residual
+        degrees of freedom: five parameters bend it through a few touches of each of two or
+        three walls and the χ² test passes. Its *own* points are those farther than the widest
+        gate of ``add`` (``gate·σ·√(1 + PREDICTION_CAP²)``) from every other primitive's surface
+        (no proximity test: the question is whether other surfaces explain them); when fewer
+        than ``seed_size − CONSENSUS_SHORT`` of them remain (the least a consensus seed starts
+        from), the region rests on touches that other primitives explain, and it is dissolved:
+        the other primitives take back their touches, the rest wait unexplained (a wall of
+        fewer touches than a seed is not required). A seed of exactly the dropped points is
+        not formed again.
+        """
+        if len(self._regions) < 2:
+            return False
+        changed = False
+        lim = self.gate * self.sigma * np.hypot(1.0, PREDICTION_CAP)
+        need = self.seed_size - CONSENSUS_SHORT
+        for rid in sorted(self._regions, key=lambda r: len(self._regions[r].indices)):
+            region = self._regions.get(rid)
+            if region is None or region.fit.kind != "cylinder" or len(self._regions) < 2:
+                continue
+            if len(region.indices) >= SMALL_CYLINDER:
+                continue
+            pts = self._pts[region.indices]
+            shared = np.zeros(len(region.indices), dtype=bool)
+            for q in self._regions.values():
+                if q.id != rid:
+                    shared |= np.abs(q.fit.primitive.signed_distance(pts)) <= lim
+            if np.count_nonzero(~shared) >= need:
+                continue
+            _log.debug("dropping cylinder %d (%d points, %d own)", rid, len(region.indices),
+                       int(np.count_nonzero(~shared)))
+            self._dropped.add(tuple(sorted(region.indices)))
+            self._dissolve(region)
+            for q in list(self._regions.values()):
+                if q.id in self._regions and self._absorb(q):
+                    self._update(q.id)
             changed = True
         return changed
 
