@@ -15,11 +15,15 @@ Every path is chosen by maximising, over a finite set of candidate paths ``c``,
   path's direction (the Best Cone objective, :func:`~.information.empty_cone_angles`) and the
   novelty ``ν = min(1, dist(x_c, touches)/coverage)^p`` (``p = novelty_power``, default 3:
   a contact a few centimetres from the last touches is worth almost nothing, so the tip goes
-  to wall it has not touched instead of creeping along a known one; ``ν = 1`` when the map
-  predicts no contact: an unexplained direction).
-* ``ℓ(c)`` — the expected path length [m]: to the predicted contact, or the capped travel
-  ``max_unknown`` when the map predicts none; ``ℓ_0`` [m] prices a touch itself, so the ratio
-  trades touches against metres.
+  to wall it has not touched instead of creeping along a known one). When the map predicts no
+  contact (an unexplained direction) the line travels ``L = min(room, max_unknown)`` and
+  ``ν = u(c)/max_unknown`` with ``u`` the part of the line farther than ``free_coverage``
+  from the path the tip has travelled (:meth:`InfoGainSearch.unverified_length`): such a line
+  is worth the free space it verifies, not the room — a line through space already travelled,
+  or into a corner of the workspace, only repeats a look (``verify_free=False``: ``u = L``).
+* ``ℓ(c)`` — the expected path length [m]: to the predicted contact, or ``L`` when the map
+  predicts none; ``ℓ_0`` [m] prices a touch itself, so the ratio trades touches against
+  metres.
 
 Predicted contacts come only from the map: rays are cast against the map's current primitives
 (:func:`~.information.first_exits`), never against the environment.
@@ -28,7 +32,9 @@ Candidates: lines from the tip along ``n_directions`` near-uniform directions (a
 sphere, randomly rotated at every step), the Best Cone axis, and the next step of the USD
 lattice on the current surface. Directions that leave the workspace within ``min_travel`` or
 point into the wall just touched (more than ``allowed_half_angle`` from its free-side normal)
-are dropped. The maximisation is exhaustive over the candidates (they are few and the objective
+are dropped; after a path that met a wall within ``min_travel`` (a wall the map did not
+predict there, or predicted wrongly), also every direction into the half-space of that
+approach, so the tip backs off instead of bumping the same spot again. The maximisation is exhaustive over the candidates (they are few and the objective
 is cheap).
 
 While a lattice grows from a touch no map surface passes near (no primitive yet: the map
@@ -89,6 +95,8 @@ _COMPLETE_POSITIONS = 24
 _FREE_STEP = 0.01
 #: Spacing of the samples kept of the travelled path [m].
 _PATH_STEP = 0.02
+#: Samples along a line at which :meth:`InfoGainSearch.unverified_length` checks the path.
+_FREE_SAMPLES = 25
 
 
 def _resample(path: FloatArray, step: float) -> FloatArray:
@@ -162,6 +170,9 @@ class InfoGainSearch(Strategy):
     touch_sides : bool
         Take the completeness rays' free sides from the touches' approach directions
         (default) instead of the visited positions.
+    verify_free : bool
+        Value a line the map predicts no contact for by the free space it verifies (default)
+        instead of its room.
     """
 
     name = "info-gain"
@@ -184,6 +195,7 @@ class InfoGainSearch(Strategy):
         novelty_power: float = 3.0,
         free_coverage: float = 0.05,
         touch_sides: bool = True,
+        verify_free: bool = True,
     ) -> None:
         super().__init__(rng=rng)
         if criterion not in CRITERIA:
@@ -208,6 +220,7 @@ class InfoGainSearch(Strategy):
         self.novelty_power = as_positive(novelty_power, "novelty_power")
         self.free_coverage = as_positive(free_coverage, "free_coverage")
         self.touch_sides = bool(touch_sides)
+        self.verify_free = bool(verify_free)
         self.solver = BestConeSolver()
         self.lattice: UsdLattice | None = None
         self.visited: list[FloatArray] = []
@@ -218,6 +231,8 @@ class InfoGainSearch(Strategy):
         self._free_at: dict[int, FloatArray] = {}
         self._travelled: list[FloatArray] = []
         self._reseeded: set[int] = set()
+        self._tree: tuple[int, Any] | None = None
+        self._bumped = False
         self.last_scores: dict[str, Any] = {}
 
     def describe(self) -> dict[str, Any]:
@@ -232,6 +247,7 @@ class InfoGainSearch(Strategy):
             "spacing": self.spacing,
             "novelty_power": self.novelty_power,
             "free_coverage": self.free_coverage,
+            "verify_free": self.verify_free,
         }
 
     # -- the objective ---------------------------------------------------------------------------
@@ -299,10 +315,16 @@ class InfoGainSearch(Strategy):
             crowded = np.zeros(d.shape[0], dtype=bool)
             crowded[hit] = near < self.min_separation
             gain[crowded] = 0.0
-        # a line the map cannot predict travels up to max_unknown; room short of that is
-        # exploration not done (the tip stops at the workspace boundary)
-        explore = np.where(hit, explore, explore * np.minimum(1.0, room / self.max_unknown))
-        cost = np.where(hit, t, self.max_unknown)
+        # a line the map cannot predict travels min(room, max_unknown); it is worth the free
+        # space along it the tip has not verified yet (not the room: at the workspace boundary
+        # or in a stretch already travelled it would only repeat a look)
+        travel = np.minimum(room, self.max_unknown)
+        if self.verify_free:
+            fresh = self.unverified_length(p, d[~hit], travel[~hit])
+        else:
+            fresh = travel[~hit]
+        explore[~hit] *= fresh / self.max_unknown
+        cost = np.where(hit, t, travel)
         score = (gain + self.weight * explore) / (cost + self.touch_cost)
         return {
             "t": t,
@@ -313,6 +335,47 @@ class InfoGainSearch(Strategy):
             "room": room,
             "score": score,
         }
+
+    def unverified_length(
+        self, origin: FloatArray, directions: FloatArray, travel: FloatArray
+    ) -> FloatArray:
+        """Length of each segment ``origin + s·d``, ``0 <= s <= travel``, farther than
+        ``free_coverage`` from the path the tip has travelled.
+
+        Parameters
+        ----------
+        origin : (3,) ndarray
+            Start of the segments [m].
+        directions : (M, 3) ndarray
+            Unit directions.
+        travel : (M,) ndarray
+            Segment lengths [m].
+
+        Returns
+        -------
+        (M,) ndarray
+            ``travel`` times the fraction of ``_FREE_SAMPLES`` evenly spaced midpoints that are
+            unverified [m] (all of ``travel`` before the tip has moved).
+        """
+        d = np.atleast_2d(np.asarray(directions, dtype=float))
+        travel = np.asarray(travel, dtype=float).reshape(-1)
+        tree = self._travelled_tree()
+        if tree is None or not d.shape[0]:
+            return travel.copy()
+        u = (np.arange(_FREE_SAMPLES) + 0.5) / _FREE_SAMPLES
+        q = origin + (travel[:, None] * u[None, :])[:, :, None] * d[:, None, :]  # (M, S, 3)
+        dist, _ = tree.query(q.reshape(-1, 3), distance_upper_bound=self.free_coverage)
+        fresh = ~np.isfinite(dist).reshape(q.shape[:2])
+        return travel * fresh.mean(axis=1)
+
+    def _travelled_tree(self) -> Any:
+        if not self._travelled:
+            return None
+        if self._tree is None or self._tree[0] != len(self._travelled):
+            from scipy.spatial import cKDTree
+
+            self._tree = (len(self._travelled), cKDTree(np.vstack(self._travelled)))
+        return self._tree[1]
 
     def wanted(self, view: View, mp: Any) -> bool:
         """Whether touches on map primitive ``mp`` still carry information worth a path: it is
@@ -337,6 +400,10 @@ class InfoGainSearch(Strategy):
         keep = np.ones(d.shape[0], dtype=bool)
         if away is not None:
             keep &= d @ away >= np.cos(self.allowed_half_angle)
+        if self._bumped and self._last_free is not None:
+            # the last path met a wall within min_travel where the map predicted none: the map
+            # is wrong about it, so trust the measured approach instead and back off
+            keep &= d @ self._last_free >= 0.0
         p = np.broadcast_to(view.position, d.shape)
         keep &= view.workspace.exit_distance(p, d) >= self.min_travel
         return d[keep] if np.any(keep) else d[:1]
@@ -428,6 +495,7 @@ class InfoGainSearch(Strategy):
             point = None if hit is None else hit.touch.point
             self.lattice.observe(point, via_arc, None if upd is None else upd.index)
         self._pending_lattice = None
+        self._bumped = hit is not None and outcome.length < self.min_travel
         if hit is None:
             return
         point = np.asarray(hit.touch.point, dtype=float)

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from tactile_opt.environments import generic
 from tactile_opt.errors import InvalidInputError, UnknownNameError
-from tactile_opt.exploration import InfoGainSearch, View, explore
+from tactile_opt.exploration import InfoGainSearch, Outcome, View, explore
 from tactile_opt.exploration.info_gain import _resample
 from tactile_opt.exploration.information import (
     distance_gradients,
@@ -18,6 +18,7 @@ from tactile_opt.exploration.information import (
     information_gain,
 )
 from tactile_opt.geometry import Cylinder, Sphere
+from tactile_opt.probing.touch import ProbeResult, Touch
 from tactile_opt.segmentation import MapState
 
 GENERIC = generic()
@@ -243,3 +244,41 @@ def test_resampled_path_keeps_its_vertices_and_step(verts: list, step: float) ->
     assert np.all(np.linalg.norm(np.diff(out, axis=0), axis=1) <= step + 1e-12)
     for v in path:  # every vertex is a sample
         assert np.min(np.linalg.norm(out - v, axis=1)) < 1e-12
+
+
+def test_free_space_already_travelled_is_worth_nothing_to_a_line() -> None:
+    strat = InfoGainSearch(rng=np.random.default_rng(0))
+    o = np.zeros(3)
+    d = np.array([[0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
+    np.testing.assert_allclose(strat.unverified_length(o, d, np.array([0.3, 0.1])), [0.3, 0.1])
+    # the tip travels 0.2 m down from the origin: that stretch is verified, the rest is not
+    path = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -0.2]])
+    res = ProbeResult("max_travel", None, path, 0.2, path[-1])
+    strat.observe(Outcome([res], None), _view(np.empty((0, 3)), path[-1]))
+    got = strat.unverified_length(o, d, np.array([0.3, 0.1]))
+    # down: the samples beyond 0.2 m + free_coverage are fresh (to one sample spacing)
+    assert got[0] == pytest.approx(0.3 - 0.2 - strat.free_coverage, abs=0.3 / 25 + 1e-12)
+    # sideways: fresh beyond free_coverage from the start
+    assert got[1] == pytest.approx(0.1 - strat.free_coverage, abs=0.1 / 25 + 1e-12)
+
+
+def test_after_a_bump_the_next_line_backs_off_along_the_approach() -> None:
+    rng = np.random.default_rng(5)
+    phi, z = rng.uniform(0, 2 * np.pi, 20), rng.uniform(0.0, 0.3, 20)
+    pts = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
+    m = MapState(sigma=SIGMA)
+    m.extend(pts + rng.normal(0, SIGMA, pts.shape))
+    # the tip bumps the bore 1 cm from where it started, obliquely (45° up): the wall's cone
+    # alone (80° about -x) would allow lines with an upward part, into that approach
+    approach = np.array([1.0, 0.0, 1.0]) / np.sqrt(2.0)
+    hit = np.array([0.115, 0.0, 0.15])
+    touch = Touch(hit, hit, approach, "body", np.array([1.0, 0.0, 0.0]), 0.0)
+    tip = hit - [0.002, 0.0, 0.0]  # retracted from the wall
+    view = View(m, tip, GENERIC.workspace, 0.01, lambda pid: False)
+    update = m.add(hit)
+    for length, bumped in ((0.01, True), (0.3, False)):
+        res = ProbeResult("contact", touch, np.vstack([hit - length * approach, hit]), length, hit)
+        strat = InfoGainSearch(rng=np.random.default_rng(0))
+        strat.observe(Outcome([res], update), view)
+        into = strat._directions(view) @ approach > 1e-12
+        assert not np.any(into) if bumped else np.any(into)
