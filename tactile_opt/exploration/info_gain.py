@@ -34,8 +34,8 @@ lattice on the current surface. Directions that leave the workspace within ``min
 point into the wall just touched (more than ``allowed_half_angle`` from its free-side normal)
 are dropped; after a path that met a wall within ``min_travel`` (a wall the map did not
 predict there, or predicted wrongly), also every direction into the half-space of that
-approach, so the tip backs off instead of bumping the same spot again. The maximisation is exhaustive over the candidates (they are few and the objective
-is cheap).
+approach, so the tip backs off instead of bumping the same spot again. The maximisation is
+exhaustive over the candidates (they are few and the objective is cheap).
 
 While a lattice grows from a touch no map surface passes near (no primitive yet: the map
 predicts nothing there), the USD lattice grows on that surface until the map seeds a
