@@ -173,6 +173,9 @@ class InfoGainSearch(Strategy):
     verify_free : bool
         Value a line the map predicts no contact for by the free space it verifies (default)
         instead of its room.
+    coverage_mode : bool
+        Once every mapped wall is identified (or given up) and no lattice grows, go straight
+        to the nearest place the completeness test flags instead of scoring lines.
     """
 
     name = "info-gain"
@@ -196,6 +199,7 @@ class InfoGainSearch(Strategy):
         free_coverage: float = 0.05,
         touch_sides: bool = True,
         verify_free: bool = True,
+        coverage_mode: bool = False,
     ) -> None:
         super().__init__(rng=rng)
         if criterion not in CRITERIA:
@@ -221,6 +225,7 @@ class InfoGainSearch(Strategy):
         self.free_coverage = as_positive(free_coverage, "free_coverage")
         self.touch_sides = bool(touch_sides)
         self.verify_free = bool(verify_free)
+        self.coverage_mode = bool(coverage_mode)
         self.solver = BestConeSolver()
         self.lattice: UsdLattice | None = None
         self.visited: list[FloatArray] = []
@@ -248,6 +253,7 @@ class InfoGainSearch(Strategy):
             "novelty_power": self.novelty_power,
             "free_coverage": self.free_coverage,
             "verify_free": self.verify_free,
+            "coverage_mode": self.coverage_mode,
         }
 
     # -- the objective ---------------------------------------------------------------------------
@@ -461,6 +467,11 @@ class InfoGainSearch(Strategy):
         if lattice is not None and self.off_map(view, lattice[1].points[0]):
             # seed phase: the map knows nothing where the lattice grows
             return self._take_lattice(*lattice)
+        if self.coverage_mode and lattice is None:
+            line = self._coverage_line(view)
+            if line is not None:
+                self._last_kind = "line"
+                return [line]
         d = self._directions(view)
         s = self.score_lines(view, d)
         i = int(np.argmax(s["score"]))
@@ -475,6 +486,31 @@ class InfoGainSearch(Strategy):
         if travel is not None and travel >= s["room"][i]:
             travel = None
         return [Line(d[i], max_travel=travel)]
+
+    def _coverage_line(self, view: View) -> Line | None:
+        """With every mapped wall identified (or given up), a line to the nearest place the
+        completeness test flags (:meth:`uncovered`, :meth:`unexplored`) along an allowed
+        direction; None when there is a wall to learn or nothing is flagged."""
+        prims = view.map.primitives
+        if not prims or any(self.wanted(view, mp) for mp in prims):
+            return None
+        spots = np.vstack([self.uncovered(view), self.unexplored(view)])
+        if not len(spots):
+            return None
+        v = spots - view.position
+        dist = np.linalg.norm(v, axis=1)
+        ok = dist > self.min_travel
+        u = v / np.where(ok, dist, 1.0)[:, None]
+        away = self._wall_normal(view)
+        if away is not None:
+            ok &= u @ away >= np.cos(self.allowed_half_angle)
+        if self._bumped and self._last_free is not None:
+            ok &= u @ self._last_free >= 0.0
+        if not np.any(ok):
+            return None
+        j = int(np.argmin(np.where(ok, dist, np.inf)))
+        self.last_scores = {"coverage": spots[j]}
+        return Line(u[j], max_travel=float(dist[j]) + self.free_coverage)
 
     def _take_lattice(self, path: list[Motion], trial: UsdLattice) -> list[Motion]:
         self._pending_lattice = trial
@@ -542,18 +578,23 @@ class InfoGainSearch(Strategy):
     def uncovered(self, view: View) -> FloatArray:
         """Contacts the map predicts along a fixed set of rays from visited positions that lie
         farther than ``coverage`` from every touch, shape (K, 3) [m]."""
+        out = list(self._uncovered(view))
+        return np.vstack(out) if out else np.empty((0, 3))
+
+    def _uncovered(self, view: View) -> Iterator[FloatArray]:
+        """:meth:`uncovered`, one visited position at a time (lazily, so that :meth:`complete`
+        stops at the first one)."""
         pts = view.map.points
         if not view.map.primitives or not len(pts):
-            return np.empty((0, 3))
-        out = []
+            return
         for p, dirs, _room, t, which in self._complete_rays(view):
             hit = which >= 0
             if not np.any(hit):
                 continue
             x = p + t[hit, None] * dirs[hit]
             near = np.min(np.linalg.norm(x[:, None, :] - pts[None, :, :], axis=2), axis=1)
-            out.append(x[near > self.coverage])
-        return np.vstack(out) if out else np.empty((0, 3))
+            if np.any(near > self.coverage):
+                yield x[near > self.coverage]
 
     def unexplored(self, view: View) -> FloatArray:
         """Free space the map claims but the tip has not verified, shape (K, 3) [m].
@@ -565,12 +606,16 @@ class InfoGainSearch(Strategy):
         open-ended cylinder, a cap the cylinder's fit absorbed) leaves such points: the map
         says "free" where the tip has never been.
         """
+        out = list(self._unexplored(view))
+        return np.vstack(out) if out else np.empty((0, 3))
+
+    def _unexplored(self, view: View) -> Iterator[FloatArray]:
+        """:meth:`unexplored`, one visited position at a time (lazily)."""
         if not view.map.primitives or not self._travelled:
-            return np.empty((0, 3))
-        seen = np.vstack(self._travelled)
+            return
+        tree = self._travelled_tree()
         sides = self.free_sides(view, from_touches=True)
         prims = view.map.primitives
-        out = []
         for p, dirs, room, _t, which in self._complete_rays(view):
             free = (which < 0) & (room > self.min_travel)
             ahead = p + _FREE_STEP * dirs
@@ -581,9 +626,9 @@ class InfoGainSearch(Strategy):
             if not np.any(free):
                 continue
             q = p + np.minimum(room[free], self.max_unknown)[:, None] * dirs[free]
-            near = np.array([np.min(np.linalg.norm(seen - x, axis=1)) for x in q])
-            out.append(q[near > self.free_coverage])
-        return np.vstack(out) if out else np.empty((0, 3))
+            near, _ = tree.query(q, distance_upper_bound=self.free_coverage)
+            if not np.all(np.isfinite(near)):
+                yield q[~np.isfinite(near)]
 
     def complete(self, view: View) -> bool:
         """No unexplained touch pending, no predicted contact left uncovered and no free
@@ -591,4 +636,6 @@ class InfoGainSearch(Strategy):
         pts = view.map.points
         if any(self.off_map(view, pts[i]) for i in np.flatnonzero(view.map.assignment < 0)):
             return False
-        return self.uncovered(view).shape[0] == 0 and self.unexplored(view).shape[0] == 0
+        if next(self._uncovered(view), None) is not None:
+            return False
+        return next(self._unexplored(view), None) is None

@@ -282,3 +282,28 @@ def test_after_a_bump_the_next_line_backs_off_along_the_approach() -> None:
         strat.observe(Outcome([res], update), view)
         into = strat._directions(view) @ approach > 1e-12
         assert not np.any(into) if bumped else np.any(into)
+
+
+def test_coverage_mode_heads_for_the_nearest_flagged_place() -> None:
+    rng = np.random.default_rng(6)
+    phi, z = rng.uniform(0, 2 * np.pi, 20), rng.uniform(0.0, 0.1, 20)
+    pts = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
+    m = MapState(sigma=SIGMA)
+    m.extend(pts + rng.normal(0, SIGMA, pts.shape))
+    pos = np.array([0.0, 0.0, 0.05])
+    for known in (True, False):
+        strat = InfoGainSearch(rng=np.random.default_rng(0), coverage_mode=True)
+        path = np.array([[0.0, 0.0, -0.02], pos])
+        res = ProbeResult("max_travel", None, path, 0.1, pos)
+        view = View(m, pos, GENERIC.workspace, 0.01, lambda pid, k=known: k)
+        strat.observe(Outcome([res], None), view)
+        spots = np.vstack([strat.uncovered(view), strat.unexplored(view)])
+        assert len(spots)  # the band of touches leaves the rest of the pipe flagged
+        (line,) = strat.next_path(view)
+        if known:  # every wall identified: straight to the nearest flagged place
+            j = np.argmin(np.linalg.norm(spots - pos, axis=1))
+            v = spots[j] - pos
+            np.testing.assert_allclose(line.direction, v / np.linalg.norm(v), atol=1e-12)
+            assert line.max_travel == pytest.approx(np.linalg.norm(v) + strat.free_coverage)
+        else:  # a wall to learn: the scored lines as usual
+            assert "coverage" not in strat.last_scores
