@@ -43,6 +43,11 @@ primitive, as in Best Cone. When no lattice is active, the latest unexplained to
 map surface (a wall seen once, e.g. the lateral bore grazed early while the main bore was still
 unmapped) seeds a new lattice; each touch seeds at most one.
 
+With ``coverage_mode``, once every mapped wall is identified (or given up) and no lattice
+grows, the objective has no information term left to weigh; the tip then goes straight to the
+nearest place the completeness test below flags (:meth:`InfoGainSearch.uncovered`,
+:meth:`InfoGainSearch.unexplored`), along an allowed direction.
+
 Truth-free completeness (:meth:`InfoGainSearch.complete`, used by the loop's
 ``stop="confidence"`` together with the map's 95 % confidence of
 :func:`~tactile_opt.segmentation.truth_free_status`). From up to 24 of the places the tip has
