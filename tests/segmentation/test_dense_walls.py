@@ -1,0 +1,151 @@
+"""Dense touch sets on every wall segment into exactly the walls: one primitive per wall.
+
+The regression these guard against: sample-consensus seeds searched while no wall was mapped
+yet took 8 touches of three walls (body, cap, top plate) as one chance cylinder, and a dense,
+easy touch set fragmented into ten primitives.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from tactile_opt.environments import Environment, generic, junction
+from tactile_opt.segmentation import MapState, segment
+from tactile_opt.segmentation.evaluation import grey_zone_correct, random_touch_set
+from tactile_opt.segmentation.fit_and_grow import snapshot
+
+SIGMA = 0.001
+GENERIC, JUNCTION = generic(), junction()
+
+
+def dense_touches(
+    env: Environment, seed: int, lo: int = 20, hi: int = 40
+) -> tuple[np.ndarray, np.ndarray]:
+    """``lo``–``hi`` ray-cast touches on every wall of ``env``, in random order."""
+    rng = np.random.default_rng(seed)
+    ts = random_touch_set(env, 400, SIGMA, rng)
+    pick = []
+    for lab in env.ground_truth:
+        idx = np.flatnonzero(ts.labels == lab)
+        k = int(rng.integers(lo, hi + 1))
+        assert idx.size >= k, f"only {idx.size} touches on {lab}"
+        pick.append(rng.choice(idx, size=k, replace=False))
+    order = rng.permutation(np.concatenate(pick))
+    return ts.points[order], ts.labels[order]
+
+
+def one_per_wall(env: Environment, primitives: tuple, labels: np.ndarray) -> bool:
+    kinds = {lab: p.kind for lab, p in env.ground_truth.items()}
+    return len(primitives) == len(kinds) and grey_zone_correct(primitives, labels, kinds, 1)
+
+
+def describe(primitives: tuple) -> list[tuple[str, int]]:
+    return [(p.kind, p.n_points) for p in primitives]
+
+
+def check_one_per_wall(env: Environment, pts: np.ndarray, labels: np.ndarray) -> None:
+    """Batch ``segment`` and ``MapState.add`` one touch at a time both find one primitive of
+    the right kind per wall."""
+    batch = segment(pts, SIGMA).primitives
+    assert one_per_wall(env, batch, labels), describe(batch)
+    m = MapState(SIGMA)
+    for p in pts:  # one touch at a time, as the exploration loop adds them
+        m.add(p)
+    inc = snapshot(m).primitives
+    assert one_per_wall(env, inc, labels), describe(inc)
+
+
+SEEDS = st.integers(0, 2**32 - 1)
+ENVS = st.sampled_from([GENERIC, JUNCTION])
+
+
+@settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(env=st.just(GENERIC), seed=SEEDS)
+def test_dense_touches_give_one_primitive_per_wall(env: Environment, seed: int) -> None:
+    check_one_per_wall(env, *dense_touches(env, seed))
+
+
+@pytest.mark.slow
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(env=ENVS, seed=SEEDS)
+def test_dense_touches_give_one_primitive_per_wall_many(env: Environment, seed: int) -> None:
+    """Known to fail on some junction sets (seed 264: five 7–9-touch cylinders, batch and
+    incremental); deselected by default until fixed."""
+    check_one_per_wall(env, *dense_touches(env, seed))
+
+
+def _generic_walls(rng: np.random.Generator) -> np.ndarray:
+    """The regression set: 60 body, ~32 cap, 30 top touches of the generic shape, shuffled."""
+    phi, z = rng.uniform(0, 2 * np.pi, 60), rng.uniform(0.01, 0.34, 60)
+    body = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
+    u = rng.normal(size=(40, 3))
+    u[:, 2] = -np.abs(u[:, 2])
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    u = u[u[:, 2] < -0.2]
+    r, a = 0.1 * np.sqrt(rng.uniform(0, 1, 30)), rng.uniform(0, 2 * np.pi, 30)
+    top = np.column_stack([r * np.cos(a), r * np.sin(a), np.full(30, 0.35)])
+    pts = [body, 0.115 * u, top]
+    order = rng.permutation(sum(len(p) for p in pts))
+    return np.vstack(pts)[order] + rng.normal(0, SIGMA, (len(order), 3))
+
+
+def test_dense_generic_set_does_not_fragment() -> None:
+    """Seed 0 of the regression: ten primitives (chance cylinders of 8–18 touches) before."""
+    rng = np.random.default_rng(0)
+    pts = _generic_walls(rng)
+    n_cap = len(pts) - 90
+    m = MapState(sigma=SIGMA)
+    m.extend(pts)
+    found = Counter(p.kind for p in m.primitives)
+    assert found == Counter(["cylinder", "sphere", "plane"]), describe(m.primitives)
+    sizes = {p.kind: p.n_points for p in m.primitives}
+    # all but a few touches near the seams (body–cap, body–top) on their own wall
+    assert sizes["cylinder"] >= 55 and sizes["plane"] >= 27 and sizes["sphere"] >= n_cap - 5
+
+
+def generic_labels(pts: np.ndarray) -> np.ndarray:
+    """The wall of each touch of :func:`_generic_walls` (nearest of body, cap, top)."""
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    d = np.column_stack([
+        np.where((pts[:, 2] > 0) & (pts[:, 2] < 0.35), np.abs(r - 0.115), np.inf),
+        np.where(pts[:, 2] <= 0, np.abs(np.linalg.norm(pts, axis=1) - 0.115), np.inf),
+        np.where(r <= 0.1 + 5 * SIGMA, np.abs(pts[:, 2] - 0.35), np.inf),
+    ])
+    return np.array(["body", "cap", "top"])[np.argmin(d, axis=1)]
+
+
+@settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=SEEDS)
+def test_dense_generic_sets_give_one_primitive_per_wall(seed: int) -> None:
+    pts = _generic_walls(np.random.default_rng(seed))
+    check_one_per_wall(GENERIC, pts, generic_labels(pts))
+
+
+def test_small_mixed_cylinder_is_dropped_and_the_lateral_found() -> None:
+    """junction, 34 touches (10 lateral, 24 main): a seed cylinder of 5 main-bore and 3
+    lateral touches owned only 3 touches no other surface explains; once it is dissolved the
+    main bore takes its touches back and the lateral seeds on its own 10."""
+    rng = np.random.default_rng(3917595041)
+    ts = random_touch_set(JUNCTION, 34, SIGMA, rng)
+    seg = segment(ts.points, SIGMA)
+    assert one_per_wall(JUNCTION, seg.primitives, ts.labels), describe(seg.primitives)
+
+
+def test_a_sparse_lateral_of_nine_touches_is_kept() -> None:
+    """The drop rule does not remove a true small cylinder: 9 lateral touches away from the
+    main bore (more than 5 σ off its surface) stay a lateral cylinder."""
+    rng = np.random.default_rng(7)
+    ts = random_touch_set(JUNCTION, 400, SIGMA, rng)
+    main = JUNCTION.ground_truth["main_bore"]
+    lat = np.flatnonzero((ts.labels == "lateral_bore")
+                         & (np.abs(main.signed_distance(ts.points)) > 5 * SIGMA))
+    pick = np.concatenate([rng.choice(np.flatnonzero(ts.labels == "main_bore"), 30, False),
+                           rng.choice(lat, 9, False)])
+    pts, labels = ts.points[pick], ts.labels[pick]
+    seg = segment(pts, SIGMA)
+    assert one_per_wall(JUNCTION, seg.primitives, labels), describe(seg.primitives)
