@@ -15,11 +15,15 @@ Every path is chosen by maximising, over a finite set of candidate paths ``c``,
   path's direction (the Best Cone objective, :func:`~.information.empty_cone_angles`) and the
   novelty ``ν = min(1, dist(x_c, touches)/coverage)^p`` (``p = novelty_power``, default 3:
   a contact a few centimetres from the last touches is worth almost nothing, so the tip goes
-  to wall it has not touched instead of creeping along a known one; ``ν = 1`` when the map
-  predicts no contact: an unexplained direction).
-* ``ℓ(c)`` — the expected path length [m]: to the predicted contact, or the capped travel
-  ``max_unknown`` when the map predicts none; ``ℓ_0`` [m] prices a touch itself, so the ratio
-  trades touches against metres.
+  to wall it has not touched instead of creeping along a known one). When the map predicts no
+  contact (an unexplained direction) the line travels ``L = min(room, max_unknown)`` and
+  ``ν = u(c)/max_unknown`` with ``u`` the part of the line farther than ``free_coverage``
+  from the path the tip has travelled (:meth:`InfoGainSearch.unverified_length`): such a line
+  is worth the free space it verifies, not the room — a line through space already travelled,
+  or into a corner of the workspace, only repeats a look (``verify_free=False``: ``u = L``).
+* ``ℓ(c)`` — the expected path length [m]: to the predicted contact, or ``L`` when the map
+  predicts none; ``ℓ_0`` [m] prices a touch itself, so the ratio trades touches against
+  metres.
 
 Predicted contacts come only from the map: rays are cast against the map's current primitives
 (:func:`~.information.first_exits`), never against the environment.
@@ -28,14 +32,21 @@ Candidates: lines from the tip along ``n_directions`` near-uniform directions (a
 sphere, randomly rotated at every step), the Best Cone axis, and the next step of the USD
 lattice on the current surface. Directions that leave the workspace within ``min_travel`` or
 point into the wall just touched (more than ``allowed_half_angle`` from its free-side normal)
-are dropped. The maximisation is exhaustive over the candidates (they are few and the objective
-is cheap).
+are dropped; after a path that met a wall within ``min_travel`` (a wall the map did not
+predict there, or predicted wrongly), also every direction into the half-space of that
+approach, so the tip backs off instead of bumping the same spot again. The maximisation is
+exhaustive over the candidates (they are few and the objective is cheap).
 
 While a lattice grows from a touch no map surface passes near (no primitive yet: the map
 predicts nothing there), the USD lattice grows on that surface until the map seeds a
 primitive, as in Best Cone. When no lattice is active, the latest unexplained touch off every
 map surface (a wall seen once, e.g. the lateral bore grazed early while the main bore was still
 unmapped) seeds a new lattice; each touch seeds at most one.
+
+With ``coverage_mode``, once every mapped wall is identified (or given up) and no lattice
+grows, the objective has no information term left to weigh; the tip then goes straight to the
+nearest place the completeness test below flags (:meth:`InfoGainSearch.uncovered`,
+:meth:`InfoGainSearch.unexplored`), along an allowed direction.
 
 Truth-free completeness (:meth:`InfoGainSearch.complete`, used by the loop's
 ``stop="confidence"`` together with the map's 95 % confidence of
@@ -89,6 +100,8 @@ _COMPLETE_POSITIONS = 24
 _FREE_STEP = 0.01
 #: Spacing of the samples kept of the travelled path [m].
 _PATH_STEP = 0.02
+#: Samples along a line at which :meth:`InfoGainSearch.unverified_length` checks the path.
+_FREE_SAMPLES = 25
 
 
 def _resample(path: FloatArray, step: float) -> FloatArray:
@@ -162,6 +175,12 @@ class InfoGainSearch(Strategy):
     touch_sides : bool
         Take the completeness rays' free sides from the touches' approach directions
         (default) instead of the visited positions.
+    verify_free : bool
+        Value a line the map predicts no contact for by the free space it verifies (default)
+        instead of its room.
+    coverage_mode : bool
+        Once every mapped wall is identified (or given up) and no lattice grows, go straight
+        to the nearest place the completeness test flags instead of scoring lines.
     """
 
     name = "info-gain"
@@ -184,6 +203,8 @@ class InfoGainSearch(Strategy):
         novelty_power: float = 3.0,
         free_coverage: float = 0.05,
         touch_sides: bool = True,
+        verify_free: bool = True,
+        coverage_mode: bool = False,
     ) -> None:
         super().__init__(rng=rng)
         if criterion not in CRITERIA:
@@ -208,6 +229,8 @@ class InfoGainSearch(Strategy):
         self.novelty_power = as_positive(novelty_power, "novelty_power")
         self.free_coverage = as_positive(free_coverage, "free_coverage")
         self.touch_sides = bool(touch_sides)
+        self.verify_free = bool(verify_free)
+        self.coverage_mode = bool(coverage_mode)
         self.solver = BestConeSolver()
         self.lattice: UsdLattice | None = None
         self.visited: list[FloatArray] = []
@@ -218,6 +241,8 @@ class InfoGainSearch(Strategy):
         self._free_at: dict[int, FloatArray] = {}
         self._travelled: list[FloatArray] = []
         self._reseeded: set[int] = set()
+        self._tree: tuple[int, Any] | None = None
+        self._bumped = False
         self.last_scores: dict[str, Any] = {}
 
     def describe(self) -> dict[str, Any]:
@@ -232,6 +257,8 @@ class InfoGainSearch(Strategy):
             "spacing": self.spacing,
             "novelty_power": self.novelty_power,
             "free_coverage": self.free_coverage,
+            "verify_free": self.verify_free,
+            "coverage_mode": self.coverage_mode,
         }
 
     # -- the objective ---------------------------------------------------------------------------
@@ -299,10 +326,16 @@ class InfoGainSearch(Strategy):
             crowded = np.zeros(d.shape[0], dtype=bool)
             crowded[hit] = near < self.min_separation
             gain[crowded] = 0.0
-        # a line the map cannot predict travels up to max_unknown; room short of that is
-        # exploration not done (the tip stops at the workspace boundary)
-        explore = np.where(hit, explore, explore * np.minimum(1.0, room / self.max_unknown))
-        cost = np.where(hit, t, self.max_unknown)
+        # a line the map cannot predict travels min(room, max_unknown); it is worth the free
+        # space along it the tip has not verified yet (not the room: at the workspace boundary
+        # or in a stretch already travelled it would only repeat a look)
+        travel = np.minimum(room, self.max_unknown)
+        if self.verify_free:
+            fresh = self.unverified_length(p, d[~hit], travel[~hit])
+        else:
+            fresh = travel[~hit]
+        explore[~hit] *= fresh / self.max_unknown
+        cost = np.where(hit, t, travel)
         score = (gain + self.weight * explore) / (cost + self.touch_cost)
         return {
             "t": t,
@@ -313,6 +346,47 @@ class InfoGainSearch(Strategy):
             "room": room,
             "score": score,
         }
+
+    def unverified_length(
+        self, origin: FloatArray, directions: FloatArray, travel: FloatArray
+    ) -> FloatArray:
+        """Length of each segment ``origin + s·d``, ``0 <= s <= travel``, farther than
+        ``free_coverage`` from the path the tip has travelled.
+
+        Parameters
+        ----------
+        origin : (3,) ndarray
+            Start of the segments [m].
+        directions : (M, 3) ndarray
+            Unit directions.
+        travel : (M,) ndarray
+            Segment lengths [m].
+
+        Returns
+        -------
+        (M,) ndarray
+            ``travel`` times the fraction of ``_FREE_SAMPLES`` evenly spaced midpoints that are
+            unverified [m] (all of ``travel`` before the tip has moved).
+        """
+        d = np.atleast_2d(np.asarray(directions, dtype=float))
+        travel = np.asarray(travel, dtype=float).reshape(-1)
+        tree = self._travelled_tree()
+        if tree is None or not d.shape[0]:
+            return travel.copy()
+        u = (np.arange(_FREE_SAMPLES) + 0.5) / _FREE_SAMPLES
+        q = origin + (travel[:, None] * u[None, :])[:, :, None] * d[:, None, :]  # (M, S, 3)
+        dist, _ = tree.query(q.reshape(-1, 3), distance_upper_bound=self.free_coverage)
+        fresh = ~np.isfinite(dist).reshape(q.shape[:2])
+        return travel * fresh.mean(axis=1)
+
+    def _travelled_tree(self) -> Any:
+        if not self._travelled:
+            return None
+        if self._tree is None or self._tree[0] != len(self._travelled):
+            from scipy.spatial import cKDTree
+
+            self._tree = (len(self._travelled), cKDTree(np.vstack(self._travelled)))
+        return self._tree[1]
 
     def wanted(self, view: View, mp: Any) -> bool:
         """Whether touches on map primitive ``mp`` still carry information worth a path: it is
@@ -337,6 +411,10 @@ class InfoGainSearch(Strategy):
         keep = np.ones(d.shape[0], dtype=bool)
         if away is not None:
             keep &= d @ away >= np.cos(self.allowed_half_angle)
+        if self._bumped and self._last_free is not None:
+            # the last path met a wall within min_travel where the map predicted none: the map
+            # is wrong about it, so trust the measured approach instead and back off
+            keep &= d @ self._last_free >= 0.0
         p = np.broadcast_to(view.position, d.shape)
         keep &= view.workspace.exit_distance(p, d) >= self.min_travel
         return d[keep] if np.any(keep) else d[:1]
@@ -394,6 +472,11 @@ class InfoGainSearch(Strategy):
         if lattice is not None and self.off_map(view, lattice[1].points[0]):
             # seed phase: the map knows nothing where the lattice grows
             return self._take_lattice(*lattice)
+        if self.coverage_mode and lattice is None:
+            line = self._coverage_line(view)
+            if line is not None:
+                self._last_kind = "line"
+                return [line]
         d = self._directions(view)
         s = self.score_lines(view, d)
         i = int(np.argmax(s["score"]))
@@ -408,6 +491,31 @@ class InfoGainSearch(Strategy):
         if travel is not None and travel >= s["room"][i]:
             travel = None
         return [Line(d[i], max_travel=travel)]
+
+    def _coverage_line(self, view: View) -> Line | None:
+        """With every mapped wall identified (or given up), a line to the nearest place the
+        completeness test flags (:meth:`uncovered`, :meth:`unexplored`) along an allowed
+        direction; None when there is a wall to learn or nothing is flagged."""
+        prims = view.map.primitives
+        if not prims or any(self.wanted(view, mp) for mp in prims):
+            return None
+        spots = np.vstack([self.uncovered(view), self.unexplored(view)])
+        if not len(spots):
+            return None
+        v = spots - view.position
+        dist = np.linalg.norm(v, axis=1)
+        ok = dist > self.min_travel
+        u = v / np.where(ok, dist, 1.0)[:, None]
+        away = self._wall_normal(view)
+        if away is not None:
+            ok &= u @ away >= np.cos(self.allowed_half_angle)
+        if self._bumped and self._last_free is not None:
+            ok &= u @ self._last_free >= 0.0
+        if not np.any(ok):
+            return None
+        j = int(np.argmin(np.where(ok, dist, np.inf)))
+        self.last_scores = {"coverage": spots[j]}
+        return Line(u[j], max_travel=float(dist[j]) + self.free_coverage)
 
     def _take_lattice(self, path: list[Motion], trial: UsdLattice) -> list[Motion]:
         self._pending_lattice = trial
@@ -428,6 +536,7 @@ class InfoGainSearch(Strategy):
             point = None if hit is None else hit.touch.point
             self.lattice.observe(point, via_arc, None if upd is None else upd.index)
         self._pending_lattice = None
+        self._bumped = hit is not None and outcome.length < self.min_travel
         if hit is None:
             return
         point = np.asarray(hit.touch.point, dtype=float)
@@ -474,18 +583,23 @@ class InfoGainSearch(Strategy):
     def uncovered(self, view: View) -> FloatArray:
         """Contacts the map predicts along a fixed set of rays from visited positions that lie
         farther than ``coverage`` from every touch, shape (K, 3) [m]."""
+        out = list(self._uncovered(view))
+        return np.vstack(out) if out else np.empty((0, 3))
+
+    def _uncovered(self, view: View) -> Iterator[FloatArray]:
+        """:meth:`uncovered`, one visited position at a time (lazily, so that :meth:`complete`
+        stops at the first one)."""
         pts = view.map.points
         if not view.map.primitives or not len(pts):
-            return np.empty((0, 3))
-        out = []
+            return
         for p, dirs, _room, t, which in self._complete_rays(view):
             hit = which >= 0
             if not np.any(hit):
                 continue
             x = p + t[hit, None] * dirs[hit]
             near = np.min(np.linalg.norm(x[:, None, :] - pts[None, :, :], axis=2), axis=1)
-            out.append(x[near > self.coverage])
-        return np.vstack(out) if out else np.empty((0, 3))
+            if np.any(near > self.coverage):
+                yield x[near > self.coverage]
 
     def unexplored(self, view: View) -> FloatArray:
         """Free space the map claims but the tip has not verified, shape (K, 3) [m].
@@ -497,12 +611,16 @@ class InfoGainSearch(Strategy):
         open-ended cylinder, a cap the cylinder's fit absorbed) leaves such points: the map
         says "free" where the tip has never been.
         """
+        out = list(self._unexplored(view))
+        return np.vstack(out) if out else np.empty((0, 3))
+
+    def _unexplored(self, view: View) -> Iterator[FloatArray]:
+        """:meth:`unexplored`, one visited position at a time (lazily)."""
         if not view.map.primitives or not self._travelled:
-            return np.empty((0, 3))
-        seen = np.vstack(self._travelled)
+            return
+        tree = self._travelled_tree()
         sides = self.free_sides(view, from_touches=True)
         prims = view.map.primitives
-        out = []
         for p, dirs, room, _t, which in self._complete_rays(view):
             free = (which < 0) & (room > self.min_travel)
             ahead = p + _FREE_STEP * dirs
@@ -513,9 +631,9 @@ class InfoGainSearch(Strategy):
             if not np.any(free):
                 continue
             q = p + np.minimum(room[free], self.max_unknown)[:, None] * dirs[free]
-            near = np.array([np.min(np.linalg.norm(seen - x, axis=1)) for x in q])
-            out.append(q[near > self.free_coverage])
-        return np.vstack(out) if out else np.empty((0, 3))
+            near, _ = tree.query(q, distance_upper_bound=self.free_coverage)
+            if not np.all(np.isfinite(near)):
+                yield q[~np.isfinite(near)]
 
     def complete(self, view: View) -> bool:
         """No unexplained touch pending, no predicted contact left uncovered and no free
@@ -523,4 +641,6 @@ class InfoGainSearch(Strategy):
         pts = view.map.points
         if any(self.off_map(view, pts[i]) for i in np.flatnonzero(view.map.assignment < 0)):
             return False
-        return self.uncovered(view).shape[0] == 0 and self.unexplored(view).shape[0] == 0
+        if next(self._uncovered(view), None) is not None:
+            return False
+        return next(self._unexplored(view), None) is None
