@@ -13,7 +13,6 @@ choice of the next path, measured inside each run.
 from __future__ import annotations
 
 import argparse
-import platform
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -23,6 +22,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent
 sys.path.insert(0, str(ROOT.parent))  # run from a checkout without installing
+
+from _run_tables import failure_lines, write_report  # noqa: E402
 
 from tactile_opt.environments import get  # noqa: E402
 from tactile_opt.exploration import STRATEGIES, explore  # noqa: E402
@@ -93,28 +94,8 @@ def main() -> None:
                 f"{1e3 * np.median([r['compute_median_s'] for r in rs]):.1f} | "
                 f"{1e3 * np.median(at60) if at60 else float('nan'):.1f} |"
             )
-    reasons: dict[str, int] = {}
-    for r in rows:
-        if not r["identified"]:
-            key = f"{r['env']}/{r['strategy']}: {r['stop_reason']}"
-            reasons[key] = reasons.get(key, 0) + 1
-    if reasons:
-        lines += [
-            "",
-            "Failures by stop reason: "
-            + "; ".join(f"{k} ×{v}" for k, v in sorted(reasons.items()))
-            + ".",
-        ]
-    lines += [
-        "",
-        f"Machine: {platform.machine()}, CPython {platform.python_version()}, "
-        f"numpy {np.__version__}; shared 2-core machine.",
-        "",
-    ]
-    out = ROOT / "results" / "exploration.md"
-    out.parent.mkdir(exist_ok=True)
-    out.write_text("\n".join(lines), encoding="utf-8")
-    print("\n".join(lines))
+    lines += failure_lines(rows, lambda r: f"{r['env']}/{r['strategy']}")
+    write_report("exploration", lines)
 
 
 if __name__ == "__main__":

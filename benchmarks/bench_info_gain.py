@@ -17,7 +17,6 @@ reported beside every strategy. Writes ``benchmarks/results/info_gain.md``.
 from __future__ import annotations
 
 import argparse
-import platform
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -27,6 +26,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent
 sys.path.insert(0, str(ROOT.parent))  # run from a checkout without installing
+
+from _run_tables import failure_lines, write_report  # noqa: E402
 
 from tactile_opt.environments import get  # noqa: E402
 from tactile_opt.exploration import crb_floor, explore  # noqa: E402
@@ -171,28 +172,8 @@ def main() -> None:
             f"- both: {len(allfalse)}/{len(allstop)} = "
             f"{100 * len(allfalse) / len(allstop):.0f} % false stops."
         )
-    reasons: dict[str, int] = {}
-    for r in rows:
-        if not r["identified"]:
-            key = f"{r['env']}/{r['strategy']}/{r['stop']}: {r['stop_reason']}"
-            reasons[key] = reasons.get(key, 0) + 1
-    if reasons:
-        lines += [
-            "",
-            "Failures by stop reason: "
-            + "; ".join(f"{k} ×{v}" for k, v in sorted(reasons.items()))
-            + ".",
-        ]
-    lines += [
-        "",
-        f"Machine: {platform.machine()}, CPython {platform.python_version()}, "
-        f"numpy {np.__version__}; shared 2-core machine.",
-        "",
-    ]
-    out = ROOT / "results" / "info_gain.md"
-    out.parent.mkdir(exist_ok=True)
-    out.write_text("\n".join(lines), encoding="utf-8")
-    print("\n".join(lines))
+    lines += failure_lines(rows, lambda r: f"{r['env']}/{r['strategy']}/{r['stop']}")
+    write_report("info_gain", lines)
 
 
 if __name__ == "__main__":
