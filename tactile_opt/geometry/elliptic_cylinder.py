@@ -26,7 +26,9 @@ from tactile_opt.geometry.primitive import Primitive, rigid_parts
 
 __all__ = ["EllipticCylinder", "ellipse_axes_from_eccentricity", "ellipse_foot_points"]
 
-_BISECTION_STEPS = 90
+#: Bisection halvings of (0, π/2): a bracket of 2^-64 · π/2 ≈ 9e-20 rad, below what rounding
+#: in g(θ) resolves.
+_BISECTION_STEPS = 64
 
 
 def ellipse_axes_from_eccentricity(radius: float, eccentricity: float) -> tuple[float, float]:
@@ -49,9 +51,16 @@ def ellipse_axes_from_eccentricity(radius: float, eccentricity: float) -> tuple[
 def ellipse_foot_points(y0: FloatArray, y1: FloatArray, a: float, b: float) -> FloatArray:
     """Closest points on the ellipse ``x0²/a² + x1²/b² = 1`` (``a >= b``) to ``(y0, y1)``.
 
-    Eberly's robust method: by symmetry work in the first quadrant, find the root of
-    ``F(t) = (a y0 / (t + a²))² + (b y1 / (t + b²))² - 1`` by bisection on its bracket, and treat
-    the axis cases in closed form.
+    By symmetry work in the first quadrant (Eberly's reduction) and treat the axis cases in
+    closed form. Off the axes the foot point ``(a cos θ, b sin θ)`` is the unique root in
+    ``(0, π/2)`` of the stationarity condition
+
+    ``g(θ) = (a² - b²) sin θ cos θ - a |y0| sin θ + b |y1| cos θ``
+
+    (``g / (sin θ cos θ)`` decreases strictly from ``+∞`` to ``-∞``), found by bisection. The
+    foot point then lies on the ellipse by construction and nothing is divided: Eberly's
+    parametrisation ``x1 = b² |y1| / (t + b²)`` loses all precision (``0/0`` or ``inf``) when
+    ``|y1|`` is tiny inside the ellipse, where ``t + b²`` rounds to zero.
 
     Returns
     -------
@@ -65,20 +74,19 @@ def ellipse_foot_points(y0: FloatArray, y1: FloatArray, a: float, b: float) -> F
     x0 = np.empty_like(z0)
     x1 = np.empty_like(z1)
     general = (z1 > 0) & (z0 > 0)
-    # general case: bisection on t in [-b² + b z1, -b² + sqrt(a² z0² + b² z1²)]
-    lo = -b * b + b * z1
-    hi = -b * b + np.sqrt(a * a * z0 * z0 + b * b * z1 * z1)
-    # rows off the general case (on an axis) may divide 0 by 0 here; they are overwritten below
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for _ in range(_BISECTION_STEPS):
-            mid = 0.5 * (lo + hi)
-            f = (a * z0 / (mid + a * a)) ** 2 + (b * z1 / (mid + b * b)) ** 2 - 1.0
-            lo = np.where(f > 0, mid, lo)
-            hi = np.where(f > 0, hi, mid)
-    t = 0.5 * (lo + hi)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x0[general] = (a * a * z0 / (t + a * a))[general]
-        x1[general] = (b * b * z1 / (t + b * b))[general]
+    # general case: bisection on θ in (0, π/2), where g(0) = b z1 > 0 and g(π/2) = -a z0 < 0
+    c = a * a - b * b
+    lo = np.zeros_like(z0)
+    hi = np.full_like(z0, 0.5 * np.pi)
+    for _ in range(_BISECTION_STEPS):
+        mid = 0.5 * (lo + hi)
+        sin, cos = np.sin(mid), np.cos(mid)
+        g = (c * cos - a * z0) * sin + b * z1 * cos
+        lo = np.where(g > 0, mid, lo)
+        hi = np.where(g > 0, hi, mid)
+    theta = 0.5 * (lo + hi)
+    x0[general] = (a * np.cos(theta))[general]
+    x1[general] = (b * np.sin(theta))[general]
     on_minor = (z1 > 0) & (z0 == 0)
     x0[on_minor] = 0.0
     x1[on_minor] = b

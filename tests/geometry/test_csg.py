@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from geometry_cases import MAIN_RADIUS, generic_solid, junction_solid, points3, unit3
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from tactile_opt.errors import DegenerateError, InvalidInputError, UnknownNameError
@@ -195,6 +195,9 @@ def test_tangent_touch_is_not_a_hit():
 
 @settings(max_examples=80, deadline=None)
 @given(name=solid_names, point=points3)
+# found by random search: a subnormal offset from the elliptic bore's major axis (inside the
+# ellipse) made the bore's distance NaN (the foot point divided 0 by 0), and NaN won the max
+@example(name="elliptic", point=np.array([0.015625, 5e-324, 0.0]))
 def test_signed_distance_agrees_with_membership_and_min_max(name, point):
     solid = SOLIDS[name]
     sd = solid.signed_distance(point)[0]
@@ -202,6 +205,20 @@ def test_signed_distance_agrees_with_membership_and_min_max(name, point):
     if np.min(np.abs(per_leaf)) > 1e-12:
         assert (sd < 0) == solid.contains(point)[0]
     assert np.any(np.isclose(abs(sd), np.abs(per_leaf), rtol=0, atol=1e-15))
+
+
+@pytest.mark.parametrize("offset", [5e-324, 1e-300, 1e-20, 1e-12, 1e-8])
+def test_elliptic_bore_distance_is_continuous_at_its_major_axis(offset):
+    # inside the ellipse near its major axis the foot point lies off the axis (up to the
+    # evolute's cusp at x = (a² - b²) / a ≈ 0.031 m); a signed distance is 1-Lipschitz, so
+    # moving `offset` off the axis changes it by at most `offset` (plus rounding)
+    bore = ELLIPTIC.leaf("bore").surface
+    on_axis = np.array([[x, 0.0, 0.0] for x in (0.0, 0.015625, 0.02, 0.03, -0.03)])
+    expected = bore.signed_distance(on_axis)
+    for side in (1.0, -1.0):
+        d = bore.signed_distance(on_axis + np.array([0.0, side * offset, 0.0]))
+        assert np.all(np.isfinite(d))
+        np.testing.assert_array_less(np.abs(d - expected), offset + 1e-15)
 
 
 @settings(max_examples=80, deadline=None)
