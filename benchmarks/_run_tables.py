@@ -1,5 +1,5 @@
-"""The tail shared by the exploration benchmarks' reports: failures by stop reason, the
-machine line, and writing ``results/NAME.md``."""
+"""Pieces shared by the exploration benchmarks' reports: per-run compute windows and their
+table cells, failures by stop reason, the machine line, and writing ``results/NAME.md``."""
 
 from __future__ import annotations
 
@@ -11,6 +11,28 @@ from typing import Any
 import numpy as np
 
 RESULTS = Path(__file__).resolve().parent / "results"
+
+#: A table cell with no value (never ``nan``: a note under the table says why).
+MISSING = "–"
+
+
+def window_median(times: Sequence[float], start: int, stop: int) -> float:
+    """Median of one run's per-step times at steps ``start .. stop - 1`` (0-based).
+
+    NaN unless the run took at least ``stop`` steps: a partial window would sample only its
+    cheaper, earlier steps, so runs are compared over the same map sizes only.
+    """
+    ct = np.asarray(times, dtype=float)
+    if not 0 <= start < stop:
+        raise ValueError(f"window needs 0 <= start < stop, got {start}, {stop}")
+    return float(np.median(ct[start:stop])) if ct.size >= stop else float("nan")
+
+
+def median_ms_cell(values_s: Sequence[float]) -> str:
+    """Median of the finite values [s] as milliseconds with one decimal; :data:`MISSING` when
+    none is finite (e.g. no run reached the end of its window)."""
+    finite = [v for v in values_s if np.isfinite(v)]
+    return f"{1e3 * float(np.median(finite)):.1f}" if finite else MISSING
 
 
 def failure_lines(
