@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from touch_cases import generic_walls
 
 from tactile_opt.environments import generic
 from tactile_opt.errors import InvalidInputError, UnknownNameError
@@ -146,27 +147,10 @@ def test_unknown_criterion_in_the_gain() -> None:
 # -- truth-free completeness ----------------------------------------------------------------
 
 
-def _generic_walls(rng: np.random.Generator, with_top: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Noisy touches on the generic shape's body, cap and (optionally) top, with the unit
-    direction from each towards the free space (the reverse approach)."""
-    phi, z = rng.uniform(0, 2 * np.pi, 60), rng.uniform(0.01, 0.34, 60)
-    body = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
-    u = rng.normal(size=(40, 3))
-    u[:, 2] = -np.abs(u[:, 2])
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    u = u[u[:, 2] < -0.2]
-    r, a = 0.1 * np.sqrt(rng.uniform(0, 1, 30)), rng.uniform(0, 2 * np.pi, 30)
-    top = np.column_stack([r * np.cos(a), r * np.sin(a), np.full(30, 0.35)])
-    pts = [body, 0.115 * u] + ([top] if with_top else [])
-    free = [-body * [1, 1, 0] / 0.115, -u] + ([np.tile([0, 0, -1.0], (30, 1))] if with_top else [])
-    order = rng.permutation(sum(len(p) for p in pts))
-    return np.vstack(pts)[order] + rng.normal(0, SIGMA, (len(order), 3)), np.vstack(free)[order]
-
-
 def _explored_state(with_top: bool) -> tuple[InfoGainSearch, View]:
     """A strategy that has travelled all of the generic shape's reachable free space (a 2 cm
     grid) and touched its walls (all three, or all but the top plate)."""
-    pts, free = _generic_walls(np.random.default_rng(0), with_top)
+    pts, free = generic_walls(np.random.default_rng(0), SIGMA, with_top=with_top)
     m = MapState(sigma=SIGMA)
     m.extend(pts)
     grid = np.mgrid[-0.1:0.1:0.02, -0.1:0.1:0.02, -0.1:0.34:0.02].reshape(3, -1).T

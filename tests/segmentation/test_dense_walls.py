@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from touch_cases import generic_walls
 
 from tactile_opt.environments import Environment, generic, junction
 from tactile_opt.segmentation import MapState, segment
@@ -122,25 +123,10 @@ def test_dense_junction_sets_give_both_bores(seed: int) -> None:
     assert one_per_wall(JUNCTION, batch, labels), describe(batch)
 
 
-def _generic_walls(rng: np.random.Generator) -> np.ndarray:
-    """The regression set: 60 body, ~32 cap, 30 top touches of the generic shape, shuffled."""
-    phi, z = rng.uniform(0, 2 * np.pi, 60), rng.uniform(0.01, 0.34, 60)
-    body = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
-    u = rng.normal(size=(40, 3))
-    u[:, 2] = -np.abs(u[:, 2])
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    u = u[u[:, 2] < -0.2]
-    r, a = 0.1 * np.sqrt(rng.uniform(0, 1, 30)), rng.uniform(0, 2 * np.pi, 30)
-    top = np.column_stack([r * np.cos(a), r * np.sin(a), np.full(30, 0.35)])
-    pts = [body, 0.115 * u, top]
-    order = rng.permutation(sum(len(p) for p in pts))
-    return np.vstack(pts)[order] + rng.normal(0, SIGMA, (len(order), 3))
-
-
 def test_dense_generic_set_does_not_fragment() -> None:
     """Seed 0 of the regression: ten primitives (chance cylinders of 8–18 touches) before."""
     rng = np.random.default_rng(0)
-    pts = _generic_walls(rng)
+    pts, _ = generic_walls(rng, SIGMA)
     n_cap = len(pts) - 90
     m = MapState(sigma=SIGMA)
     m.extend(pts)
@@ -152,7 +138,8 @@ def test_dense_generic_set_does_not_fragment() -> None:
 
 
 def generic_labels(pts: np.ndarray) -> np.ndarray:
-    """The wall of each touch of :func:`_generic_walls` (nearest of body, cap, top)."""
+    """The wall of each touch of :func:`touch_cases.generic_walls` (nearest of body, cap,
+    top)."""
     r = np.hypot(pts[:, 0], pts[:, 1])
     d = np.column_stack([
         np.where((pts[:, 2] > 0) & (pts[:, 2] < 0.35), np.abs(r - 0.115), np.inf),
@@ -165,7 +152,7 @@ def generic_labels(pts: np.ndarray) -> np.ndarray:
 @settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=SEEDS)
 def test_dense_generic_sets_give_one_primitive_per_wall(seed: int) -> None:
-    pts = _generic_walls(np.random.default_rng(seed))
+    pts, _ = generic_walls(np.random.default_rng(seed), SIGMA)
     check_one_per_wall(GENERIC, pts, generic_labels(pts))
 
 
