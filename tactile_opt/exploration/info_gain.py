@@ -100,6 +100,10 @@ _COMPLETE_POSITIONS = 24
 _FREE_STEP = 0.01
 #: Spacing of the samples kept of the travelled path [m].
 _PATH_STEP = 0.02
+#: Touches of each primitive in the other's rock side that join two primitives by a union.
+_UNION_SUPPORT = 3
+#: ... and at least this fraction of its touches.
+_UNION_FRACTION = 0.25
 #: Samples along a line at which :meth:`InfoGainSearch.unverified_length` checks the path.
 _FREE_SAMPLES = 25
 
@@ -181,6 +185,13 @@ class InfoGainSearch(Strategy):
     coverage_mode : bool
         Once every mapped wall is identified (or given up) and no lattice grows, go straight
         to the nearest place the completeness test flags instead of scoring lines.
+    miss_radius : float
+        A line aimed at a map primitive that does not touch it there (no contact, or a contact
+        off its surface) is a *miss*: the primitive is no longer predicted within this radius
+        [m] of the contact it predicted (0: never).
+    union_margin : float
+        Two primitives each of whose touches reach more than this [m] into the other's rock
+        side are joined by a union (:meth:`unions`; 0: never).
     """
 
     name = "info-gain"
@@ -205,6 +216,9 @@ class InfoGainSearch(Strategy):
         touch_sides: bool = True,
         verify_free: bool = True,
         coverage_mode: bool = False,
+        miss_radius: float = 0.05,
+        union_margin: float = 0.005,
+        arc_lead: float = 0.0,
     ) -> None:
         super().__init__(rng=rng)
         if criterion not in CRITERIA:
@@ -231,6 +245,18 @@ class InfoGainSearch(Strategy):
         self.touch_sides = bool(touch_sides)
         self.verify_free = bool(verify_free)
         self.coverage_mode = bool(coverage_mode)
+        self._holes: tuple[tuple, list[Any]] | None = None
+        self.miss_radius = float(miss_radius)
+        if not (np.isfinite(self.miss_radius) and self.miss_radius >= 0):
+            raise InvalidInputError(f"miss_radius must be finite and >= 0, got {miss_radius!r}")
+        self._aim: tuple[int, FloatArray] | None = None
+        self._missed: dict[int, list[FloatArray]] = {}
+        self.arc_lead = float(arc_lead)
+        self.union_margin = float(union_margin)
+        if not (np.isfinite(self.union_margin) and self.union_margin >= 0):
+            raise InvalidInputError(
+                f"union_margin must be finite and >= 0, got {union_margin!r}"
+            )
         self.solver = BestConeSolver()
         self.lattice: UsdLattice | None = None
         self.visited: list[FloatArray] = []
@@ -259,6 +285,8 @@ class InfoGainSearch(Strategy):
             "free_coverage": self.free_coverage,
             "verify_free": self.verify_free,
             "coverage_mode": self.coverage_mode,
+            "miss_radius": self.miss_radius,
+            "union_margin": self.union_margin,
         }
 
     # -- the objective ---------------------------------------------------------------------------
@@ -271,10 +299,11 @@ class InfoGainSearch(Strategy):
         falling back to the visited positions for a primitive without such touches. -1 when
         there is nothing to go by.
 
-        The scoring keeps the visited-position rule: with the touch rule, rays inside the main
-        bore are predicted to stop on the lateral bore's (infinite) surface where it passes
-        through the main bore's free space, and the junction runs got worse (12 seeds: 122
-        touches against 54 at the oracle stop).
+        Scoring and the completeness test use the touch rule: the visited positions put the
+        lateral bore's free side *outside* it (the tip is mostly in the main bore, outside the
+        lateral's cylinder), so rays entering its cylinder were predicted to touch it; with the
+        touch rule the lateral's infinite surface where it passes through the main bore's free
+        space is removed by the union of the two (:meth:`unions`).
         """
         pts = view.map.points
         pos = np.asarray([*self.visited, view.position]).reshape(-1, 3)
@@ -304,7 +333,12 @@ class InfoGainSearch(Strategy):
         d = np.atleast_2d(np.asarray(directions, dtype=float))
         room = view.workspace.exit_distance(np.broadcast_to(p, d.shape), d)
         prims = view.map.primitives
-        t, which = first_exits([m.primitive for m in prims], self.free_sides(view), p, d, room)
+        sides = self.free_sides(view, from_touches=True)
+        t, which = first_exits(
+            [m.primitive for m in prims], sides, p, d, room,
+            holes=self.holes(view), hole_radius=self.miss_radius,
+            unions=self.unions(view, sides), union_margin=self.union_margin,
+        )
         hit = which >= 0
         x = p + np.where(hit, t, 0.0)[:, None] * d
         gain = np.zeros(d.shape[0])
@@ -388,6 +422,72 @@ class InfoGainSearch(Strategy):
             self._tree = (len(self._travelled), cKDTree(np.vstack(self._travelled)))
         return self._tree[1]
 
+    def unions(self, view: View, sides: Sequence[float]) -> list[list[int]]:
+        """Per map primitive, the primitives it is joined to by a union of free spaces.
+
+        Primitives ``j`` and ``k`` are joined when at least ``_UNION_SUPPORT`` and
+        ``_UNION_FRACTION`` of ``k``'s touches lie deeper than ``union_margin`` in ``j``'s
+        rock side *and* as many of ``j``'s in ``k``'s, and the map has no tangency relation
+        between them: each wall continues where the other is open, as two bores that
+        meet (the lateral's touches lie outside the main bore's cylinder, the main bore's
+        outside the lateral's). A wall that closes another (a plate across a cylinder, a cap
+        at its end) has its touches on the other's free side, so it is never joined. Inside
+        a joined primitive's free side no wall of the other is predicted
+        (:func:`~.information.first_exits`).
+        """
+        prims = view.map.primitives
+        out: list[list[int]] = [[] for _ in prims]
+        if self.union_margin <= 0 or len(prims) < 2:
+            return out
+        pts = view.map.points
+        deep = [
+            [
+                int(np.count_nonzero(
+                    side * mp.primitive.signed_distance(pts[list(other.indices)])
+                    < -self.union_margin
+                ))
+                for other in prims
+            ]
+            for mp, side in zip(prims, sides, strict=True)
+        ]  # deep[j][k]: touches of k in j's rock side
+        for j, k in itertools.combinations(range(len(prims)), 2):
+            related = any(
+                "tangent" in r and r.endswith(f":{prims[k].id}") for r in prims[j].relations
+            ) or any("tangent" in r and r.endswith(f":{prims[j].id}") for r in prims[k].relations)
+            if related:  # a cap tangent to its cylinder meets it, it does not join it
+                continue
+            need_k = max(_UNION_SUPPORT, _UNION_FRACTION * prims[k].n_points)
+            need_j = max(_UNION_SUPPORT, _UNION_FRACTION * prims[j].n_points)
+            if deep[j][k] >= need_k and deep[k][j] >= need_j:
+                out[j].append(k)
+                out[k].append(j)
+        return out
+
+    def holes(self, view: View) -> list[Any]:
+        """Per map primitive, a k-d tree of the contacts it predicted and missed, or None.
+
+        A line aimed at a primitive's predicted contact that touched nothing, or touched off
+        that primitive's surface, is a *miss* (:meth:`_judge_aim`): the wall the primitive
+        models is not where it predicted (a plane fitted to a curved patch, a bore's surface
+        where it is open to another). :func:`~.information.first_exits` then ignores that
+        primitive's crossings within ``miss_radius`` of its misses, so the same wrong
+        prediction is not chased again.
+        """
+        prims = view.map.primitives
+        if not prims or not self._missed or self.miss_radius <= 0:
+            return [None] * len(prims)
+        key = tuple((m.id, len(self._missed.get(m.id, ()))) for m in prims)
+        if self._holes is not None and self._holes[0] == key:
+            return self._holes[1]
+        from scipy.spatial import cKDTree
+
+        out = [
+            cKDTree(np.asarray(self._missed[m.id])) if self._missed.get(m.id) else None
+            for m in prims
+        ]
+        self._holes = (key, out)
+        return out
+
     def wanted(self, view: View, mp: Any) -> bool:
         """Whether touches on map primitive ``mp`` still carry information worth a path: it is
         not identified (under the run's rule) and fewer than ``max_usd_points`` touches have
@@ -440,7 +540,7 @@ class InfoGainSearch(Strategy):
             if i in self._reseeded or i not in self._free_at or not self.off_map(view, pts[i]):
                 continue
             self._reseeded.add(i)
-            lat = UsdLattice(self.spacing, pts[i], self._free_at[i], self.rng)
+            lat = self._new_lattice(pts[i], self._free_at[i])
             lat.set_seed_index(i)
             path = lat.next_path()
             if path is not None:
@@ -463,6 +563,7 @@ class InfoGainSearch(Strategy):
 
     def next_path(self, view: View) -> Sequence[Motion]:
         self._pending_lattice = None
+        self._aim = None
         if view.map.n_points == 0:
             self._last_kind = "line"
             return [Line(self.random_direction(view=view))]
@@ -490,6 +591,10 @@ class InfoGainSearch(Strategy):
         travel = None if s["primitive"][i] >= 0 else self.max_unknown
         if travel is not None and travel >= s["room"][i]:
             travel = None
+        k = int(s["primitive"][i])
+        if k >= 0 and self.miss_radius > 0:
+            mp = view.map.primitives[k]
+            self._aim = (mp.id, np.asarray(view.position) + float(s["t"][i]) * d[i])
         return [Line(d[i], max_travel=travel)]
 
     def _coverage_line(self, view: View) -> Line | None:
@@ -517,6 +622,9 @@ class InfoGainSearch(Strategy):
         self.last_scores = {"coverage": spots[j]}
         return Line(u[j], max_travel=float(dist[j]) + self.free_coverage)
 
+    def _new_lattice(self, point: FloatArray, free: FloatArray) -> UsdLattice:
+        return UsdLattice(self.spacing, point, free, self.rng, arc_lead=self.arc_lead)
+
     def _take_lattice(self, path: list[Motion], trial: UsdLattice) -> list[Motion]:
         self._pending_lattice = trial
         self._last_kind = "usd"
@@ -536,6 +644,8 @@ class InfoGainSearch(Strategy):
             point = None if hit is None else hit.touch.point
             self.lattice.observe(point, via_arc, None if upd is None else upd.index)
         self._pending_lattice = None
+        if self._aim is not None:
+            self._judge_aim(hit, view)
         self._bumped = hit is not None and outcome.length < self.min_travel
         if hit is None:
             return
@@ -550,10 +660,25 @@ class InfoGainSearch(Strategy):
             near = np.min(np.linalg.norm(np.asarray(self.lattice.points) - point, axis=1))
             if near < 2.0 * self.spacing:
                 return  # still growing the lattice on this surface
-        self.lattice = UsdLattice(self.spacing, point, self._last_free, self.rng)
+        self.lattice = self._new_lattice(point, self._last_free)
         self.lattice.set_seed_index(upd.index)
         if upd.index is not None:
             self._reseeded.add(int(upd.index))
+
+    def _judge_aim(self, hit: Any, view: View) -> None:
+        """Judge the last line's prediction: no contact, or a contact off the aimed primitive's
+        surface, is a *miss* there (:meth:`holes`)."""
+        pid, x = self._aim  # type: ignore[misc]
+        self._aim = None
+        mp = next((m for m in view.map.primitives if m.id == pid), None)
+        if mp is None:
+            return
+        if hit is not None:
+            lim = view.map.gate * view.map.sigma * np.sqrt(2.0)
+            d = abs(float(mp.primitive.signed_distance(np.asarray(hit.touch.point)[None, :])[0]))
+            if d <= lim:
+                return
+        self._missed.setdefault(pid, []).append(np.asarray(x, dtype=float))
 
     @staticmethod
     def off_map(view: View, point: FloatArray) -> bool:
@@ -575,9 +700,15 @@ class InfoGainSearch(Strategy):
         step = max(1, len(visited) // _COMPLETE_POSITIONS)
         sides = self.free_sides(view, from_touches=self.touch_sides)
         dirs = fibonacci_directions(_COMPLETE_RAYS)
+        holes = self.holes(view)
+        unions = self.unions(view, sides)
         for p in visited[::step]:
             room = view.workspace.exit_distance(np.broadcast_to(p, dirs.shape), dirs)
-            t, which = first_exits([m.primitive for m in prims], sides, p, dirs, room)
+            t, which = first_exits(
+                [m.primitive for m in prims], sides, p, dirs, room,
+                holes=holes, hole_radius=self.miss_radius,
+                unions=unions, union_margin=self.union_margin,
+            )
             yield p, dirs, room, t, which
 
     def uncovered(self, view: View) -> FloatArray:

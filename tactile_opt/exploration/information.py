@@ -21,6 +21,9 @@ acts on its range, which is the minimal parameters' covariance seen through thei
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -153,12 +156,23 @@ def first_exits(
     max_distance: ArrayLike,
     *,
     min_distance: float = 2e-3,
+    holes: Sequence[Any] | None = None,
+    hole_radius: float = 0.0,
+    unions: Sequence[Sequence[int]] | None = None,
+    union_margin: float = 0.005,
 ) -> tuple[FloatArray, np.ndarray]:
     """Where rays from ``origin`` first leave the free side of any of ``primitives``.
 
     The map's model of a contact: a wall is touched where the tip crosses a surface from its
     free side to its rock side. ``free_sides[k]`` is the sign of ``primitives[k]``'s signed
-    distance on its free side (-1: inside, e.g. a bore; +1: outside).
+    distance on its free side (-1: inside, e.g. a bore; +1: outside). Primitives are infinite
+    surfaces, but a wall is not: where the tip has been on a surface's rock side, that surface
+    has a hole (the main bore's surface where the lateral bore leaves it). ``holes[k]``, a
+    k-d tree (:class:`scipy.spatial.cKDTree`) of points on ``primitives[k]`` or None, removes
+    the crossings within ``hole_radius`` of them. Where two bores join, the free space is
+    their union: ``unions[k]`` lists the primitives ``j`` whose free side (deeper than
+    ``union_margin``) has no wall of ``primitives[k]`` (the main bore's surface inside the
+    lateral bore, and the lateral's inside the main).
 
     Parameters
     ----------
@@ -174,6 +188,14 @@ def first_exits(
         Rays end here (the workspace) [m].
     min_distance : float
         Crossings nearer than this are ignored (the wall the tip rests against) [m].
+    holes : sequence of cKDTree or None, optional
+        Per primitive, points of its surface where it is known to be absent (see above).
+    hole_radius : float
+        Radius of a hole around each such point [m].
+    unions : sequence of sequence of int, optional
+        Per primitive, the indices of the primitives it is joined to by a union (see above).
+    union_margin : float
+        Depth [m] into a joined primitive's free side beyond which a crossing is void.
 
     Returns
     -------
@@ -198,6 +220,19 @@ def first_exits(
             before = prim.signed_distance(o + (np.where(ok, t, 0.0) - eps)[:, None] * d)
             after = prim.signed_distance(o + (np.where(ok, t, 0.0) + eps)[:, None] * d)
             ok &= (np.sign(before) == side) & (np.sign(after) == -side)
+            tree = None if holes is None else holes[k]
+            if tree is not None and hole_radius > 0 and np.any(ok):
+                x = o + np.where(ok, t, 0.0)[:, None] * d
+                gap, _ = tree.query(x[ok], distance_upper_bound=hole_radius)
+                sub = ok.copy()
+                sub[ok] = ~np.isfinite(gap)
+                ok = sub
+            for j in () if unions is None else unions[k]:
+                if not np.any(ok):
+                    break
+                x = o + np.where(ok, t, 0.0)[:, None] * d
+                inside = free_sides[j] * primitives[j].signed_distance(x) > union_margin
+                ok &= ~inside
             best_t = np.where(ok, t, best_t)
             which = np.where(ok, k, which)
     return best_t, which

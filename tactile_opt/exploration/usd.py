@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tactile_opt._validation import FloatArray
+from tactile_opt.errors import InvalidInputError
 from tactile_opt.exploration.motions import Arc, Motion, MoveTo
 from tactile_opt.geometry.frames import orthonormal_frame
 from tactile_opt.probing.workspace import Workspace
@@ -65,6 +66,12 @@ class UsdLattice:
         Chooses the bootstrap swing plane and the side of the first edge.
     closure : float
         Fraction of ``spacing`` within which a predicted vertex counts as already probed.
+    arc_lead : float
+        Angle [rad] of every swing that is replaced by the straight move to its start: the
+        tip starts ``arc_lead`` down the circle instead of at its top (on a flat wall the
+        contact is 90° down). 0 (default): the paper's full swing; a lead shortens the path by
+        about ``h·arc_lead`` per vertex and still finds walls curved towards the tip by less
+        than ``90° − arc_lead``.
     max_vertices : int
         Stop growing after this many vertices.
     """
@@ -78,12 +85,16 @@ class UsdLattice:
         *,
         closure: float = 0.5,
         max_vertices: int = 400,
+        arc_lead: float = 0.0,
         bootstrap_attempts: int = 4,
     ) -> None:
         self.spacing = float(spacing)
         self.rng = rng
         self.closure = float(closure)
         self.max_vertices = int(max_vertices)
+        self.arc_lead = float(arc_lead)
+        if not (0.0 <= self.arc_lead < 0.5 * math.pi):
+            raise InvalidInputError(f"arc_lead must be in [0, pi/2), got {arc_lead!r}")
         self.points: list[FloatArray] = [np.asarray(seed_point, dtype=float)]
         self.free: list[FloatArray] = [np.asarray(seed_free, dtype=float)]
         self.map_index: list[int | None] = [None]
@@ -148,9 +159,15 @@ class UsdLattice:
         u, v = orthonormal_frame(f)
         phi = self.rng.uniform(0.0, 2.0 * math.pi)
         w = math.cos(phi) * u + math.sin(phi) * v  # swing axis, tangent to the wall
-        start = a + self.spacing * f
+        start = a + self.spacing * self._lead(f, w)
         self._pending = _Pending("second", free=f)
-        return [MoveTo(start), Arc(a, w, math.pi)]
+        return [MoveTo(start), Arc(a, w, math.pi - self.arc_lead)]
+
+    def _lead(self, f: FloatArray, axis: FloatArray) -> FloatArray:
+        """The unit start direction ``arc_lead`` down the swing about ``axis`` from ``f``."""
+        if self.arc_lead == 0.0:
+            return f
+        return math.cos(self.arc_lead) * f + math.sin(self.arc_lead) * np.cross(axis, f)
 
     def _edge_geometry(
         self, i: int, j: int, k: int
@@ -187,15 +204,15 @@ class UsdLattice:
         if a is None or f is None:
             self.failed_edges += 1
             return None
-        start = mid + h * f
         axis = a
         if away is not None:
             if float(np.cross(a, f) @ (-away)) < 0:
                 axis = -a
         elif self.rng.uniform() < 0.5:
             axis = -a
+        start = mid + h * self._lead(f, axis)
         self._pending = _Pending("edge", i=i, j=j, k=k, free=f)
-        return [MoveTo(start), Arc(mid, axis, math.pi)]
+        return [MoveTo(start), Arc(mid, axis, math.pi - self.arc_lead)]
 
     # -- learning ----------------------------------------------------------------------------
     def observe(self, point: FloatArray | None, via_arc: bool, map_index: int | None) -> None:

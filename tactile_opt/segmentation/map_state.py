@@ -89,6 +89,19 @@ MERGE_RELEASE = 0.1
 #: Beyond ``reach`` a primitive explains a point only where its predicted surface distance
 #: has a standard deviation of at most this many σ.
 EXTRAPOLATION_STD = 1.5
+#: Beyond the gate, a region of at least ``TRIAL_SUPPORT`` points may still claim a new point
+#: by a *trial refit* (see ``MapState._trial_region``): where its prediction is informative
+#: (standard deviation at most ``TRIAL_STD``·σ) and the point agrees with it, and the union
+#: refit explains every member within the gate with χ²/dof at most ``TRIAL_CHI2``.
+TRIAL_SUPPORT = 12
+TRIAL_STD = 5.0
+TRIAL_CHI2 = 2.0
+TRIAL_UNAMBIGUOUS = True
+#: A region of at least ``GROUP_SUPPORT`` points may claim two or more far unexplained points
+#: together (``MapState._trial_group``) where its prediction's standard deviation is at most
+#: ``GROUP_STD``·σ (None: never).
+GROUP_SUPPORT: int | None = 8
+GROUP_STD = 10.0
 #: A point moves to another primitive when it is nearer by this many (normalised) σ.
 REASSIGN_MARGIN = 0.5
 #: Relative radius difference (and centre offset from the axis, in radii) below which a
@@ -371,9 +384,26 @@ class MapState:
                              time.perf_counter() - t0, duplicate=True)
         idx = self._append(p)
         rid = self._best_region(p)
-        known = rid is not None
-        new = False
+        new = known = False
         try:
+            if rid is None:
+                trial = self._trial_region(p)
+                if trial is not None:
+                    rid = trial[0]
+                    self._regions[rid].fit = trial[1]
+                    self._regions[rid].version += 1
+                elif GROUP_SUPPORT is not None:
+                    group = self._trial_group(idx)
+                    if group is not None:
+                        gid, res, members = group
+                        region = self._regions[gid]
+                        others = [int(i) for i in members if int(i) != idx]
+                        self._assign[others] = gid
+                        region.indices.extend(others)
+                        region.fit = res
+                        region.version += 1
+                        rid = gid
+            known = rid is not None
             if rid is not None:
                 self._assign[idx] = rid
                 self._regions[rid].indices.append(idx)
@@ -455,6 +485,92 @@ class MapState:
             if ok[0] and near[0] < best_near:
                 best, best_near = rid, float(near[0])
         return best
+
+    def _trial_region(self, p: FloatArray) -> tuple[int, FitResult] | None:
+        """The region that claims ``p`` by a trial refit, with the refit, or None.
+
+        For a point no region's gate explains (typically a touch far along a bore from the
+        touches that seeded it, where the fit's extrapolation is a few σ uncertain): every
+        region of at least ``TRIAL_SUPPORT`` points whose predicted surface distance at ``p``
+        has a standard deviation ``s <= TRIAL_STD·σ`` and agrees with it, ``|d| <= gate·√(σ² +
+        s²)``, is refitted with ``p`` (warm-started); the refit must pass the χ² test with
+        ``χ²/dof <= TRIAL_CHI2`` and explain every member and ``p`` within ``gate·σ``. Among
+        several, the one with the smallest normalised ``|d|/√(σ² + s²)`` wins. Smaller or less
+        certain regions are not tried: a seed-sized patch bends to fit any far point.
+        """
+        best: tuple[float, int, FitResult] | None = None
+        wide = self.gate * self.sigma * np.hypot(1.0, TRIAL_STD)
+        dist = {
+            rid: abs(float(r.fit.primitive.signed_distance(p[None, :])[0]))
+            for rid, r in self._regions.items()
+        }
+        if TRIAL_UNAMBIGUOUS and sum(d <= wide for d in dist.values()) > 1:
+            return None  # near two surfaces (a seam): leave it to the gate and the seeds
+        for rid, region in self._regions.items():
+            if len(region.indices) < TRIAL_SUPPORT:
+                continue
+            d = dist[rid]
+            if d > wide:
+                continue
+            s = float(_prediction_std(region.fit, p[None, :])[0])
+            if not (s <= TRIAL_STD * self.sigma and d <= self.gate * np.hypot(self.sigma, s)):
+                continue
+            pts = np.vstack([self._pts[region.indices], p[None, :]])
+            try:
+                res = fit(pts, region.fit.kind, sigma=self.sigma, initial=region.fit)
+            except TactileOptError:
+                continue
+            dof = pts.shape[0] - res.dof
+            if not consistent(res, self.sigma, dof) or res.cost > TRIAL_CHI2 * dof * self.sigma**2:
+                continue
+            if float(np.max(np.abs(res.primitive.signed_distance(pts)))) > self.gate * self.sigma:
+                continue
+            z = d / float(np.hypot(self.sigma, s))
+            if best is None or z < best[0]:
+                best = (z, rid, res)
+        return None if best is None else (best[1], best[2])
+
+    def _trial_group(self, idx: int) -> tuple[int, FitResult, np.ndarray] | None:
+        """A region that claims point ``idx`` together with other unexplained points by a
+        trial refit: ``(region id, refit, claimed point indices)`` or None.
+
+        A seed-sized patch bends to fit one far point, so a single far touch is never joined
+        to it (:meth:`_trial_region` needs ``TRIAL_SUPPORT`` points); but two or more far
+        touches at different places that the patch's surface predicts within
+        ``gate·√(σ² + s²)`` (``s <= GROUP_STD·σ``) and that one refit explains with every
+        member within the gate are the same wall (a bore touched again farther along).
+        Regions of at least ``GROUP_SUPPORT`` points are tried, the most points claimed wins.
+        """
+        pool = self._unexplained()
+        if pool.size < 2:
+            return None
+        best: tuple[int, int, FitResult, np.ndarray] | None = None
+        cand_pts = self._pts[pool]
+        for rid, region in self._regions.items():
+            if len(region.indices) < GROUP_SUPPORT:
+                continue
+            d = np.abs(region.fit.primitive.signed_distance(cand_pts))
+            near = d <= self.gate * self.sigma * np.hypot(1.0, GROUP_STD)
+            if not near[pool == idx].any() or np.count_nonzero(near) < 2:
+                continue
+            s = _prediction_std(region.fit, cand_pts[near])
+            ok = (s <= GROUP_STD * self.sigma) & (d[near] <= self.gate * np.hypot(self.sigma, s))
+            members = pool[near][ok]
+            if idx not in members or members.size < 2:
+                continue
+            pts = np.vstack([self._pts[region.indices], self._pts[members]])
+            try:
+                res = fit(pts, region.fit.kind, sigma=self.sigma, initial=region.fit)
+            except TactileOptError:
+                continue
+            dof = pts.shape[0] - res.dof
+            if not consistent(res, self.sigma, dof) or res.cost > TRIAL_CHI2 * dof * self.sigma**2:
+                continue
+            if float(np.max(np.abs(res.primitive.signed_distance(pts)))) > self.gate * self.sigma:
+                continue
+            if best is None or members.size > best[0]:
+                best = (int(members.size), rid, res, members)
+        return None if best is None else (best[1], best[2], best[3])
 
     # -- internals: fit and grow ---------------------------------------------------------------
     def _new_region(self, indices: np.ndarray, result: FitResult) -> int:
