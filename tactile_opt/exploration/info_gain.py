@@ -219,6 +219,7 @@ class InfoGainSearch(Strategy):
         miss_radius: float = 0.05,
         union_margin: float = 0.005,
         arc_lead: float = 0.0,
+        lattice_on_unknown: bool = True,
     ) -> None:
         super().__init__(rng=rng)
         if criterion not in CRITERIA:
@@ -252,6 +253,7 @@ class InfoGainSearch(Strategy):
         self._aim: tuple[int, FloatArray] | None = None
         self._missed: dict[int, list[FloatArray]] = {}
         self.arc_lead = float(arc_lead)
+        self.lattice_on_unknown = bool(lattice_on_unknown)
         self.union_margin = float(union_margin)
         if not (np.isfinite(self.union_margin) and self.union_margin >= 0):
             raise InvalidInputError(
@@ -642,6 +644,15 @@ class InfoGainSearch(Strategy):
             self.lattice = self._pending_lattice
             via_arc = hit is not None and len(outcome.results) == 2
             point = None if hit is None else hit.touch.point
+            if (
+                self.lattice_on_unknown
+                and point is not None
+                and self.off_map(view, self.lattice.points[0])
+                and not self.off_map(view, np.asarray(point, dtype=float))
+            ):
+                # a lattice growing on a wall the map does not know yet met a wall it knows
+                # (the body cylinder next to the plate being seeded): not a vertex of it
+                point = None
             self.lattice.observe(point, via_arc, None if upd is None else upd.index)
         self._pending_lattice = None
         if self._aim is not None:
