@@ -26,7 +26,18 @@ Every path is chosen by maximising, over a finite set of candidate paths ``c``,
   metres.
 
 Predicted contacts come only from the map: rays are cast against the map's current primitives
-(:func:`~.information.first_exits`), never against the environment.
+(:func:`~.information.first_exits`), never against the environment. A primitive is an infinite
+surface but a wall is not, so the prediction is trimmed by what the run has seen:
+
+* *free sides* come from the touches (the side each supporting touch was approached from);
+* *unions* (:meth:`InfoGainSearch.unions`): two primitives each of whose touches lie well
+  inside the other's rock side are bores that meet — the free space is their union, and
+  neither is predicted inside the other's free side (the lateral bore's cylinder where it
+  passes through the main bore, the main bore's where the lateral leaves it);
+* *misses* (:meth:`InfoGainSearch.holes`): a line aimed at a primitive's predicted contact
+  that touched nothing, or touched off that primitive's surface, leaves a hole of radius
+  ``miss_radius`` there, so a wrong prediction (a plane fitted to a curved patch) is not
+  chased twice.
 
 Candidates: lines from the tip along ``n_directions`` near-uniform directions (a Fibonacci
 sphere, randomly rotated at every step), the Best Cone axis, and the next step of the USD
@@ -39,9 +50,11 @@ exhaustive over the candidates (they are few and the objective is cheap).
 
 While a lattice grows from a touch no map surface passes near (no primitive yet: the map
 predicts nothing there), the USD lattice grows on that surface until the map seeds a
-primitive, as in Best Cone. When no lattice is active, the latest unexplained touch off every
-map surface (a wall seen once, e.g. the lateral bore grazed early while the main bore was still
-unmapped) seeds a new lattice; each touch seeds at most one.
+primitive, as in Best Cone; a lattice touch on a wall the map already knows (the body
+cylinder next to the plate being seeded) is not taken as a vertex (``lattice_on_unknown``), so
+the lattice grows on the unknown wall only. When no lattice is active, the latest unexplained
+touch off every map surface (a wall seen once, e.g. the lateral bore grazed early while the
+main bore was still unmapped) seeds a new lattice; each touch seeds at most one.
 
 With ``coverage_mode``, once every mapped wall is identified (or given up) and no lattice
 grows, the objective has no information term left to weigh; the tip then goes straight to the
@@ -52,7 +65,7 @@ Truth-free completeness (:meth:`InfoGainSearch.complete`, used by the loop's
 ``stop="confidence"`` together with the map's 95 % confidence of
 :func:`~tactile_opt.segmentation.truth_free_status`). From up to 24 of the places the tip has
 been, 48 fixed rays are cast against the map (free sides taken from the touches' approach
-directions); the map is complete when
+directions, unions and misses as in the scoring); the map is complete when
 
 1. no unexplained touch lies off every map surface (a wall seen but not mapped);
 2. every contact the map predicts along the rays lies within ``coverage`` of a touch
@@ -189,6 +202,11 @@ class InfoGainSearch(Strategy):
         A line aimed at a map primitive that does not touch it there (no contact, or a contact
         off its surface) is a *miss*: the primitive is no longer predicted within this radius
         [m] of the contact it predicted (0: never).
+    arc_lead : float
+        Swing angle [rad] of every USD arc replaced by the straight move to its start
+        (:class:`~tactile_opt.exploration.usd.UsdLattice`; 0: the paper's full swing).
+    lattice_on_unknown : bool
+        A lattice growing where the map knows no wall takes no vertex on a wall it knows.
     union_margin : float
         Two primitives each of whose touches reach more than this [m] into the other's rock
         side are joined by a union (:meth:`unions`; 0: never).
@@ -253,6 +271,8 @@ class InfoGainSearch(Strategy):
         self._aim: tuple[int, FloatArray] | None = None
         self._missed: dict[int, list[FloatArray]] = {}
         self.arc_lead = float(arc_lead)
+        if not (0.0 <= self.arc_lead < 0.5 * np.pi):
+            raise InvalidInputError(f"arc_lead must be in [0, pi/2), got {arc_lead!r}")
         self.lattice_on_unknown = bool(lattice_on_unknown)
         self.union_margin = float(union_margin)
         if not (np.isfinite(self.union_margin) and self.union_margin >= 0):
@@ -289,6 +309,8 @@ class InfoGainSearch(Strategy):
             "coverage_mode": self.coverage_mode,
             "miss_radius": self.miss_radius,
             "union_margin": self.union_margin,
+            "arc_lead": self.arc_lead,
+            "lattice_on_unknown": self.lattice_on_unknown,
         }
 
     # -- the objective ---------------------------------------------------------------------------

@@ -70,8 +70,9 @@ class UsdLattice:
         Angle [rad] of every swing that is replaced by the straight move to its start: the
         tip starts ``arc_lead`` down the circle instead of at its top (on a flat wall the
         contact is 90° down). 0 (default): the paper's full swing; a lead shortens the path by
-        about ``h·arc_lead`` per vertex and still finds walls curved towards the tip by less
-        than ``90° − arc_lead``.
+        about two thirds of ``h·arc_lead`` per vertex (measured on a flat wall: the straight
+        move to the lowered start is itself longer) and still finds walls curved towards the
+        tip by less than ``90° − arc_lead``.
     max_vertices : int
         Stop growing after this many vertices.
     """

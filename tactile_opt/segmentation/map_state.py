@@ -18,6 +18,12 @@ One ``add`` does, in order:
    (:func:`~tactile_opt.fitting.fit_best`) and the kind may change; members now farther than
    ``1.5·gate·σ`` are released; unexplained points the refitted primitive now explains are
    absorbed; primitives one surface explains are merged (the older id is kept);
+   a point beyond ``reach`` whose gate fails only because the fit's extrapolation is a few σ
+   uncertain there is claimed by a *trial refit*: by a region of ``TRIAL_SUPPORT`` points
+   when the refit with it is consistent (``MapState._trial_region``), or together with
+   other such unexplained points by a seed-sized region (``MapState._trial_group``; one far
+   touch could bend a small patch's fit, two or more at different places cannot) — a bore
+   touched again far along its axis joins its primitive instead of seeding a new one;
 4. if not explained, the point waits with the other unexplained points; when ``seed_size`` of
    them lie within ``reach`` of it, they form a seed: every kind is fitted and the BIC winner,
    if consistent with the noise (χ² test), becomes a new primitive that then grows as in 3.
@@ -497,6 +503,13 @@ class MapState:
         ``χ²/dof <= TRIAL_CHI2`` and explain every member and ``p`` within ``gate·σ``. Among
         several, the one with the smallest normalised ``|d|/√(σ² + s²)`` wins. Smaller or less
         certain regions are not tried: a seed-sized patch bends to fit any far point.
+
+        The test is as wide as the prediction is uncertain: 0.4–0.7 m beyond a 16-touch
+        stretch of a 0.115 m bore (``s`` ≈ 3–5σ) a touch 8 mm off the surface can still be
+        claimed (``tests/segmentation/test_trial_joins.py`` measures it; the refit's checks
+        hardly ever refuse a point inside the band). Such a point is consistent with what
+        the fit knows there; its release later (``RELEASE_FACTOR``) is what removes it if the
+        refit disagrees.
         """
         best: tuple[float, int, FitResult] | None = None
         wide = self.gate * self.sigma * np.hypot(1.0, TRIAL_STD)
