@@ -65,7 +65,8 @@ Truth-free completeness (:meth:`InfoGainSearch.complete`, used by the loop's
 ``stop="confidence"`` together with the map's 95 % confidence of
 :func:`~tactile_opt.segmentation.truth_free_status`). From up to 24 of the places the tip has
 been, 48 fixed rays are cast against the map (free sides taken from the touches' approach
-directions, unions and misses as in the scoring); the map is complete when
+directions, and the unions of the scoring, not its misses: see ``complete_trims``); the map
+is complete when
 
 1. no unexplained touch lies off every map surface (a wall seen but not mapped);
 2. every contact the map predicts along the rays lies within ``coverage`` of a touch
@@ -117,6 +118,8 @@ _PATH_STEP = 0.02
 _UNION_SUPPORT = 3
 #: ... and at least this fraction of its touches.
 _UNION_FRACTION = 0.25
+#: Which trims of the predicted walls the completeness test uses (see ``complete_trims``).
+_TRIMS = ("none", "unions", "misses", "all")
 #: Samples along a line at which :meth:`InfoGainSearch.unverified_length` checks the path.
 _FREE_SAMPLES = 25
 
@@ -202,6 +205,12 @@ class InfoGainSearch(Strategy):
         A line aimed at a map primitive that does not touch it there (no contact, or a contact
         off its surface) is a *miss*: the primitive is no longer predicted within this radius
         [m] of the contact it predicted (0: never).
+    complete_trims : {"unions", "none", "misses", "all"}
+        Which trims of the predicted walls (see the module docstring) the completeness test
+        uses. Default ``"unions"``: with the misses too, every missed prediction leaves the
+        map predicting no wall there, which the test then asks the tip to verify as free
+        space — 0 of 20 junction runs stopped within 400 touches (``"all"``) against 5 of 5
+        (``"unions"``, seeds 0–4).
     arc_lead : float
         Swing angle [rad] of every USD arc replaced by the straight move to its start
         (:class:`~tactile_opt.exploration.usd.UsdLattice`; 0: the paper's full swing).
@@ -238,6 +247,7 @@ class InfoGainSearch(Strategy):
         union_margin: float = 0.005,
         arc_lead: float = 0.0,
         lattice_on_unknown: bool = True,
+        complete_trims: str = "unions",
     ) -> None:
         super().__init__(rng=rng)
         if criterion not in CRITERIA:
@@ -274,6 +284,11 @@ class InfoGainSearch(Strategy):
         if not (0.0 <= self.arc_lead < 0.5 * np.pi):
             raise InvalidInputError(f"arc_lead must be in [0, pi/2), got {arc_lead!r}")
         self.lattice_on_unknown = bool(lattice_on_unknown)
+        if complete_trims not in _TRIMS:
+            raise InvalidInputError(
+                f"complete_trims must be one of {', '.join(_TRIMS)}, got {complete_trims!r}"
+            )
+        self.complete_trims = complete_trims
         self.union_margin = float(union_margin)
         if not (np.isfinite(self.union_margin) and self.union_margin >= 0):
             raise InvalidInputError(
@@ -733,8 +748,8 @@ class InfoGainSearch(Strategy):
         step = max(1, len(visited) // _COMPLETE_POSITIONS)
         sides = self.free_sides(view, from_touches=self.touch_sides)
         dirs = fibonacci_directions(_COMPLETE_RAYS)
-        holes = self.holes(view)
-        unions = self.unions(view, sides)
+        holes = self.holes(view) if self.complete_trims in ("misses", "all") else None
+        unions = self.unions(view, sides) if self.complete_trims in ("unions", "all") else None
         for p in visited[::step]:
             room = view.workspace.exit_distance(np.broadcast_to(p, dirs.shape), dirs)
             t, which = first_exits(
