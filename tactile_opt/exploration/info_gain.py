@@ -326,6 +326,7 @@ class InfoGainSearch(Strategy):
             "union_margin": self.union_margin,
             "arc_lead": self.arc_lead,
             "lattice_on_unknown": self.lattice_on_unknown,
+            "complete_trims": self.complete_trims,
         }
 
     # -- the objective ---------------------------------------------------------------------------

@@ -193,3 +193,25 @@ def test_without_a_miss_radius_nothing_is_recorded() -> None:
     end = view.position + 0.3 * np.asarray(line.direction)
     strat.observe(Outcome([_result(view, line, end, touched=False)], None), view)
     assert strat.holes(view) == [None]
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [
+        ("complete_trims", "holes"),
+        ("miss_radius", -0.01),
+        ("union_margin", float("nan")),
+        ("arc_lead", 1.6),
+    ],
+)
+def test_bad_trim_options_raise(option: str, value: object) -> None:
+    from tactile_opt.errors import InvalidInputError
+
+    with pytest.raises(InvalidInputError, match=option):
+        InfoGainSearch(rng=np.random.default_rng(0), **{option: value})
+
+
+def test_the_completeness_test_uses_unions_but_not_misses_by_default() -> None:
+    s = InfoGainSearch(rng=np.random.default_rng(0))
+    assert s.complete_trims == "unions"
+    assert s.describe()["lattice_on_unknown"] is True
