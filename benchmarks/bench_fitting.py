@@ -308,7 +308,7 @@ def _report(rows, agg, trials, seed, have_ransac, have_sk) -> str:  # type: igno
             den = sum(np.sum(a[8]) for a in bigs)
             ratio = np.sqrt(num / den) if den > 0 else float("nan")
             med = np.median([a[5] for a in it])
-            lines.append(f"| {name} | {kind} | {100 * c:.1f} % | {ratio:.3f} | {med:.2f} |")
+            lines.append(f"| {name} | {kind} | {100 * c:.1f} % | {_ratio(ratio)} | {med:.2f} |")
     lines += [
         "",
         "## Per cell",
@@ -319,9 +319,15 @@ def _report(rows, agg, trials, seed, have_ransac, have_sk) -> str:  # type: igno
     for kind, radius, cover, n, name, conv_, ratio, med in rows:
         lines.append(
             f"| {kind} | {radius} | {cover} | {n} | {name} | {100 * conv_:.0f} % "
-            f"| {ratio:.3f} | {med:.2f} |"
+            f"| {_ratio(ratio)} | {med:.2f} |"
         )
+    lines += ["", "RMSE/CRB is \"–\" where no fit converged (no error to compare)."]
     return "\n".join(lines) + "\n"
+
+
+def _ratio(x: float) -> str:
+    """An RMSE/CRB cell: three decimals, or "–" when undefined (nothing converged)."""
+    return f"{x:.3f}" if np.isfinite(x) else "–"
 
 
 def main() -> None:
