@@ -139,10 +139,9 @@ force, from MuJoCo's `qfrc_fluid`; buoyancy ρ V |g| per link):
 
 {MARK}
 """
-    old = args.out.read_text() if args.out.is_file() else ""
-    if MARK in old:
-        text += old.split(MARK, 1)[1].lstrip("\n")
-    args.out.write_text(text)
+    from tactile_opt.studies.report import write_keeping_notes
+
+    write_keeping_notes(args.out, text, MARK)
 
 
 if __name__ == "__main__":

@@ -115,10 +115,9 @@ def main() -> None:
             arm.close()
             geo.close()
     text = "\n".join(parts)
-    old = args.out.read_text() if args.out.is_file() else ""
-    if MARK in old:
-        text += old.split(MARK, 1)[1].lstrip("\n")
-    args.out.write_text(text)
+    from tactile_opt.studies.report import write_keeping_notes
+
+    write_keeping_notes(args.out, text, MARK)
 
 
 if __name__ == "__main__":

@@ -136,9 +136,9 @@ def main(argv: list[str] | None = None) -> int:
             rows.append(_run(name, ss, args.max_touches))
             _log.info("%s trial %d: %s", name, k, rows[-1])
     RUNS.write_text(json.dumps(rows, indent=1))
-    old = OUT.read_text() if OUT.exists() else ""
-    kept = old.split(MARK, 1)[1] if MARK in old else ""
-    OUT.write_text(_table(rows, args) + kept)
+    from tactile_opt.studies.report import write_keeping_notes
+
+    write_keeping_notes(OUT, _table(rows, args), MARK)
     return 0
 
 

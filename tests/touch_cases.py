@@ -5,6 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from tactile_opt.environments import Environment, SurfaceSpec
+from tactile_opt.geometry import Cylinder, Plane
+from tactile_opt.probing import Workspace
+
 #: The generic shape's pipe: body and cap radius [m], and the height of its top plate [m].
 GENERIC_RADIUS = 0.115
 GENERIC_TOP = 0.35
@@ -52,3 +56,17 @@ def generic_walls(
     order = rng.permutation(sum(len(p) for p in pts))
     noisy = np.vstack(pts)[order] + rng.normal(0, sigma, (len(order), 3))
     return noisy, np.vstack(free)[order]
+
+
+def floor_box() -> Environment:
+    """A wide room: the floor z = 0 is the wall a USD lattice grows on (the USD tests)."""
+    return Environment(
+        name="floor",
+        surfaces=(
+            SurfaceSpec("floor", Plane([0, 0, 0], [0, 0, -1.0])),
+            SurfaceSpec("room", Cylinder([0, 0, 0], [0, 0, 1.0], 2.0)),
+        ),
+        free_space="floor & room",
+        workspace=Workspace((0.0, 0.0, 0.25)),
+        start=(0.0, 0.0, 0.1),
+    )

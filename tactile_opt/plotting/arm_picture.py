@@ -49,7 +49,7 @@ def plot_arm_scene(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from tactile_opt.plotting.scene import set_metric_box
+    from tactile_opt.plotting.scene import save_figure, set_metric_box
 
     pts = as_points(joints, "joints")
     if len(pts) < 2:
@@ -74,8 +74,4 @@ def plot_arm_scene(
     ax.view_init(elev=elevation, azim=azimuth)
     ax.set_title(title or "The arm in the junction")
     ax.legend(loc="upper left", fontsize="small")
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130, bbox_inches="tight")
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)

@@ -11,7 +11,7 @@ import numpy as np
 from tactile_opt._validation import FloatArray
 from tactile_opt.geometry import Cone, Cylinder, Plane, Primitive, Sphere, Torus
 from tactile_opt.geometry.frames import orthonormal_frame
-from tactile_opt.plotting.scene import set_metric_box, wall_points
+from tactile_opt.plotting.scene import save_figure, set_metric_box, wall_points
 
 if TYPE_CHECKING:
     from tactile_opt.environments import Environment
@@ -182,8 +182,4 @@ def plot_runs(
     for k, rec in enumerate(records):
         ax = fig.add_subplot(1, len(records), k + 1, projection="3d")
         draw_run(ax, env, rec, seed=seed)
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130, bbox_inches="tight")
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)

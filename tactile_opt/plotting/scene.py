@@ -14,7 +14,19 @@ if TYPE_CHECKING:
     from tactile_opt.environments import Environment
     from tactile_opt.probing import ProbeResult
 
-__all__ = ["plot_probe_run", "set_metric_box", "wall_points"]
+__all__ = ["plot_probe_run", "save_figure", "set_metric_box", "wall_points"]
+
+
+def save_figure(fig, path: str | Path) -> Path:
+    """Write ``fig`` to ``path`` (folders created; 130 dpi, tight box), close it and return
+    the path."""
+    import matplotlib.pyplot as plt
+
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=130, bbox_inches="tight")
+    plt.close(fig)
+    return out
 
 
 def set_metric_box(ax, points: FloatArray, *, max_ratio: float = 4.0) -> None:
@@ -118,8 +130,4 @@ def plot_probe_run(
     set_metric_box(ax, everything)
     ax.set_title(title or f"{env.name}: {sum(r.contact for r in results)} touches")
     ax.legend(loc="upper left", fontsize="small")
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130, bbox_inches="tight")
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)

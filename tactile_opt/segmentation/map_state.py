@@ -528,20 +528,29 @@ class MapState:
             s = float(_prediction_std(region.fit, p[None, :])[0])
             if not (s <= TRIAL_STD * self.sigma and d <= self.gate * np.hypot(self.sigma, s)):
                 continue
-            pts = np.vstack([self._pts[region.indices], p[None, :]])
-            try:
-                res = fit(pts, region.fit.kind, sigma=self.sigma, initial=region.fit)
-            except TactileOptError:
-                continue
-            dof = pts.shape[0] - res.dof
-            if not consistent(res, self.sigma, dof) or res.cost > TRIAL_CHI2 * dof * self.sigma**2:
-                continue
-            if float(np.max(np.abs(res.primitive.signed_distance(pts)))) > self.gate * self.sigma:
+            res = self._trial_refit(region, p[None, :])
+            if res is None:
                 continue
             z = d / float(np.hypot(self.sigma, s))
             if best is None or z < best[0]:
                 best = (z, rid, res)
         return None if best is None else (best[1], best[2])
+
+    def _trial_refit(self, region: _Region, extra: FloatArray) -> FitResult | None:
+        """The warm refit of ``region`` with the points ``extra`` (K, 3), if it passes the
+        trial joins' test: χ² consistent with χ²/dof at most ``TRIAL_CHI2`` and every member
+        and new point within ``gate·σ``; None otherwise (or if the fit fails)."""
+        pts = np.vstack([self._pts[region.indices], extra])
+        try:
+            res = fit(pts, region.fit.kind, sigma=self.sigma, initial=region.fit)
+        except TactileOptError:
+            return None
+        dof = pts.shape[0] - res.dof
+        if not consistent(res, self.sigma, dof) or res.cost > TRIAL_CHI2 * dof * self.sigma**2:
+            return None
+        if float(np.max(np.abs(res.primitive.signed_distance(pts)))) > self.gate * self.sigma:
+            return None
+        return res
 
     def _trial_group(self, idx: int) -> tuple[int, FitResult, np.ndarray] | None:
         """A region that claims point ``idx`` together with other unexplained points by a
@@ -571,15 +580,8 @@ class MapState:
             members = pool[near][ok]
             if idx not in members or members.size < 2:
                 continue
-            pts = np.vstack([self._pts[region.indices], self._pts[members]])
-            try:
-                res = fit(pts, region.fit.kind, sigma=self.sigma, initial=region.fit)
-            except TactileOptError:
-                continue
-            dof = pts.shape[0] - res.dof
-            if not consistent(res, self.sigma, dof) or res.cost > TRIAL_CHI2 * dof * self.sigma**2:
-                continue
-            if float(np.max(np.abs(res.primitive.signed_distance(pts)))) > self.gate * self.sigma:
+            res = self._trial_refit(region, self._pts[members])
+            if res is None:
                 continue
             if best is None or members.size > best[0]:
                 best = (int(members.size), rid, res, members)

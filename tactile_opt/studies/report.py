@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from collections.abc import Callable, Iterable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -30,6 +31,7 @@ __all__ = [
     "report_markdown",
     "table1_summary",
     "wilson_interval",
+    "write_keeping_notes",
 ]
 
 #: Two-sided 95 % normal quantile.
@@ -46,6 +48,26 @@ PAPER: dict[str, Any] = {
         "semi-random": {"touches": 67, "path_length_m": 8.9, "motion_time_s": 382},
     },
 }
+
+
+def write_keeping_notes(path: Path, generated: str, mark: str) -> Path:
+    """Write a generated report to ``path`` and keep the hand-written notes of the file it
+    replaces: ``generated`` ends with the line ``mark``, and whatever followed ``mark`` in
+    the existing file is appended after it.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``generated`` does not contain ``mark``.
+    """
+    if mark not in generated:
+        raise InvalidInputError(f"the generated report does not contain its mark {mark!r}")
+    head = generated[: generated.index(mark) + len(mark)] + "\n"
+    path = Path(path)
+    old = path.read_text() if path.is_file() else ""
+    tail = old.split(mark, 1)[1].lstrip("\n") if mark in old else ""
+    path.write_text(head + tail)
+    return path
 
 
 def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:

@@ -4,25 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from touch_cases import floor_box
 
-from tactile_opt.environments import Environment, SurfaceSpec
+from tactile_opt.environments import Environment
 from tactile_opt.exploration import Line, UsdLattice, execute
-from tactile_opt.geometry import Cylinder, Plane
-from tactile_opt.probing import GeometricProbe, Workspace
-
-
-def floor_box() -> Environment:
-    """A wide room: the floor z = 0 is the wall the lattice grows on."""
-    return Environment(
-        name="floor",
-        surfaces=(
-            SurfaceSpec("floor", Plane([0, 0, 0], [0, 0, -1.0])),
-            SurfaceSpec("room", Cylinder([0, 0, 0], [0, 0, 1.0], 2.0)),
-        ),
-        free_space="floor & room",
-        workspace=Workspace((0.0, 0.0, 0.25)),
-        start=(0.0, 0.0, 0.1),
-    )
+from tactile_opt.probing import GeometricProbe
 
 
 def grow(env: Environment, spacing: float, n: int, seed: int, noise: float = 0.0):

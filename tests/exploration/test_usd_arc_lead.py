@@ -6,35 +6,20 @@ import math
 
 import numpy as np
 import pytest
+from touch_cases import floor_box
 
-from tactile_opt.environments import Environment, SurfaceSpec
 from tactile_opt.errors import InvalidInputError
 from tactile_opt.exploration import Arc, Line, MoveTo, UsdLattice, execute
-from tactile_opt.geometry import Cylinder, Plane
-from tactile_opt.probing import GeometricProbe, Workspace
+from tactile_opt.probing import GeometricProbe
 
 SIGMA = 0.001
 SPACING = 0.04
 LEAD = 0.9
 
 
-def _floor() -> Environment:
-    """A wide room whose floor z = 0 is the wall the lattice grows on."""
-    return Environment(
-        name="floor",
-        surfaces=(
-            SurfaceSpec("floor", Plane([0, 0, 0], [0, 0, -1.0])),
-            SurfaceSpec("room", Cylinder([0, 0, 0], [0, 0, 1.0], 2.0)),
-        ),
-        free_space="floor & room",
-        workspace=Workspace((0.0, 0.0, 0.25)),
-        start=(0.0, 0.0, 0.1),
-    )
-
-
 def _grow(seed: int, lead: float, n: int = 20) -> tuple[np.ndarray, float, int, list]:
     """Lattice vertices, total probe path [m], paths executed and the paths themselves."""
-    probe = GeometricProbe(_floor(), rng=np.random.default_rng(seed), noise=SIGMA)
+    probe = GeometricProbe(floor_box(), rng=np.random.default_rng(seed), noise=SIGMA)
     first = execute(probe, [Line([0.0, 0.0, -1.0])])[-1]
     lat = UsdLattice(SPACING, first.touch.point, -first.touch.approach,
                      np.random.default_rng(seed), arc_lead=lead)

@@ -114,3 +114,18 @@ def test_empty_store_gives_an_empty_report(tmp_path: Path) -> None:
     written = make_figures(tmp_path / "empty.sqlite", tmp_path / "out")
     assert [p.name for p in written] == ["results.md"]
     assert "No study results" in written[0].read_text()
+
+
+def test_write_keeping_notes_keeps_what_followed_the_mark(tmp_path) -> None:
+    from tactile_opt.errors import InvalidInputError
+    from tactile_opt.studies.report import write_keeping_notes
+
+    mark = "<!-- end -->"
+    out = tmp_path / "r.md"
+    write_keeping_notes(out, f"table 1\n{mark}", mark)
+    assert out.read_text() == f"table 1\n{mark}\n"
+    out.write_text(out.read_text() + "\n\nhand-written notes\n")
+    write_keeping_notes(out, f"table 2\n{mark}\n", mark)
+    assert out.read_text() == f"table 2\n{mark}\nhand-written notes\n"
+    with pytest.raises(InvalidInputError, match="mark"):
+        write_keeping_notes(out, "no mark here", mark)
