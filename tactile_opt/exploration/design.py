@@ -6,7 +6,12 @@ of ``N`` touches with frequencies ``w`` (``w_i = n_i / N``, on the simplex) has 
 ``N·M(w)``, ``M(w) = Σ w_i F_i``, and by the Cramér–Rao bound every unbiased map has covariance
 at least ``(N M(w))⁻¹``. The tolerance becomes required variances (the truth-free rule of
 :mod:`~tactile_opt.segmentation.identification`): ``Z95·σ_x <= tol·|x|`` for every named
-dimension ``x`` and ``Z95·√tr Σ_n <= tol`` [rad] for a plane's normal ``n``. Each is an
+dimension ``x`` and ``Z95·√tr Σ_n <= tol`` [rad] for a plane's normal ``n`` — one check at a
+time, at 95 % each. The rule itself checks every dimension of the map simultaneously, each at
+the Šidák-corrected level, and a plane's normal by the largest axis of its confidence ellipse;
+whenever the map has at least two checks and no plane (the junction), or at least three
+(the generic shape: ``r ≥ 1.96·√2``), every design it accepts also meets the one-at-a-time
+form, so the floor below stays a floor for it (a slightly lower one). Each is an
 L-criterion ``tr(C_j Σ) <= v_j``, so the design needs
 
 .. math::  N \ge f(w) = \max_j \operatorname{tr}(C_j M(w)^{-1}) / v_j ,

@@ -70,7 +70,14 @@ is complete when
 
 1. no unexplained touch lies off every map surface (a wall seen but not mapped);
 2. every contact the map predicts along the rays lies within ``coverage`` of a touch
-   (:meth:`uncovered`: no known wall left untouched);
+   (:meth:`uncovered`: no known wall left untouched); on a sphere, within
+   ``min(coverage, sphere_coverage · radius)``. A sphere is the one primitive closed in every
+   direction: from inside it every ray meets it, so (3) below never sees past it, and with
+   the plain ``coverage`` (0.25 m) one touch would cover a whole 0.115 m cap — the generic
+   shape's cap alone, ten touches into a run, passed as a finished ball-shaped cavity.
+   A bore is open along its axis, where (3) looks. A sphere the map has fitted tangent to a
+   cylinder is a cap closing that bore (:meth:`caps`): its hemisphere inside the bore is no
+   wall, and is not asked to be touched;
 3. along every ray on which the map predicts *no* contact (rays into the rock of the wall the
    tip rests on excluded), the point ``min(room, max_unknown)`` ahead lies within
    ``free_coverage`` of the path the tip has travelled (:meth:`unexplored`: the map claims
@@ -171,7 +178,11 @@ class InfoGainSearch(Strategy):
     touch_cost : float
         ``ℓ_0``: path length one touch is worth [m].
     coverage : float
-        Distance from the touches beyond which a predicted contact is novel [m].
+        Distance from the touches beyond which a predicted contact is novel [m], and within
+        which the completeness test counts a predicted contact as covered.
+    sphere_coverage : float
+        The completeness test's coverage on a sphere, relative to its radius (capped at
+        ``coverage``; 1: a touch covers the 60° arc about it).
     max_unknown : float
         Travel cap of a line along which the map predicts no contact [m].
     n_directions : int
@@ -231,6 +242,7 @@ class InfoGainSearch(Strategy):
         weight: float = 1.0,
         touch_cost: float = 0.1,
         coverage: float = 0.25,
+        sphere_coverage: float = 1.0,
         max_unknown: float = 0.5,
         n_directions: int = 96,
         spacing: float = 0.05,
@@ -260,6 +272,7 @@ class InfoGainSearch(Strategy):
             raise InvalidInputError(f"weight must be finite and >= 0, got {weight!r}")
         self.touch_cost = as_positive(touch_cost, "touch_cost")
         self.coverage = as_positive(coverage, "coverage")
+        self.sphere_coverage = as_positive(sphere_coverage, "sphere_coverage")
         self.max_unknown = as_positive(max_unknown, "max_unknown")
         self.n_directions = int(n_directions)
         if self.n_directions < 6:
@@ -315,6 +328,7 @@ class InfoGainSearch(Strategy):
             "weight": self.weight,
             "touch_cost": self.touch_cost,
             "coverage": self.coverage,
+            "sphere_coverage": self.sphere_coverage,
             "max_unknown": self.max_unknown,
             "n_directions": self.n_directions,
             "spacing": self.spacing,
@@ -762,7 +776,8 @@ class InfoGainSearch(Strategy):
 
     def uncovered(self, view: View) -> FloatArray:
         """Contacts the map predicts along a fixed set of rays from visited positions that lie
-        farther than ``coverage`` from every touch, shape (K, 3) [m]."""
+        farther than ``coverage`` from every touch (on a sphere: ``sphere_coverage`` times its
+        radius, if less), shape (K, 3) [m]."""
         out = list(self._uncovered(view))
         return np.vstack(out) if out else np.empty((0, 3))
 
@@ -772,14 +787,52 @@ class InfoGainSearch(Strategy):
         pts = view.map.points
         if not view.map.primitives or not len(pts):
             return
+        reach = np.array([self._covered_within(mp.primitive) for mp in view.map.primitives])
+        caps = self.caps(view)
         for p, dirs, _room, t, which in self._complete_rays(view):
             hit = which >= 0
+            for k, (centre, axis) in caps.items():
+                on = hit & (which == k)
+                x = p + t[on, None] * dirs[on]
+                hit[np.flatnonzero(on)[(x - centre) @ axis > 0.0]] = False
             if not np.any(hit):
                 continue
             x = p + t[hit, None] * dirs[hit]
             near = np.min(np.linalg.norm(x[:, None, :] - pts[None, :, :], axis=2), axis=1)
-            if np.any(near > self.coverage):
-                yield x[near > self.coverage]
+            far = near > reach[which[hit]]
+            if np.any(far):
+                yield x[far]
+
+    @staticmethod
+    def caps(view: View) -> dict[int, tuple[FloatArray, FloatArray]]:
+        """Spheres the map has fitted tangent to a cylinder (relation
+        ``sphere-tangent-cylinder``): a cap closing the bore, a wall only on the far side of
+        its equator from the bore. By index into ``view.map.primitives``:
+        ``(centre (3,), axis (3,))`` with the axis pointing into the bore, so the sphere is a
+        wall only where ``(x − centre)·axis <= 0``."""
+        prims = view.map.primitives
+        index = {mp.id: i for i, mp in enumerate(prims)}
+        out: dict[int, tuple[FloatArray, FloatArray]] = {}
+        for i, mp in enumerate(prims):
+            if mp.kind != "sphere":
+                continue
+            for rel in mp.relations:
+                name, _, partner = rel.partition(":")
+                j = index.get(int(partner)) if partner.isdigit() else None
+                if name != "sphere-tangent-cylinder" or j is None:
+                    continue
+                centre = np.asarray(mp.primitive.center, dtype=float)
+                axis = np.asarray(prims[j].primitive.axis, dtype=float)
+                bore = view.map.points[prims[j].indices] - centre
+                out[i] = (centre, axis if float(np.mean(bore @ axis)) >= 0.0 else -axis)
+        return out
+
+    def _covered_within(self, primitive: Any) -> float:
+        """Distance from a touch within which the completeness test counts a predicted
+        contact on ``primitive`` as covered [m]."""
+        if primitive.kind == "sphere":
+            return min(self.coverage, self.sphere_coverage * float(primitive.radius))
+        return self.coverage
 
     def unexplored(self, view: View) -> FloatArray:
         """Free space the map claims but the tip has not verified, shape (K, 3) [m].

@@ -14,8 +14,8 @@ the same loop where the lattice grows until it is exhausted and jumps only then.
 "Identified" follows the run's rule (:attr:`View.identified`): with the paper's oracle stop,
 a primitive is identified when it matches a ground-truth wall within the tolerance (how the
 paper's simulations decide "identified to a desired accuracy"); with the confidence stop, when
-every dimension's 95 % confidence interval is within the tolerance (what a robot in a well can
-apply).
+every dimension's confidence interval (simultaneous 95 % over the map's dimensions) is within
+the tolerance (what a robot in a well can apply).
 """
 
 from __future__ import annotations

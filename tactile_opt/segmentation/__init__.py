@@ -7,9 +7,12 @@ batch version; ``truth_free_status`` and ``oracle_status`` say whether the map i
 from tactile_opt.segmentation.evaluation import random_touch_set, structure_correct
 from tactile_opt.segmentation.fit_and_grow import Segmentation, segment, snapshot
 from tactile_opt.segmentation.identification import (
+    CONFIDENCE,
     OracleStatus,
     PrimitiveIdentification,
     TruthFreeStatus,
+    confidence_quantiles,
+    family_size,
     oracle_status,
     primitive_identification,
     truth_free_status,
@@ -19,6 +22,7 @@ from tactile_opt.segmentation.mapped import MappedPrimitive
 from tactile_opt.segmentation.relations import RELATIONS, Relation
 
 __all__ = [
+    "CONFIDENCE",
     "RELATIONS",
     "MapState",
     "MapUpdate",
@@ -28,6 +32,8 @@ __all__ = [
     "Relation",
     "Segmentation",
     "TruthFreeStatus",
+    "confidence_quantiles",
+    "family_size",
     "oracle_status",
     "primitive_identification",
     "random_touch_set",

@@ -2,10 +2,22 @@ r"""Identification status of a map, two ways.
 
 *Truth-free* (what a robot in a well can use): a primitive is identified when it has at least
 ``min_support`` supporting points, its fit converged and every named dimension ``x`` is known
-to ``tolerance``: the 95 % confidence half-width :math:`1.96\,σ_x \le \mathrm{tol}\cdot|x|`.
-A plane has no dimension: it is identified when the 95 % cone of its normal,
-:math:`1.96\,\sqrt{\operatorname{tr} Σ_n}`, is within ``tolerance`` **radians** (1 % → 0.57°);
-``min_support`` guarantees the spread. The map is identified when it has covered what it has
+to ``tolerance``: the confidence half-width :math:`z\,σ_x \le \mathrm{tol}\cdot|x|`.
+A plane has no dimension: it is identified when the confidence cone of its normal — the largest
+angle in the confidence ellipse of the normal's 2-D error, :math:`r\sqrt{λ_{\max}(Σ_n)}` — is
+within ``tolerance`` **radians** (1 % → 0.57°); ``min_support`` guarantees the spread.
+
+The intervals are *simultaneous* at ``level`` (default 95 %) over the ``m`` checks of the map
+(one per named dimension, one per plane normal; :func:`family_size`): each check is made at
+the Šidák level :math:`\mathrm{level}^{1/m}`, so :math:`z = Φ^{-1}(1 - a/2)` and
+:math:`r = \sqrt{χ^2_{2}{}^{-1}(1 - a)} = \sqrt{-2\ln a}` with
+:math:`a = 1 - \mathrm{level}^{1/m}` (:func:`confidence_quantiles`). A map stops when its
+*last* check crosses, so every check of a map must hold at once for the stop to be right: with
+one-at-a-time 95 % intervals the plate of the generic shape alone false-stopped two runs in
+twenty (benchmarks/results/info_gain.md). For one check (``m = 1``) this is the usual
+:math:`z = 1.96`.
+
+The map is identified when it has covered what it has
 seen: there is at least one primitive, *every* primitive is supported and identified (a wall
 found with too few touches is not known yet), and at most ``MAX_UNEXPLAINED`` of the touches
 (a fraction, at least one touch) are unexplained (a group of unexplained touches is a wall not
@@ -25,7 +37,9 @@ normal within ``tolerance`` radians).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import functools
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -38,12 +52,15 @@ from tactile_opt.geometry.frames import axis_angle
 from tactile_opt.segmentation.mapped import MappedPrimitive
 
 __all__ = [
+    "CONFIDENCE",
     "MAX_AXIS_ANGLE",
     "MAX_UNEXPLAINED",
     "MapLike",
     "OracleStatus",
     "PrimitiveIdentification",
     "TruthFreeStatus",
+    "confidence_quantiles",
+    "family_size",
     "oracle_status",
     "primitive_identification",
     "truth_free_status",
@@ -51,6 +68,8 @@ __all__ = [
 
 #: Two-sided 95 % normal quantile.
 Z95 = 1.959963984540054
+#: Default simultaneous confidence of the truth-free rule.
+CONFIDENCE = 0.95
 #: Largest axis angle [rad] between a mapped primitive and the wall it is matched to (2°; the
 #: junction's axes diverge by 5°).
 MAX_AXIS_ANGLE = np.deg2rad(2.0)
@@ -91,7 +110,8 @@ class PrimitiveIdentification:
         At least ``min_support`` points.
     identified : bool
     half_widths : dict of str to float
-        95 % CI half-width of each dimension [m, rad] (``"normal"`` for a plane [rad]).
+        Simultaneous confidence half-width of each dimension [m, rad] (``"normal"`` for a
+        plane [rad]).
     relative : dict of str to float
         Half-width over the dimension (for a plane, the half-width in radians).
     """
@@ -129,32 +149,74 @@ class OracleStatus:
     per_label: dict[str, tuple[int | None, dict[str, float]]]
 
 
+def family_size(primitives: Sequence[MappedPrimitive]) -> int:
+    """Number of checks of the truth-free rule over ``primitives``: one per named dimension,
+    one per plane normal (at least 1)."""
+    m = sum(1 if p.kind == "plane" else len(p.primitive.dimensions()) for p in primitives)
+    return max(1, m)
+
+
+@functools.lru_cache(maxsize=64)
+def confidence_quantiles(level: float = CONFIDENCE, family: int = 1) -> tuple[float, float]:
+    """Quantiles of ``family`` simultaneous checks at confidence ``level`` (Šidák).
+
+    Returns
+    -------
+    z : float
+        Two-sided normal quantile of one dimension.
+    r : float
+        Radius of the 2-D χ² region of a plane normal's error.
+    """
+    if not (0.0 < level < 1.0):
+        raise InvalidInputError(f"level must be in (0, 1), got {level!r}")
+    if int(family) != family or family < 1:
+        raise InvalidInputError(f"family must be an integer >= 1, got {family!r}")
+    from scipy.stats import norm
+
+    a = -math.expm1(math.log(level) / int(family))  # 1 - level**(1/m), accurately
+    return float(norm.isf(a / 2.0)), math.sqrt(-2.0 * math.log(a))
+
+
 def primitive_identification(
-    mp: MappedPrimitive, tolerance: float, min_support: int
+    mp: MappedPrimitive,
+    tolerance: float,
+    min_support: int,
+    family: int = 1,
+    level: float = CONFIDENCE,
 ) -> PrimitiveIdentification:
-    """Truth-free status of one mapped primitive (see the module docstring)."""
+    """Truth-free status of one mapped primitive (see the module docstring), its intervals
+    simultaneous at ``level`` with the other ``family − 1`` checks of its map."""
     tol = as_positive(tolerance, "tolerance")
+    z, r = confidence_quantiles(level, family)
     supported = mp.n_points >= min_support
     converged = bool(mp.fit.converged)
     half: dict[str, float] = {}
     rel: dict[str, float] = {}
     if mp.kind == "plane":
-        v = float(np.trace(mp.covariance[3:6, 3:6]))
-        half["normal"] = Z95 * np.sqrt(v) if np.isfinite(v) and v >= 0 else np.inf
+        cov = mp.covariance[3:6, 3:6]
+        top = float(np.linalg.eigvalsh(cov)[-1]) if np.all(np.isfinite(cov)) else np.inf
+        half["normal"] = r * math.sqrt(top) if np.isfinite(top) and top >= 0 else np.inf
         rel["normal"] = half["normal"]
     else:
         dims = mp.primitive.dimensions()
         for name, value in dims.items():
-            half[name] = Z95 * mp.std.get(name, np.inf)
+            half[name] = z * mp.std.get(name, np.inf)
             rel[name] = half[name] / abs(value) if value else np.inf
     ok = supported and converged and all(np.isfinite(r) and r <= tol for r in rel.values())
     return PrimitiveIdentification(mp.id, mp.kind, supported, bool(ok), half, rel)
 
 
-def truth_free_status(m: MapLike, tolerance: float | None = None) -> TruthFreeStatus:
-    """Truth-free status of a map (default tolerance: the map's own, else 1 %)."""
+def truth_free_status(
+    m: MapLike, tolerance: float | None = None, level: float = CONFIDENCE
+) -> TruthFreeStatus:
+    """Truth-free status of a map (default tolerance: the map's own, else 1 %), its intervals
+    simultaneous at ``level`` over every check of the map (:func:`family_size`)."""
     tol = getattr(m, "tolerance", 0.01) if tolerance is None else tolerance
-    per = {mp.id: primitive_identification(mp, tol, m.min_support) for mp in m.primitives}
+    family = family_size(m.primitives)
+    per = {
+        mp.id: primitive_identification(mp, tol, m.min_support, family, level)
+        for mp in m.primitives
+    }
     assignment = np.asarray(m.assignment)
     unexplained = int(np.count_nonzero(assignment < 0))
     covered = unexplained <= max(1, int(MAX_UNEXPLAINED * assignment.size))

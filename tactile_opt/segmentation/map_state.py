@@ -359,12 +359,19 @@ class MapState:
         return None if rid is None else self.primitive(rid)
 
     def is_identified(self, id: int, tolerance: float | None = None) -> bool:
-        """Truth-free identification of primitive ``id``; see
+        """Truth-free identification of primitive ``id``, its intervals simultaneous with every
+        check of the map (as :func:`~tactile_opt.segmentation.truth_free_status`); see
         :func:`~tactile_opt.segmentation.identification.primitive_identification`."""
-        from tactile_opt.segmentation.identification import primitive_identification
+        from tactile_opt.segmentation.identification import (
+            family_size,
+            primitive_identification,
+        )
 
         tol = self.tolerance if tolerance is None else as_positive(tolerance, "tolerance")
-        return primitive_identification(self.primitive(id), tol, self.min_support).identified
+        family = family_size(self.primitives)
+        return primitive_identification(
+            self.primitive(id), tol, self.min_support, family
+        ).identified
 
     # -- updates -------------------------------------------------------------------------------
     def add(self, point: ArrayLike) -> MapUpdate:
