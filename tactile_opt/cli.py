@@ -453,7 +453,10 @@ def _parser() -> argparse.ArgumentParser:
         "--stop",
         choices=["oracle", "confidence"],
         default="oracle",
-        help="oracle: the paper's ground-truth rule; confidence: the map's own simultaneous 95 %% CIs",
+        help=(
+            "oracle: the paper's ground-truth rule; "
+            "confidence: the map's own simultaneous 95 %% CIs"
+        ),
     )
     px.add_argument("--spacing", type=float, default=None, help="USD lattice spacing [m]")
     px.add_argument(
