@@ -225,6 +225,11 @@ class InfoGainSearch(Strategy):
     arc_lead : float
         Swing angle [rad] of every USD arc replaced by the straight move to its start
         (:class:`~tactile_opt.exploration.usd.UsdLattice`; 0: the paper's full swing).
+        Default 0.3 (17°): on 160 fresh seeds per environment (300–339 … 600–639, never used
+        for tuning) it shortened the path by 4 % (junction) and 5 % (generic) and took 2 %
+        fewer touches in both; 0.5 and more cost junction touches (the straight move to a
+        start lower on the circle clips the concave bore), see
+        ``benchmarks/results/info_gain.md``.
     lattice_on_unknown : bool
         A lattice growing where the map knows no wall takes no vertex on a wall it knows.
     union_margin : float
@@ -257,7 +262,7 @@ class InfoGainSearch(Strategy):
         coverage_mode: bool = False,
         miss_radius: float = 0.05,
         union_margin: float = 0.005,
-        arc_lead: float = 0.0,
+        arc_lead: float = 0.3,
         lattice_on_unknown: bool = True,
         complete_trims: str = "unions",
     ) -> None:
