@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from tactile_opt.environments import Environment, SurfaceSpec
+from tactile_opt.environments import Environment, SurfaceSpec, generic
+from tactile_opt.exploration import InfoGainSearch, View
 from tactile_opt.geometry import Cylinder, Plane
 from tactile_opt.probing import Workspace
+from tactile_opt.segmentation import MapState
 
 #: The generic shape's pipe: body and cap radius [m], and the height of its top plate [m].
 GENERIC_RADIUS = 0.115
@@ -56,6 +58,34 @@ def generic_walls(
     order = rng.permutation(sum(len(p) for p in pts))
     noisy = np.vstack(pts)[order] + rng.normal(0, sigma, (len(order), 3))
     return noisy, np.vstack(free)[order]
+
+
+def explored_generic(
+    sigma: float, *, with_top: bool = True, body_above: float | None = None
+) -> tuple[InfoGainSearch, View]:
+    """An info-gain strategy that has travelled all of the generic shape's reachable free
+    space (a 2 cm grid) and touched its walls (:func:`generic_walls` of seed 0; all three, or
+    all but the top plate), with the map of those touches.
+
+    ``body_above`` [m]: keep only the body touches above this height (so that none lies near
+    the cap's north pole).
+    """
+    env = generic()
+    pts, free = generic_walls(np.random.default_rng(0), sigma, with_top=with_top)
+    if body_above is not None:
+        keep = (pts[:, 2] < 0.005) | (pts[:, 2] > body_above)
+        pts, free = pts[keep], free[keep]
+    m = MapState(sigma=sigma)
+    m.extend(pts)
+    grid = np.mgrid[-0.1:0.1:0.02, -0.1:0.1:0.02, -0.1:0.34:0.02].reshape(3, -1).T
+    grid = grid[env.signed_distance(grid) < -0.005]
+    grid = grid[env.workspace.contains(grid)]
+    strat = InfoGainSearch(rng=np.random.default_rng(1))
+    pick = np.random.default_rng(2).choice(len(grid), 30, replace=False)
+    strat.visited = [grid[i] for i in pick]
+    strat._travelled = [grid]
+    strat._free_at = {i: free[i] for i in range(len(pts))}
+    return strat, View(m, grid[pick[-1]], env.workspace, 0.01, lambda pid: False)
 
 
 def floor_box() -> Environment:

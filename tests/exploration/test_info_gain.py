@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from touch_cases import generic_walls
+from touch_cases import explored_generic
 
 from tactile_opt.environments import generic
 from tactile_opt.errors import InvalidInputError, UnknownNameError
@@ -147,31 +147,14 @@ def test_unknown_criterion_in_the_gain() -> None:
 # -- truth-free completeness ----------------------------------------------------------------
 
 
-def _explored_state(with_top: bool) -> tuple[InfoGainSearch, View]:
-    """A strategy that has travelled all of the generic shape's reachable free space (a 2 cm
-    grid) and touched its walls (all three, or all but the top plate)."""
-    pts, free = generic_walls(np.random.default_rng(0), SIGMA, with_top=with_top)
-    m = MapState(sigma=SIGMA)
-    m.extend(pts)
-    grid = np.mgrid[-0.1:0.1:0.02, -0.1:0.1:0.02, -0.1:0.34:0.02].reshape(3, -1).T
-    grid = grid[GENERIC.signed_distance(grid) < -0.005]
-    grid = grid[GENERIC.workspace.contains(grid)]
-    strat = InfoGainSearch(rng=np.random.default_rng(1))
-    pick = np.random.default_rng(2).choice(len(grid), 30, replace=False)
-    strat.visited = [grid[i] for i in pick]
-    strat._travelled = [grid]
-    strat._free_at = {i: free[i] for i in range(len(pts))}
-    return strat, View(m, grid[pick[-1]], GENERIC.workspace, 0.01, lambda pid: False)
-
-
 def test_complete_needs_the_plate_that_closes_the_pipe() -> None:
-    strat, view = _explored_state(with_top=True)
+    strat, view = explored_generic(SIGMA, with_top=True)
     assert sorted(p.kind for p in view.map.primitives) == ["cylinder", "plane", "sphere"]
     assert strat.unexplored(view).shape == (0, 3) and strat.uncovered(view).shape == (0, 3)
     assert strat.complete(view)
     # without the plate the map is confident about the cylinder and the cap, but claims free
     # space above the pipe where the tip has never been: not complete
-    strat, view = _explored_state(with_top=False)
+    strat, view = explored_generic(SIGMA, with_top=False)
     assert sorted(p.kind for p in view.map.primitives) == ["cylinder", "sphere"]
     q = strat.unexplored(view)
     assert q.shape[0] > 0 and q[:, 2].max() > 0.35  # beyond the missing plate

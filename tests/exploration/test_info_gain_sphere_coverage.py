@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from touch_cases import generic_walls
+from touch_cases import explored_generic
 
 from tactile_opt.environments import generic
 from tactile_opt.errors import InvalidInputError
@@ -58,28 +58,9 @@ def test_with_the_plain_coverage_one_side_would_pass() -> None:
     assert strat.uncovered(view).shape == (0, 3)
 
 
-def _explored_state() -> tuple[InfoGainSearch, View]:
-    """The generic shape's three walls touched, the body only above z = 0.2 m (so no touch
-    lies within a radius of the cap's north pole), and all its free space travelled (2 cm
-    grid)."""
-    pts, free = generic_walls(np.random.default_rng(0), SIGMA, with_top=True)
-    keep = (pts[:, 2] < 0.005) | (pts[:, 2] > 0.2)
-    pts, free = pts[keep], free[keep]
-    m = MapState(sigma=SIGMA)
-    m.extend(pts)
-    grid = np.mgrid[-0.1:0.1:0.02, -0.1:0.1:0.02, -0.1:0.34:0.02].reshape(3, -1).T
-    grid = grid[GENERIC.signed_distance(grid) < -0.005]
-    grid = grid[GENERIC.workspace.contains(grid)]
-    strat = InfoGainSearch(rng=np.random.default_rng(1))
-    pick = np.random.default_rng(2).choice(len(grid), 30, replace=False)
-    strat.visited = [grid[i] for i in pick]
-    strat._travelled = [grid]
-    strat._free_at = {i: free[i] for i in range(len(pts))}
-    return strat, View(m, grid[pick[-1]], GENERIC.workspace, 0.01, lambda pid: False)
-
-
 def test_a_cap_tangent_to_the_bore_is_a_wall_on_its_own_side_only(monkeypatch) -> None:
-    strat, view = _explored_state()
+    # the body touched only above z = 0.2 m: no touch within a radius of the cap's north pole
+    strat, view = explored_generic(SIGMA, body_above=0.2)
     prims = view.map.primitives
     caps = strat.caps(view)
     (k,) = caps
