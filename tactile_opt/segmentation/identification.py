@@ -66,8 +66,6 @@ __all__ = [
     "truth_free_status",
 ]
 
-#: Two-sided 95 % normal quantile.
-Z95 = 1.959963984540054
 #: Default simultaneous confidence of the truth-free rule.
 CONFIDENCE = 0.95
 #: Largest axis angle [rad] between a mapped primitive and the wall it is matched to (2°; the
