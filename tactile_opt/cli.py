@@ -11,10 +11,15 @@ import json
 import logging
 import sys
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tactile_opt.errors import TactileOptError
+
+if TYPE_CHECKING:
+    from tactile_opt.exploration.record import MappedSummary
+    from tactile_opt.geometry import Primitive
 
 __all__ = ["main", "study_script"]
 
@@ -229,19 +234,43 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         print(f"  (map of the tip centre, tip radius {1e3 * prober.tip_radius:g} mm: true "
               "dimensions below are of the walls eroded by it)")
     for p in record.primitives:
-        dims = ", ".join(
-            f"{k} {v:.5f} ± {1.96 * p.std.get(k, float('nan')):.5f}"
-            for k, v in p.dimensions.items()
-        )
         label = p.matched_label or "-"
-        ref = ""
-        if p.matched_label and p.matched_label in truth:
-            true_dims = truth[p.matched_label].dimensions()
-            ref = "  (true " + ", ".join(f"{k} {v:.5f}" for k, v in true_dims.items()) + ")"
+        known = p.matched_label is not None and p.matched_label in truth
+        if p.kind == "plane":
+            dims, ref = _plane_line(p, truth[p.matched_label] if known else None)
+        else:
+            dims = ", ".join(
+                f"{k} {v:.5f} ± {1.96 * p.std.get(k, float('nan')):.5f}"
+                for k, v in p.dimensions.items()
+            )
+            ref = ""
+            if known:
+                true_dims = truth[p.matched_label].dimensions()
+                ref = "  (true " + ", ".join(f"{k} {v:.5f}" for k, v in true_dims.items()) + ")"
         print(f"  #{p.id:<3d} {p.kind:9s} {p.n_points:3d} pts  -> {label:13s} {dims}{ref}")
     if args.figure:
         print(f"figure written to {args.figure}")
     return 0
+
+
+def _plane_line(summary: MappedSummary, truth: Primitive | None) -> tuple[str, str]:
+    """The explore report's text of a fitted plane: its normal with the 95 % cone (the largest
+    angle of the normal's confidence ellipse) [°], and the angle to the true normal."""
+    from tactile_opt.geometry.frames import axis_angle
+    from tactile_opt.segmentation import confidence_quantiles
+
+    normal = np.asarray(summary.params[3:6], dtype=float)
+    cone = float("nan")
+    if summary.covariance is not None:
+        cov = np.asarray(summary.covariance, dtype=float)[3:6, 3:6]
+        if np.all(np.isfinite(cov)):
+            top = max(float(np.linalg.eigvalsh(cov)[-1]), 0.0)
+            cone = confidence_quantiles(0.95, 1)[1] * np.sqrt(top)
+    text = "normal (" + ", ".join(f"{c:+.4f}" for c in normal) + f") ± {np.degrees(cone):.2f}°"
+    if truth is None:
+        return text, ""
+    true_normal = np.asarray(truth.to_params()[3:6], dtype=float)
+    return text, f"  (true normal {np.degrees(axis_angle(normal, true_normal)):.2f}° away)"
 
 
 #: Default results store and figure folder of ``study``, ``figures`` and ``reproduce``.
