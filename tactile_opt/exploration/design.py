@@ -53,7 +53,7 @@ from tactile_opt.geometry import Primitive
 
 __all__ = ["CrbFloor", "WallFloor", "crb_floor", "reachable_wall_points", "touch_floor"]
 
-#: Two-sided 95 % normal quantile (as the truth-free rule).
+#: Two-sided 95 % normal quantile (the one-at-a-time form of the truth-free rule).
 Z95 = 1.959963984540054
 
 

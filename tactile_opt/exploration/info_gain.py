@@ -62,7 +62,7 @@ nearest place the completeness test below flags (:meth:`InfoGainSearch.uncovered
 :meth:`InfoGainSearch.unexplored`), along an allowed direction.
 
 Truth-free completeness (:meth:`InfoGainSearch.complete`, used by the loop's
-``stop="confidence"`` together with the map's 95 % confidence of
+``stop="confidence"`` together with the map's simultaneous 95 % confidence of
 :func:`~tactile_opt.segmentation.truth_free_status`). From up to 24 of the places the tip has
 been, 48 fixed rays are cast against the map (free sides taken from the touches' approach
 directions, and the unions of the scoring, not its misses: see ``complete_trims``); the map

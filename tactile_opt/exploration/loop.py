@@ -72,9 +72,9 @@ def explore(
         Relative tolerance of identification (0.01: every dimension within 1 %).
     stop : {"oracle", "confidence"}
         ``"oracle"``: every ground-truth wall matched within ``tolerance`` (the paper's rule);
-        ``"confidence"``: every mapped primitive's 95 % intervals within ``tolerance`` and the
-        strategy judges nothing is left to explore (:meth:`Strategy.complete`) — what a robot
-        without ground truth can use.
+        ``"confidence"``: every mapped primitive's simultaneous 95 % intervals within
+        ``tolerance`` and the strategy judges nothing is left to explore
+        (:meth:`Strategy.complete`) — what a robot without ground truth can use.
     prober : Prober, optional
         The probe (default: a :class:`~tactile_opt.probing.GeometricProbe` of ``env``).
     strategy_options : mapping, optional

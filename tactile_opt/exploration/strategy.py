@@ -43,7 +43,7 @@ class View:
     identified : callable
         ``identified(primitive_id) -> bool``: whether a mapped primitive counts as identified
         under the run's rule (the per-primitive oracle when the run stops by the oracle, as in
-        the paper's simulations; the map's 95 % confidence otherwise).
+        the paper's simulations; the map's simultaneous 95 % confidence otherwise).
     """
 
     map: MapState
@@ -111,9 +111,9 @@ class Strategy(abc.ABC):
     def complete(self, view: View) -> bool:
         """Whether the strategy has nothing left to explore, by its own (truth-free) judgement.
 
-        The loop's ``stop="confidence"`` rule stops when the map's 95 % confidence identifies
-        every supported primitive *and* this returns True (default: always True, so the rule
-        is the map's confidence alone).
+        The loop's ``stop="confidence"`` rule stops when the map's simultaneous 95 % confidence
+        identifies every supported primitive *and* this returns True (default: always True, so
+        the rule is the map's confidence alone).
         """
         return True
 
