@@ -87,6 +87,17 @@ def as_positive(value: float, name: str) -> float:
     return x
 
 
+def as_nonnegative(value: float, name: str) -> float:
+    """Check a finite scalar ``>= 0``."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a number, got {value!r}") from exc
+    if not np.isfinite(x) or x < 0.0:
+        raise InvalidInputError(f"{name} must be finite and >= 0, got {x}")
+    return x
+
+
 def as_finite(value: float, name: str) -> float:
     """Check a finite scalar."""
     try:

@@ -60,6 +60,17 @@ def generic_walls(
     return noisy, np.vstack(free)[order]
 
 
+def bore_map(sigma: float) -> MapState:
+    """A map of 20 noisy touches (seed 5) on the generic shape's body, ``0 < z < 0.3`` m: one
+    cylinder."""
+    rng = np.random.default_rng(5)
+    phi, z = rng.uniform(0, 2 * np.pi, 20), rng.uniform(0.0, 0.3, 20)
+    pts = np.column_stack([GENERIC_RADIUS * np.cos(phi), GENERIC_RADIUS * np.sin(phi), z])
+    m = MapState(sigma=sigma)
+    m.extend(pts + rng.normal(0, sigma, pts.shape))
+    return m
+
+
 def explored_generic(
     sigma: float, *, with_top: bool = True, body_above: float | None = None
 ) -> tuple[InfoGainSearch, View]:

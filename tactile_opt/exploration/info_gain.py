@@ -97,7 +97,7 @@ from typing import Any
 
 import numpy as np
 
-from tactile_opt._validation import FloatArray, as_positive
+from tactile_opt._validation import FloatArray, as_nonnegative, as_positive
 from tactile_opt.errors import InvalidInputError
 from tactile_opt.exploration.best_cone import AllowedCone, BestConeSolver
 from tactile_opt.exploration.information import (
@@ -272,9 +272,7 @@ class InfoGainSearch(Strategy):
                 f"criterion must be one of {', '.join(CRITERIA)}, got {criterion!r}"
             )
         self.criterion = criterion
-        self.weight = float(weight)
-        if not (np.isfinite(self.weight) and self.weight >= 0):
-            raise InvalidInputError(f"weight must be finite and >= 0, got {weight!r}")
+        self.weight = as_nonnegative(weight, "weight")
         self.touch_cost = as_positive(touch_cost, "touch_cost")
         self.coverage = as_positive(coverage, "coverage")
         self.sphere_coverage = as_positive(sphere_coverage, "sphere_coverage")
@@ -293,9 +291,7 @@ class InfoGainSearch(Strategy):
         self.verify_free = bool(verify_free)
         self.coverage_mode = bool(coverage_mode)
         self._holes: tuple[tuple, list[Any]] | None = None
-        self.miss_radius = float(miss_radius)
-        if not (np.isfinite(self.miss_radius) and self.miss_radius >= 0):
-            raise InvalidInputError(f"miss_radius must be finite and >= 0, got {miss_radius!r}")
+        self.miss_radius = as_nonnegative(miss_radius, "miss_radius")
         self._aim: tuple[int, FloatArray] | None = None
         self._missed: dict[int, list[FloatArray]] = {}
         self.arc_lead = float(arc_lead)
@@ -307,11 +303,7 @@ class InfoGainSearch(Strategy):
                 f"complete_trims must be one of {', '.join(_TRIMS)}, got {complete_trims!r}"
             )
         self.complete_trims = complete_trims
-        self.union_margin = float(union_margin)
-        if not (np.isfinite(self.union_margin) and self.union_margin >= 0):
-            raise InvalidInputError(
-                f"union_margin must be finite and >= 0, got {union_margin!r}"
-            )
+        self.union_margin = as_nonnegative(union_margin, "union_margin")
         self.solver = BestConeSolver()
         self.lattice: UsdLattice | None = None
         self.visited: list[FloatArray] = []

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from touch_cases import explored_generic
+from touch_cases import bore_map, explored_generic
 
 from tactile_opt.environments import generic
 from tactile_opt.errors import InvalidInputError, UnknownNameError
@@ -230,11 +230,7 @@ def test_free_space_already_travelled_is_worth_nothing_to_a_line() -> None:
 
 
 def test_after_a_bump_the_next_line_backs_off_along_the_approach() -> None:
-    rng = np.random.default_rng(5)
-    phi, z = rng.uniform(0, 2 * np.pi, 20), rng.uniform(0.0, 0.3, 20)
-    pts = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
-    m = MapState(sigma=SIGMA)
-    m.extend(pts + rng.normal(0, SIGMA, pts.shape))
+    m = bore_map(SIGMA)
     # the tip bumps the bore 1 cm from where it started, obliquely (45° up): the wall's cone
     # alone (80° about -x) would allow lines with an upward part, into that approach
     approach = np.array([1.0, 0.0, 1.0]) / np.sqrt(2.0)

@@ -6,12 +6,12 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from touch_cases import bore_map
 
 from tactile_opt.environments import generic
 from tactile_opt.exploration import InfoGainSearch, Line, Outcome, View
 from tactile_opt.geometry import Cylinder, Plane
 from tactile_opt.probing.touch import ProbeResult, Touch
-from tactile_opt.segmentation import MapState
 
 SIGMA = 1e-3
 GENERIC = generic()
@@ -130,11 +130,7 @@ def test_a_tangency_relation_prevents_the_union(which: int) -> None:
 
 
 def _bore_view() -> View:
-    rng = np.random.default_rng(5)
-    phi, z = rng.uniform(0, 2 * np.pi, 20), rng.uniform(0.0, 0.3, 20)
-    pts = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
-    m = MapState(sigma=SIGMA)
-    m.extend(pts + rng.normal(0, SIGMA, pts.shape))
+    m = bore_map(SIGMA)
     assert [p.kind for p in m.primitives] == ["cylinder"]
     return View(m, np.array([0.0, 0.0, 0.05]), GENERIC.workspace, 0.01, lambda pid: False)
 
