@@ -1,4 +1,4 @@
-"""Shared test settings: hypothesis profiles (the default run stays fast; CI is deterministic)."""
+"""Shared test settings: hypothesis profiles (the default run stays fast and draws random examples)."""
 
 from __future__ import annotations
 
@@ -17,6 +17,6 @@ settings.register_profile(
     suppress_health_check=[HealthCheck.too_slow],
 )
 settings.register_profile("thorough", max_examples=500, deadline=None)
-settings.load_profile(
-    os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "default")
-)
+#: ``pytest`` as the README writes it uses "default" (random examples); "ci" fixes them (for
+#: bisecting), "thorough" is the nightly-style search: ``HYPOTHESIS_PROFILE=thorough pytest``.
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))

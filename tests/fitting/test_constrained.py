@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fitting_cases import NOISE
 
 from tactile_opt.errors import InvalidInputError, TooFewPointsError
 from tactile_opt.fitting import (
@@ -15,7 +16,6 @@ from tactile_opt.fitting import (
     fit_sphere_tangent_cylinder,
 )
 from tactile_opt.geometry import Cylinder, Plane, Sphere, axis_angle
-from tests.fitting.conftest import NOISE
 
 #: Constraint residual at a converged SQP solution (tol_pr = 1e-12, local units).
 FEASIBLE = 1e-10

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fitting_cases import NOISE, patch
 
 from tactile_opt.errors import DegenerateError, InvalidInputError
 from tactile_opt.fitting import crb, fit
 from tactile_opt.geometry import Cylinder, Sphere
-from tests.fitting.conftest import NOISE, patch
 
 #: Replicates of the Monte-Carlo checks. The sample standard deviation of 200 Gaussian draws
 #: has a relative standard error of 1/√(2·199) ≈ 5 %, so the issue's 20 % band is 4 s.e.

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fitting_cases import NOISE, patch
 
 from tactile_opt.errors import TooFewPointsError, UnknownNameError
 from tactile_opt.fitting import bic, fit, fit_best
-from tests.fitting.conftest import NOISE, patch
 
 
 @pytest.mark.parametrize("kind", ["plane", "sphere", "cylinder", "cone"])

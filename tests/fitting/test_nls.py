@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.optimize
+from fitting_cases import KINDS, NOISE, patch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -19,7 +20,6 @@ from tactile_opt.errors import (
 from tactile_opt.fitting import FitResult, fit
 from tactile_opt.fitting import solvers as solvers_mod
 from tactile_opt.geometry import Cylinder, Sphere
-from tests.fitting.conftest import KINDS, NOISE, patch
 
 #: Noise-free data are fitted to machine precision; the solver tolerance (1e-12 in local
 #: units of ~5 cm) and the conditioning of a partial patch leave well under 1e-8 [m].

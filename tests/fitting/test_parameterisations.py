@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fitting_cases import KINDS, patch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -13,7 +14,6 @@ from tactile_opt.fitting.parameterisations import (
     minimal_from_primitive,
     primitive_from_minimal,
 )
-from tests.fitting.conftest import KINDS, patch
 
 
 @settings(max_examples=25, deadline=None)

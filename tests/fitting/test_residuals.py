@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fitting_cases import KINDS, patch
 
 from tactile_opt.fitting.parameterisations import local_frame, minimal_from_primitive
 from tactile_opt.fitting.solvers import CompiledFit, compiled_fit
-from tests.fitting.conftest import KINDS, patch
 
 
 @pytest.mark.parametrize("kind", KINDS)
