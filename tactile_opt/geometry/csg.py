@@ -22,9 +22,14 @@ the membership of the whole solid changes. Consequences:
 * a tangent touch of a leaf (a double root) changes nothing and is not a hit;
 * a crossing of a leaf that does not change the solid (e.g. a lateral bore's wall inside the
   main bore of a union) is skipped;
-* a start point is classified by the membership just after it (inside the first interval),
-  so a start exactly on the boundary counts as on the side the path enters; crossings at
-  ``s <= 0`` are never reported. The probe always starts strictly inside the free space.
+* coincident crossings never make a wall: intervals thinner than ``tol`` (about 1 nm for
+  metre-sized geometry, see :mod:`tactile_opt.geometry._events` for the exact rule) are merged
+  before any wall is reported, so the shared face of two pieces of a union (``pipe & cut``
+  next to ``cone & ~cut``) is never touched;
+* a start point is classified by the membership just after it, past any crossing within
+  ``tol`` of it: a start on (or within ``tol`` of) the boundary counts as on the side the path
+  enters; crossings at ``s <= 0`` are never reported. The probe always starts strictly inside
+  the free space.
 
 Examples
 --------
@@ -49,6 +54,7 @@ from numpy.typing import ArrayLike
 
 from tactile_opt._validation import FloatArray, as_directions, as_points
 from tactile_opt.errors import DegenerateError, InvalidInputError, UnknownNameError
+from tactile_opt.geometry._events import first_crossing, subpath, surface_scale
 from tactile_opt.geometry._paths import ArcPath, RayPath
 from tactile_opt.geometry.primitive import Primitive
 
@@ -319,59 +325,12 @@ class Solid(abc.ABC):
         self, path: Path, lo: FloatArray, hi: FloatArray
     ) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray, np.ndarray]:
         """The first parameter in ``(lo, hi]`` where the solid's membership changes."""
-        leaves = self.leaves
-        hi = self._prune(path, lo, hi)
-        n = path.n
-        roots: list[FloatArray] = []
-        states: list[np.ndarray] = []
-        for lf in leaves:
-            r = lf._path_roots(path, lo, hi)
-            roots.append(r)
-            states.append(_interval_states(lf, path, r, lo, hi))
-        all_roots = np.concatenate(roots, axis=1)
-        owner_row = np.concatenate([np.full(r.shape[1], k) for k, r in enumerate(roots)])
-        m = all_roots.shape[1]
-        if m == 0:
-            empty = np.zeros(n, dtype=bool)
-            return (
-                empty,
-                np.full(n, np.inf),
-                np.full((n, 3), np.nan),
-                np.full((n, 3), np.nan),
-                np.full(n, -1),
-            )
-        order = np.argsort(all_roots, axis=1, kind="stable")
-        ts = np.take_along_axis(all_roots, order, axis=1)
-        owner = owner_row[order]
-        zeros = np.zeros((n, 1), dtype=np.intp)
-        merged = []
-        for k, st in enumerate(states):
-            count = np.concatenate([zeros, np.cumsum(owner == k, axis=1)], axis=1)
-            merged.append(np.take_along_axis(st, count, axis=1))
-        solid = self._compose(iter(merged), _BOOL)  # (n, m + 1)
-        change = (solid[:, 1:] != solid[:, :-1]) & np.isfinite(ts)
-        hit = change.any(axis=1)
-        j = np.argmax(change, axis=1)
-        rows = np.nonzero(hit)[0]
-        jr = j[rows]
-        s = np.full(n, np.inf)
-        s[rows] = ts[rows, jr]
-        idx = np.full(n, -1)
-        idx[rows] = owner[rows, jr]
-        pts = np.full((n, 3), np.nan)
-        nrm = np.full((n, 3), np.nan)
-        if rows.size:
-            p = path.point(rows, s[rows])
-            pts[rows] = p
-            merged_arr = np.stack(merged)  # (k, n, m + 1)
-            leaf_before = merged_arr[idx[rows], rows, jr]
-            sign = np.where(leaf_before == solid[rows, jr], 1.0, -1.0)
-            for k, lf in enumerate(leaves):
-                sel = idx[rows] == k
-                if np.any(sel):
-                    nrm[rows[sel]] = sign[sel, None] * lf.surface._normal(p[sel])
-        return hit, s, pts, nrm, idx
+        return first_crossing(self, path, lo, self._prune(path, lo, hi))
 
+    @functools.cached_property
+    def _length_scale(self) -> float:
+        """Largest coordinate or dimension of any leaf [m] (scales the merge tolerance)."""
+        return max(surface_scale(lf.surface) for lf in self.leaves)
 
     def _prune(self, path: Path, lo: FloatArray, hi: FloatArray) -> FloatArray:
         """Cap ``hi`` by an exact bound on the first crossing when walls are perturbed.
@@ -392,50 +351,11 @@ class Solid(abc.ABC):
         bound = np.full(path.n, np.inf)
         for tree, sel in ((outer, inside & clear), (inner, ~inside & clear)):
             if np.any(sel):
-                sub = _subpath(path, sel)
+                sub = subpath(path, sel)
                 hit, t, *_ = tree._first_crossing(sub, lo[sel], hi[sel])
                 bound[sel] = np.where(hit, t, np.inf)
         slack = 1e-9 / path.speed
         return np.where(np.isfinite(bound), np.minimum(hi, bound + slack), hi)
-
-
-def _subpath(path: Path, sel: np.ndarray) -> Path:
-    if isinstance(path, RayPath):
-        return RayPath(path.origins[sel], path.directions[sel])
-    return ArcPath(path.centers[sel], path.e1[sel], path.e2[sel], path.radius[sel])
-
-
-def _interval_states(
-    lf: Leaf, path: Path, roots: FloatArray, lo: FloatArray, hi: FloatArray
-) -> np.ndarray:
-    """Membership of ``lf`` inside each of its own crossing intervals, shape (N, M + 1).
-
-    Column ``i`` is the state after the leaf's ``i``-th crossing (column 0: just after ``lo``),
-    evaluated at the interval's midpoint; the interval after the last crossing is sampled
-    half-way to ``hi`` (1 unit beyond the crossing when ``hi`` is infinite). A zero-length
-    interval (a double root) inherits the state before it, so tangency changes nothing.
-    """
-    n, m = roots.shape
-    start = np.concatenate([lo[:, None], roots], axis=1)  # (n, m + 1)
-    nxt = np.concatenate([roots, np.full((n, 1), np.inf)], axis=1)
-    start_ok = np.isfinite(start)
-    next_ok = np.isfinite(nxt)
-    hi_col = np.broadcast_to(hi[:, None], start.shape)
-    b = np.where(start_ok, start, 0.0)
-    e = np.where(next_ok, nxt, 0.0)
-    hi_fin = np.isfinite(hi_col)
-    tail = np.where(hi_fin, 0.5 * (b + np.where(hi_fin, hi_col, 0.0)), b + 1.0)
-    s = np.where(next_ok, 0.5 * (b + e), tail)
-    s = np.where(start_ok, s, lo[:, None])
-    rows = np.repeat(np.arange(n), m + 1)
-    inside = lf._inside(path.point(rows, s.ravel())).reshape(n, m + 1)
-    if m:
-        # column i (1 <= i < m) spans roots i-1 .. i: zero length when they coincide
-        zero = np.zeros((n, m + 1), dtype=bool)
-        zero[:, 1:m] = start_ok[:, 1:m] & (roots[:, 1:] == roots[:, :-1])
-        for i in range(1, m):
-            inside[:, i] = np.where(zero[:, i], inside[:, i - 1], inside[:, i])
-    return inside
 
 
 class _Ops:
