@@ -26,6 +26,7 @@ from tactile_opt.environments.expression import (
     parse_expression,
     polarities,
 )
+from tactile_opt.environments.sections import AngularSection, AxialSection, Section, cap_label
 from tactile_opt.errors import (
     ConfigError,
     InvalidInputError,
@@ -41,6 +42,8 @@ if TYPE_CHECKING:
 
 __all__ = ["Environment", "IrregularWall", "SurfaceSpec"]
 
+#: Points along the shoulder's stroke checked to lie in the free space.
+_STROKE_SAMPLES = 65
 _LABEL_OK = "letters, digits and '_' (not starting with a digit)"
 
 
@@ -111,12 +114,16 @@ class SurfaceSpec:
         half-spaces that trim other primitives and never bound the free space themselves).
     irregular : IrregularWall, optional
         A random perturbation of the wall.
+    section : AxialSection or AngularSection, optional
+        Keep only a finite section of the primitive's solid (see
+        :mod:`tactile_opt.environments.sections`); its cut planes are construction surfaces.
     """
 
     label: str
     primitive: Primitive
     wall: bool = True
     irregular: IrregularWall | None = None
+    section: Section | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.label, str) or not self.label.isidentifier():
@@ -126,6 +133,22 @@ class SurfaceSpec:
                 f"surface {self.label!r}: primitive must be a Primitive, got "
                 f"{type(self.primitive).__name__}"
             )
+        if self.section is not None:
+            if not isinstance(self.section, AxialSection | AngularSection):
+                raise ConfigError(
+                    f"surface {self.label!r}: section must be an AxialSection or an "
+                    f"AngularSection, got {type(self.section).__name__}"
+                )
+            try:
+                self.section.check(self.primitive)
+            except ConfigError as exc:
+                raise ConfigError(f"surface {self.label!r}: {exc}") from None
+
+    def cap_labels(self) -> tuple[str, ...]:
+        """Labels of this surface's section cuts (construction planes), empty if none."""
+        if self.section is None:
+            return ()
+        return tuple(cap_label(self.label, end) for end, _ in self.section.caps())
 
     def surface(self) -> Any:
         """The surface the probe touches: the primitive, or its perturbed version."""
@@ -141,12 +164,29 @@ class SurfaceSpec:
         )
 
 
-def _build_solid(node: Node, surfaces: dict[str, Any]) -> Solid:
+def _spec_solid(spec: SurfaceSpec, polarity: int) -> Solid:
+    """The solid of one surface: its leaf, cut to its section. Construction leaves under an
+    even number of negations are closed, so that a shared face of two pieces is free space."""
+    from tactile_opt.geometry import csg
+
+    closed = polarity > 0
+    own = csg.leaf(spec.surface(), spec.label, closed=closed and not spec.wall)
+    if spec.section is None:
+        return own
+    caps = [
+        csg.leaf(plane, cap_label(spec.label, end), closed=closed)
+        for end, plane in spec.section.caps()
+    ]
+    join = csg.intersection if spec.section.joins_caps == "intersection" else csg.union
+    return csg.intersection(own, join(*caps))
+
+
+def _build_solid(node: Node, specs: dict[str, SurfaceSpec], pol: dict[str, int]) -> Solid:
     from tactile_opt.geometry import csg
 
     if node.op == "leaf":
-        return csg.leaf(surfaces[node.label], node.label)  # type: ignore[index]
-    kids = [_build_solid(c, surfaces) for c in node.children]
+        return _spec_solid(specs[node.label], pol[node.label])  # type: ignore[index]
+    kids = [_build_solid(c, specs, pol) for c in node.children]
     if node.op == "union":
         return csg.union(*kids)
     if node.op == "intersection":
@@ -214,10 +254,17 @@ class Environment:
             raise ConfigError(
                 f"environment {self.name!r}: surfaces not used in free_space: {unused}"
             )
+        caps = [c for s in self.surfaces for c in s.cap_labels()]
+        clash = sorted(set(caps) & set(labels))
+        if clash:
+            raise ConfigError(
+                f"environment {self.name!r}: labels {clash} are taken by section cuts"
+            )
         object.__setattr__(self, "_tree", tree)
         object.__setattr__(self, "start", as_vector3(self.start, f"{self.name} start"))
         if not isinstance(self.workspace, Workspace):
             raise ConfigError(f"environment {self.name!r}: workspace must be a Workspace")
+        self._check_shoulder()
         if not self.contains(self.start[None, :])[0]:
             raise OutsideFreeSpaceError(
                 f"environment {self.name!r}: start {self.start.tolist()} is not in the free space"
@@ -227,13 +274,37 @@ class Environment:
                 f"environment {self.name!r}: start {self.start.tolist()} is outside the workspace"
             )
 
+    def _check_shoulder(self) -> None:
+        """The shoulder's whole stroke must lie in the free space (the arm's base is there)."""
+        ws = self.workspace
+        s = np.linspace(0.0, ws.stroke, _STROKE_SAMPLES if ws.stroke > 0 else 1)
+        pts = ws.shoulder + s[:, None] * ws.stroke_axis
+        inside = self.contains(pts)
+        if inside.all():
+            return
+        bad = pts[int(np.argmin(inside))]
+        where = "the shoulder" if ws.stroke == 0 else "the shoulder's stroke"
+        toward = bad - self.start
+        dist = float(np.linalg.norm(toward))
+        beyond = ""
+        if dist > 0:
+            hits = self.cast_rays(self.start, toward / dist, max_distance=dist)
+            if hits.hit[0]:
+                t = float(hits.t[0])
+                beyond = f", beyond surface {hits.labels[0]!r} ({t:.3g} m from the start)"
+        raise OutsideFreeSpaceError(
+            f"environment {self.name!r}: {where} reaches {np.round(bad, 6).tolist()}, which "
+            f"is not in the free space{beyond}"
+        )
+
     # -- the free space -------------------------------------------------------------------
     @property
     def solid(self) -> Solid:
         """The free space as a CSG :class:`~tactile_opt.geometry.csg.Solid` (built once)."""
         if self._solid is None:
-            surfaces = {s.label: s.surface() for s in self.surfaces}
-            object.__setattr__(self, "_solid", _build_solid(self._tree, surfaces))
+            specs = {s.label: s for s in self.surfaces}
+            solid = _build_solid(self._tree, specs, polarities(self._tree))
+            object.__setattr__(self, "_solid", solid)
         return self._solid
 
     @property
@@ -345,9 +416,11 @@ class Environment:
     def eroded(self, tip_radius: float) -> Environment:
         """The free space available to the *centre* of a ball tip of ``tip_radius`` [m].
 
-        Each primitive is offset towards the free space by the radius (inward for solids that
+        Each wall is offset towards the free space by the radius (inward for solids that
         make up the free space, outward for those cut out of it): the tip centre touches this
-        eroded wall exactly when the ball touches the real one (away from edges).
+        eroded wall exactly when the ball touches the real one (away from edges). Construction
+        surfaces and section cuts stay where they are: they join pieces on shared faces, and
+        moving them would open a gap (a phantom wall) between the pieces.
         """
         r = float(tip_radius)
         if not math.isfinite(r) or r < 0:
@@ -357,6 +430,9 @@ class Environment:
         pol = polarities(self._tree)
         specs = []
         for s in self.surfaces:
+            if not s.wall:  # construction surfaces stay: a shared face must not open a gap
+                specs.append(s)
+                continue
             irr = s.irregular
             if irr is not None and irr.reference_size is None and irr.fraction > 0:
                 # keep the displacement field of the real wall

@@ -402,10 +402,15 @@ class Leaf(Solid):
         The wall (its solid is where its implicit function is negative).
     label : str
         Non-empty name, unique in a tree; casting reports it for every hit on this wall.
+    closed : bool, optional
+        Count points *on* the surface as inside (``f <= 0``). For construction half-spaces
+        that join pieces of a union on a shared face, so that the face itself (a path lying
+        in it, a start on it) is in the free space; casting is unaffected.
     """
 
     surface: Any  # Primitive | PerturbedSurface
     label: str
+    closed: bool = False
 
     def __post_init__(self) -> None:
         from tactile_opt.geometry.perturbation import PerturbedSurface
@@ -417,6 +422,8 @@ class Leaf(Solid):
             )
         if not isinstance(self.label, str) or not self.label:
             raise InvalidInputError(f"Leaf label must be a non-empty str, got {self.label!r}")
+        if not isinstance(self.closed, bool):
+            raise InvalidInputError(f"Leaf closed must be a bool, got {self.closed!r}")
 
     @property
     def leaves(self) -> tuple[Leaf, ...]:
@@ -429,10 +436,11 @@ class Leaf(Solid):
         if isinstance(self.surface, Primitive):
             return self
         prim = self.surface._offsets[0 if outer else 1]
-        return None if prim is None else Leaf(prim, self.label)
+        return None if prim is None else Leaf(prim, self.label, self.closed)
 
     def _inside(self, points: FloatArray) -> np.ndarray:
-        return self.surface._signed_distance(points) < 0.0
+        f = self.surface._signed_distance(points)
+        return f <= 0.0 if self.closed else f < 0.0
 
     def _path_roots(self, path: Path, lo: FloatArray, hi: FloatArray) -> FloatArray:
         """Crossings with parameter in ``(lo, hi]``, sorted, ``inf``-padded, shape (N, M)."""
@@ -547,9 +555,9 @@ class Complement(Solid):
 # ------------------------------------------------------------------------------------------
 # builders and argument helpers
 # ------------------------------------------------------------------------------------------
-def leaf(surface: Any, label: str) -> Leaf:
+def leaf(surface: Any, label: str, *, closed: bool = False) -> Leaf:
     """The solid of one wall (see :class:`Leaf`)."""
-    return Leaf(surface, label)
+    return Leaf(surface, label, closed)
 
 
 def union(*solids: Solid) -> Solid:

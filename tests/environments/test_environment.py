@@ -54,14 +54,20 @@ def test_eroded_free_space_keeps_the_tip_off_the_wall(r: float) -> None:
     o, d = _rays(env, 300, 1)
     hits = eroded.cast_rays(o, d)
     centres = hits.points[hits.hit]
-    # away from the sharp edge the ball of radius r touches the real wall exactly
+    # away from the sharp edge the ball of radius r touches the real wall exactly; near the
+    # equator (the seam of the body and the cap, kept in place by the erosion) the composed
+    # distance is only a bound on the true one, which is r there as well
     dist = env.signed_distance(centres)
     top = env.ground_truth["top"]
     body = env.ground_truth["body"]
     edge = (np.abs(top.signed_distance(centres)) < 3 * r) & (
         np.abs(body.signed_distance(centres)) < 3 * r
     )
-    np.testing.assert_allclose(dist[~edge], -r, atol=1e-9)
+    seam = np.abs(centres[:, 2]) < 3 * r
+    np.testing.assert_allclose(dist[~edge & ~seam], -r, atol=1e-9)
+    # at the seam the ball never cuts into the real wall by more than the bound's slack
+    assert np.all(dist[seam] >= -r - 1e-9)
+    assert np.all(dist[seam] <= -r + (3 * r) ** 2 / (2 * (0.115 - r)))
 
 
 def _spec(**changes):
