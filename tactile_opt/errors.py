@@ -15,6 +15,7 @@ __all__ = [
     "ConvergenceError",
     "DegenerateError",
     "EnvironmentFileError",
+    "EnvironmentWarning",
     "InvalidInputError",
     "NoContactError",
     "OutsideFreeSpaceError",
@@ -94,3 +95,9 @@ class OutsideWorkspaceError(InvalidInputError):
 class SimulationError(TactileOptError, RuntimeError):
     """A physics simulation became unstable (non-finite state, runaway joint speeds); the
     message gives the simulated time and what blew up."""
+
+
+class EnvironmentWarning(UserWarning):
+    """An environment is valid but probably not what its author meant (e.g. a wall the arm
+    barely reaches, which a run can hardly identify); the message names the surface."""
+

@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from tactile_opt.environments.environment import Environment, SurfaceSpec
+from tactile_opt.environments.sections import AxialSection
 from tactile_opt.geometry import Cylinder, Plane, Sphere
 from tactile_opt.probing.workspace import LINK_LENGTHS, Workspace
 
@@ -43,17 +44,17 @@ def _two_bores(
     big, small = main_diameter / 2.0, lateral_diameter / 2.0
     alpha = math.radians(divergence_deg)
     lateral_axis = np.array([math.sin(alpha), 0.0, -math.cos(alpha)])
+    lateral = Cylinder([0.0, 0.0, 0.0], lateral_axis, small)
     surfaces = (
         SurfaceSpec("main_bore", Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], big)),
-        SurfaceSpec("lateral_bore", Cylinder([0.0, 0.0, 0.0], lateral_axis, small)),
-        # the lateral exists only below the kick-off point, where its axis meets the main one;
-        # there it is still inside the main bore, so this plane never bounds the free space
-        SurfaceSpec("lateral_cut", Plane([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]), wall=False),
+        # the lateral exists only below the kick-off point, where its axis meets the main one:
+        # a section starting there, whose cut lies inside the main bore
+        SurfaceSpec("lateral_bore", lateral, section=AxialSection.of(lateral, start=0.0)),
     )
     return Environment(
         name=name,
         surfaces=surfaces,
-        free_space="main_bore | (lateral_bore & lateral_cut)",
+        free_space="main_bore | lateral_bore",
         workspace=workspace,
         start=start,
         description=description,
@@ -152,12 +153,12 @@ def generic(
     wall point is within its reach (the farthest, the bottom of the cap, is 0.265 m away). The tip
     starts on the axis 0.1 m below the shoulder.
     """
+    body = Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], radius)
     surfaces = (
-        SurfaceSpec("body", Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], radius)),
+        # the cylinder starts at the sphere's equator, where the sphere takes over
+        SurfaceSpec("body", body, section=AxialSection.of(body, start=0.0)),
         SurfaceSpec("cap", Sphere([0.0, 0.0, 0.0], radius)),
         SurfaceSpec("top", Plane([0.0, 0.0, length], [0.0, 0.0, 1.0])),
-        # trims the cylinder at the sphere's equator, where the sphere takes over
-        SurfaceSpec("equator", Plane([0.0, 0.0, 0.0], [0.0, 0.0, -1.0]), wall=False),
     )
     ws = Workspace(
         shoulder=(0.0, 0.0, shoulder_height), link_lengths=LINK_LENGTHS, yaw_axis=(0.0, 0.0, 1.0)
@@ -165,7 +166,7 @@ def generic(
     return Environment(
         name="generic",
         surfaces=surfaces,
-        free_space="(body & equator & top) | cap",
+        free_space="(body & top) | cap",
         workspace=ws,
         start=(0.0, 0.0, shoulder_height - 0.1),
         description=(

@@ -318,6 +318,14 @@ class Environment:
         return tuple(s for s in self.surfaces if s.wall)
 
     @property
+    def construction_labels(self) -> tuple[str, ...]:
+        """Labels of the leaves that must never bound the free space: the ``wall = false``
+        surfaces and every section's cuts (``<label>__start``, ``<label>__end``)."""
+        out = [s.label for s in self.surfaces if not s.wall]
+        out += [c for s in self.surfaces for c in s.cap_labels()]
+        return tuple(out)
+
+    @property
     def ground_truth(self) -> dict[str, Primitive]:
         """The ideal primitive of every wall, by label."""
         return {s.label: s.primitive for s in self.walls}

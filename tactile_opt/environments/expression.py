@@ -8,7 +8,8 @@ Grammar (``|`` binds loosest; ``&`` and ``-`` bind tighter, left-associative; ``
 
 ``a | b`` is the union, ``a & b`` the intersection, ``a - b`` the difference and ``~a`` the
 complement of the solids of the labelled primitives. Example: the oil-well junction's free
-space is ``main_bore | (lateral_bore & lateral_cut)``.
+space is ``main_bore | lateral_bore`` (the lateral bore a section starting at the kick-off).
+Parentheses and complements nest at most :data:`MAX_DEPTH` levels deep.
 """
 
 from __future__ import annotations
@@ -18,7 +19,10 @@ from dataclasses import dataclass
 
 from tactile_opt.errors import ConfigError
 
-__all__ = ["Node", "parse_expression", "polarities", "to_expression"]
+__all__ = ["MAX_DEPTH", "Node", "parse_expression", "polarities", "to_expression"]
+
+#: Deepest nesting of parentheses and complements accepted (a guard against recursion limits).
+MAX_DEPTH = 100
 
 _TOKEN = re.compile(r"\s*(?:(?P<name>[A-Za-z_][A-Za-z0-9_]*)|(?P<op>[|&\-~()]))")
 
@@ -55,6 +59,7 @@ class _Parser:
         self.text = text
         self.tokens = _tokenize(text)
         self.i = 0
+        self.depth = 0
 
     def _peek(self) -> tuple[str, str, int] | None:
         return self.tokens[self.i] if self.i < len(self.tokens) else None
@@ -92,20 +97,32 @@ class _Parser:
                 node = Node("difference", children=(node, rhs))
         return node
 
+    def _nest(self, tok: tuple[str, str, int]) -> None:
+        self.depth += 1
+        if self.depth > MAX_DEPTH:
+            raise ConfigError(
+                f"expression nests deeper than {MAX_DEPTH} levels ('(' or '~') at column {tok[2]}"
+            )
+
     def _factor(self) -> Node:
         tok = self._peek()
         if tok is None:
             raise self._fail("a label, '~' or '('")
         if tok[1] == "~":
             self.i += 1
-            return Node("complement", children=(self._factor(),))
+            self._nest(tok)
+            node = Node("complement", children=(self._factor(),))
+            self.depth -= 1
+            return node
         if tok[1] == "(":
             self.i += 1
+            self._nest(tok)
             node = self._expr()
             close = self._peek()
             if close is None or close[1] != ")":
                 raise self._fail("')'")
             self.i += 1
+            self.depth -= 1
             return node
         if tok[0] == "name":
             self.i += 1

@@ -100,7 +100,7 @@ def first_crossing(solid: Solid, path: Path, lo: FloatArray, hi: FloatArray) -> 
     nxt = _next_real(_real_columns(leaves, path, lo, ts, owner, tol))
     cols = np.take_along_axis(cols, np.broadcast_to(nxt, cols.shape), axis=2)
     solid_cols = solid._compose(iter(cols), _bool_ops())
-    change = (solid_cols[:, 1:] != solid_cols[:, :-1]) & (ts <= hi[:, None])
+    change = (solid_cols[:, 1:] != solid_cols[:, :-1]) & np.isfinite(ts) & (ts <= hi[:, None])
     hit = change.any(axis=1)
     rows = np.nonzero(hit)[0]
     s = np.full(n, np.inf)
@@ -157,7 +157,7 @@ def _cluster_wall(
     leaf_ids = np.arange(n_leaves)[:, None]
     for q in range(1 if found.all() else int(size.max())):
         i = np.minimum(first + q, m - 1)
-        valid = ~found & (q < size) & (ts[rows, i] <= hi[rows])
+        valid = ~found & (q < size) & np.isfinite(ts[rows, i]) & (ts[rows, i] <= hi[rows])
         if not valid.any():
             continue
         trial = np.where(leaf_ids == owner[rows, i][None, :], after, before)

@@ -14,6 +14,7 @@ not modelled here (the MuJoCo arm has them).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,7 +27,7 @@ from tactile_opt._validation import (
     as_unit_vector3,
     as_vector3,
 )
-from tactile_opt.errors import InvalidInputError
+from tactile_opt.errors import DegenerateError, InvalidInputError
 
 __all__ = ["LINK_LENGTHS", "Workspace"]
 
@@ -145,6 +146,50 @@ class Workspace:
         """Boolean mask of reachable points, shape (N,)."""
         d_min, d_max = self._distance_range(as_points(points))
         return (d_min <= self.outer_radius) & (d_max >= self.inner_radius)
+
+    def bounds(self) -> tuple[FloatArray, FloatArray]:
+        """Axis-aligned bounding box of the workspace, ``(lower (3,), upper (3,))`` [m]."""
+        ends = np.vstack([self.shoulder, self.shoulder_end])
+        r = self.outer_radius
+        return ends.min(axis=0) - r, ends.max(axis=0) + r
+
+    def sample(
+        self,
+        rng: np.random.Generator,
+        n: int,
+        *,
+        within: Callable[[FloatArray], np.ndarray] | None = None,
+        max_rounds: int = 64,
+    ) -> FloatArray:
+        """``n`` points drawn uniformly in the workspace (and in ``within``, a mask function
+        such as ``env.contains``), by rejection from the bounding box; shape (n, 3) [m].
+
+        Raises
+        ------
+        DegenerateError
+            If fewer than ``n`` points are accepted after ``max_rounds`` rounds of ``4 n``
+            draws (the region is a tiny part of the box, or empty).
+        """
+        if not isinstance(rng, np.random.Generator):
+            raise InvalidInputError(f"rng must be a numpy Generator, got {type(rng).__name__}")
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+            raise InvalidInputError(f"n must be a positive integer, got {n!r}")
+        lo, hi = self.bounds()
+        kept: list[FloatArray] = []
+        count = 0
+        for _ in range(max_rounds):
+            p = rng.uniform(lo, hi, (4 * int(n), 3))
+            ok = self.contains(p)
+            if within is not None:
+                ok &= np.asarray(within(p), dtype=bool)
+            kept.append(p[ok])
+            count += int(ok.sum())
+            if count >= n:
+                return np.vstack(kept)[: int(n)]
+        raise DegenerateError(
+            f"only {count} of {n} points accepted in {max_rounds} rounds: the region to sample "
+            "is empty or a tiny part of the workspace"
+        )
 
     def exit_distance(self, origins: ArrayLike, directions: ArrayLike) -> FloatArray:
         """Distance along each ray at which it first leaves the workspace [m], shape (N,).

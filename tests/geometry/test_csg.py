@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from geometry_cases import MAIN_RADIUS, generic_solid, junction_solid, points3, unit3
+from geometry_cases import (
+    MAIN_RADIUS,
+    SPLIT_SOLIDS,
+    generic_solid,
+    junction_solid,
+    points3,
+    unit3,
+)
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
@@ -358,3 +365,36 @@ def test_leaf_of_every_primitive_kind_casts():
         for h in (hits, arcs):
             sel = h.hit
             assert np.all(np.abs(prim.signed_distance(h.points[sel])) < WALL_TOL)
+
+
+@settings(max_examples=30, deadline=None)
+@given(family=st.sampled_from(sorted(SPLIT_SOLIDS)), seed=st.integers(0, 2**32 - 1))
+def test_shared_faces_of_a_union_are_never_touched(family, seed):
+    # pieces cut on shared planes (each plane written with a different point of it, so the
+    # two pieces' crossings round differently): the free space continues across every cut
+    rng = np.random.default_rng(seed)
+    solid, cuts, inside = SPLIT_SOLIDS[family](rng)
+    assert solid.contains(inside).all()
+    d = rng.normal(size=inside.shape)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    for max_distance in (3.0, np.inf):
+        hits = solid.cast_rays(inside, d, max_distance=max_distance)
+        assert hits.hit.any()
+        assert not set(hits.labels[hits.hit]) & cuts
+        assert np.all(np.isfinite(hits.t[hits.hit]))
+        # every hit is a genuine boundary: the solid on one side of it, not on the other
+        p, n = hits.points[hits.hit], hits.normals[hits.hit]
+        assert np.all(solid.contains(p - 1e-6 * n)) and not np.any(solid.contains(p + 1e-6 * n))
+    # arcs about random axes through points inside
+    centres = inside + 0.05 * rng.normal(size=inside.shape)
+    axes = rng.normal(size=inside.shape)
+    ok = np.linalg.norm(np.cross(inside - centres, axes), axis=1) > 1e-3
+    arcs = solid.cast_arcs(inside[ok], centres[ok], axes[ok])
+    assert not set(arcs.labels[arcs.hit]) & cuts
+    # starts on a shared face, crossing it: inside, and never stopped there
+    cut_leaf = next(lf for lf in solid.leaves if lf.label in cuts)
+    plane = cut_leaf.surface
+    on = inside - ((inside - plane.point) @ plane.normal)[:, None] * plane.normal
+    keep = solid.contains(on + 1e-6 * plane.normal) & solid.contains(on - 1e-6 * plane.normal)
+    across = solid.cast_rays(on[keep], plane.normal)
+    assert not set(across.labels[across.hit]) & cuts
