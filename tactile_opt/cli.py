@@ -29,7 +29,7 @@ log = logging.getLogger("tactile_opt")
 def _environment(args: argparse.Namespace):
     from tactile_opt.environments import get
 
-    env = get(args.env)
+    env = get(args.env, seed=getattr(args, "seed", None))  # a fitting family draws with --seed
     if getattr(args, "irregular", 0.0):
         env = env.with_irregular_walls(
             args.irregular, correlation_length=args.correlation_length, seed=args.seed
@@ -41,15 +41,29 @@ def _environment(args: argparse.Namespace):
 
 
 def _cmd_env(args: argparse.Namespace) -> int:
-    from tactile_opt.environments import ENVIRONMENTS, dumps, get
+    from tactile_opt.environments import ENVIRONMENTS, FITTING_FAMILIES, describe, dumps, get
+    from tactile_opt.environments.describe import render
 
     if args.action == "list":
-        for name, factory in ENVIRONMENTS.items():
-            print(f"{name:10s} {factory().description}")
+        rows = [
+            {"name": name, "kind": "builtin", "description": factory().description}
+            for name, factory in ENVIRONMENTS.items()
+        ]
+        rows += [
+            {"name": name, "kind": "fitting family", "description": get(name, seed=0).description}
+            for name in FITTING_FAMILIES
+        ]
+        if args.json:
+            print(json.dumps(rows, indent=2))
+            return 0
+        for row in rows:
+            tag = "" if row["kind"] == "builtin" else " [family; seed 0:]"
+            print(f"{row['name']:18s}{tag} {row['description']}")
+        print("a fitting family draws with --seed N (or NAME@N); FILE.toml loads a file")
         return 0
     if args.name is None:
         raise SystemExit(f"tactile-opt env {args.action}: give an environment name or FILE.toml")
-    env = get(args.name)
+    env = get(args.name, seed=args.seed)
     if args.action == "export":
         text = dumps(env)
         if args.output:
@@ -58,18 +72,8 @@ def _cmd_env(args: argparse.Namespace) -> int:
         else:
             sys.stdout.write(text)
         return 0
-    ws = env.workspace
-    print(f"{env.name}: {env.description}")
-    print(f"free space = {env.free_space}")
-    for s in env.surfaces:
-        dims = ", ".join(f"{k} {v:.4g}" for k, v in s.primitive.dimensions().items())
-        role = "wall" if s.wall else "construction"
-        print(f"  {s.label:14s} {s.primitive.kind:18s} {role:12s} {dims}")
-    print(
-        f"arm: shoulder {ws.shoulder.tolist()}, "
-        f"reach {ws.inner_radius:.4f}-{ws.outer_radius:.4f} m,"
-        f" stroke {ws.stroke} m along {ws.stroke_axis.tolist()}; tip starts at {env.start.tolist()}"
-    )
+    info = describe(env)
+    print(json.dumps(info, indent=2) if args.json else render(info))
     return 0
 
 
@@ -433,8 +437,12 @@ def _parser() -> argparse.ArgumentParser:
 
     pe = sub.add_parser("env", help="list, show or export environments")
     pe.add_argument("action", choices=["list", "show", "export"])
-    pe.add_argument("name", nargs="?", help="junction | generic | lab-tank | FILE.toml")
+    pe.add_argument(
+        "name", nargs="?", help="junction | generic | lab-tank | FAMILY[@SEED] | FILE.toml"
+    )
     pe.add_argument("-o", "--output", help="write the export to this file")
+    pe.add_argument("--json", action="store_true", help="print JSON (show, list)")
+    pe.add_argument("--seed", type=int, default=None, help="draw of a fitting family (default 0)")
     pe.set_defaults(func=_cmd_env)
 
     pp = sub.add_parser("probe", help="cast random probe paths and report the touches")

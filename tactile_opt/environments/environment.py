@@ -34,6 +34,7 @@ from tactile_opt.errors import (
     OutsideWorkspaceError,
 )
 from tactile_opt.geometry import Cylinder, EllipticCylinder, Primitive
+from tactile_opt.geometry._events import MERGE_TOL, surface_scale
 from tactile_opt.geometry.offset import offset_primitive
 from tactile_opt.probing.workspace import Workspace
 
@@ -164,29 +165,32 @@ class SurfaceSpec:
         )
 
 
-def _spec_solid(spec: SurfaceSpec, polarity: int) -> Solid:
-    """The solid of one surface: its leaf, cut to its section. Construction leaves under an
-    even number of negations are closed, so that a shared face of two pieces is free space."""
+def _spec_solid(spec: SurfaceSpec, polarity: int, tol: float) -> Solid:
+    """The solid of one surface: its leaf, cut to its section. Construction leaves get a
+    membership margin of ``tol`` [m] towards the free space (see ``Leaf.margin``), so that a
+    shared face of two pieces is free space even where their planes differ by rounding."""
     from tactile_opt.geometry import csg
 
-    closed = polarity > 0
-    own = csg.leaf(spec.surface(), spec.label, closed=closed and not spec.wall)
+    margin = tol if polarity > 0 else -tol
+    own = csg.leaf(spec.surface(), spec.label, margin=0.0 if spec.wall else margin)
     if spec.section is None:
         return own
     caps = [
-        csg.leaf(plane, cap_label(spec.label, end), closed=closed)
+        csg.leaf(plane, cap_label(spec.label, end), margin=margin)
         for end, plane in spec.section.caps()
     ]
     join = csg.intersection if spec.section.joins_caps == "intersection" else csg.union
     return csg.intersection(own, join(*caps))
 
 
-def _build_solid(node: Node, specs: dict[str, SurfaceSpec], pol: dict[str, int]) -> Solid:
+def _build_solid(
+    node: Node, specs: dict[str, SurfaceSpec], pol: dict[str, int], tol: float
+) -> Solid:
     from tactile_opt.geometry import csg
 
     if node.op == "leaf":
-        return _spec_solid(specs[node.label], pol[node.label])  # type: ignore[index]
-    kids = [_build_solid(c, specs, pol) for c in node.children]
+        return _spec_solid(specs[node.label], pol[node.label], tol)  # type: ignore[index]
+    kids = [_build_solid(c, specs, pol, tol) for c in node.children]
     if node.op == "union":
         return csg.union(*kids)
     if node.op == "intersection":
@@ -303,7 +307,9 @@ class Environment:
         """The free space as a CSG :class:`~tactile_opt.geometry.csg.Solid` (built once)."""
         if self._solid is None:
             specs = {s.label: s for s in self.surfaces}
-            solid = _build_solid(self._tree, specs, polarities(self._tree))
+            scale = max(1.0, *(surface_scale(s.primitive) for s in self.surfaces))
+            tol = MERGE_TOL * scale
+            solid = _build_solid(self._tree, specs, polarities(self._tree), tol)
             object.__setattr__(self, "_solid", solid)
         return self._solid
 

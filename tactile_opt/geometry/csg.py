@@ -402,15 +402,17 @@ class Leaf(Solid):
         The wall (its solid is where its implicit function is negative).
     label : str
         Non-empty name, unique in a tree; casting reports it for every hit on this wall.
-    closed : bool, optional
-        Count points *on* the surface as inside (``f <= 0``). For construction half-spaces
-        that join pieces of a union on a shared face, so that the face itself (a path lying
-        in it, a start on it) is in the free space; casting is unaffected.
+    margin : float, optional
+        Membership is ``f < margin`` [m] (default 0). A construction half-space that joins
+        pieces of a union on a shared face gets a tiny positive margin (a negative one under a
+        complement), so that points on the face itself — a path lying in it, a start on it —
+        are in the free space even when the two pieces' planes differ by rounding. Crossings
+        (and so casting) are those of ``f = 0``.
     """
 
     surface: Any  # Primitive | PerturbedSurface
     label: str
-    closed: bool = False
+    margin: float = 0.0  # [m]
 
     def __post_init__(self) -> None:
         from tactile_opt.geometry.perturbation import PerturbedSurface
@@ -422,8 +424,12 @@ class Leaf(Solid):
             )
         if not isinstance(self.label, str) or not self.label:
             raise InvalidInputError(f"Leaf label must be a non-empty str, got {self.label!r}")
-        if not isinstance(self.closed, bool):
-            raise InvalidInputError(f"Leaf closed must be a bool, got {self.closed!r}")
+        margin = self.margin
+        if isinstance(margin, bool) or not isinstance(margin, int | float | np.floating):
+            raise InvalidInputError(f"Leaf margin must be a number, got {margin!r}")
+        if not np.isfinite(margin):
+            raise InvalidInputError(f"Leaf margin must be finite, got {margin}")
+        object.__setattr__(self, "margin", float(margin))
 
     @property
     def leaves(self) -> tuple[Leaf, ...]:
@@ -436,11 +442,10 @@ class Leaf(Solid):
         if isinstance(self.surface, Primitive):
             return self
         prim = self.surface._offsets[0 if outer else 1]
-        return None if prim is None else Leaf(prim, self.label, self.closed)
+        return None if prim is None else Leaf(prim, self.label, self.margin)
 
     def _inside(self, points: FloatArray) -> np.ndarray:
-        f = self.surface._signed_distance(points)
-        return f <= 0.0 if self.closed else f < 0.0
+        return self.surface._signed_distance(points) < self.margin
 
     def _path_roots(self, path: Path, lo: FloatArray, hi: FloatArray) -> FloatArray:
         """Crossings with parameter in ``(lo, hi]``, sorted, ``inf``-padded, shape (N, M)."""
@@ -555,9 +560,9 @@ class Complement(Solid):
 # ------------------------------------------------------------------------------------------
 # builders and argument helpers
 # ------------------------------------------------------------------------------------------
-def leaf(surface: Any, label: str, *, closed: bool = False) -> Leaf:
+def leaf(surface: Any, label: str, *, margin: float = 0.0) -> Leaf:
     """The solid of one wall (see :class:`Leaf`)."""
-    return Leaf(surface, label, closed)
+    return Leaf(surface, label, margin)
 
 
 def union(*solids: Solid) -> Solid:
