@@ -77,6 +77,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -178,8 +179,12 @@ def _surface(i: int, raw: Any, rd: Reader) -> SurfaceSpec:
         if irregular is not None:
             irregular.sigma_for(prim)
     except TactileOptError as exc:
-        sub = ".irregular" if irregular is not None and "irregular" in str(exc) else ""
-        raise rd.fail(f"{where}{sub}", str(exc)) from None
+        text = str(exc)
+        named = [n for n in names if re.search(rf"\b{n}\b", text)]
+        sub = f".{named[0]}" if named else ""
+        if irregular is not None and "irregular" in text:
+            sub = ".irregular"
+        raise rd.fail(f"{where}{sub}", text) from None
     section = _section(prim, table, where, rd)
     try:
         return SurfaceSpec(label, prim, wall=wall, irregular=irregular, section=section)
