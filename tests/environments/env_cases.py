@@ -74,7 +74,7 @@ ISSUE_REDUCER = (
     + _WORKSPACE.format(shoulder=[0.0, 0.0, 0.25], stroke=0.5)
     + _CYL.format(label="big_pipe", point=[0.0, 0.0, 0.0], axis=[0.0, 0.0, 1.0], radius=0.115)
     + _PLANE.format(label="big_cut", point=[0.0, 0.0, 0.0], normal=[0.0, 0.0, -1.0])
-    + "\n[[surface]]\nlabel = \"cone\"\nkind = \"cone\"\n"
+    + '\n[[surface]]\nlabel = "cone"\nkind = "cone"\n'
     + f"apex = [0.0, 0.0, {-0.115 / math.tan(_HALF)!r}]\naxis = [0.0, 0.0, 1.0]\n"
     + f"half_angle = {_HALF!r}\n"
     + _PLANE.format(label="cone_cut", point=[0.0, 0.0, 0.0], normal=[0.0, 0.0, 1.0])
@@ -96,7 +96,7 @@ ISSUE_ELBOW = (
     )
     + _CYL.format(label="leg_in", point=[0.0, 0.0, 0.0], axis=[0.0, 0.0, 1.0], radius=_R)
     + _PLANE.format(label="in_cut", point=[0.0, 0.0, 0.0], normal=[0.0, 0.0, -1.0])
-    + "\n[[surface]]\nlabel = \"bend\"\nkind = \"torus\"\n"
+    + '\n[[surface]]\nlabel = "bend"\nkind = "torus"\n'
     + f"center = [{_BEND!r}, 0.0, 0.0]\naxis = [0.0, 1.0, 0.0]\n"
     + f"major_radius = {_BEND!r}\nminor_radius = {_R!r}\n"
     + _PLANE.format(label="bend_in", point=[0.3, 0.2, 0.0], normal=[0.0, 0.0, 1.0])

@@ -97,56 +97,125 @@ NESTED = "(" * 5000 + "body" + ")" * 5000
 # issue 18's environment-file classes: each one a typed error naming the key, never a
 # coercion, an overflow at the first probe, a RecursionError or a UnicodeDecodeError
 BAD_FILES = [
-    ("string radius", _sub(BODY_RADIUS, 'radius = "0.115"\nstart = 0.0'),
-     r"surface\[0\] 'body'.radius: must be a number, got a string \('0.115'\)"),
-    ("boolean radius", _sub(BODY_RADIUS, "radius = true\nstart = 0.0"),
-     r"surface\[0\] 'body'.radius: must be a number, got a boolean \(True\)"),
-    ("huge radius", _sub(BODY_RADIUS, "radius = 1e300\nstart = 0.0"),
-     r"surface\[0\] 'body'.radius: must be within ±100000, got 1e\+300"),
-    ("huge integer", _sub(BODY_RADIUS, "radius = 1000000000\nstart = 0.0"),
-     r"'body'.radius: must be within ±100000, got 1000000000"),
-    ("nan radius", _sub(BODY_RADIUS, "radius = nan\nstart = 0.0"),
-     r"surface\[0\] 'body'.radius: must be finite, got nan"),
-    ("huge axis", _sub("\naxis = [0.0, 0.0, 1.0]", "\naxis = [0.0, 0.0, 1e300]"),
-     r"surface\[0\] 'body'.axis\[2\]: must be within ±100000"),
-    ("string in a vector", _sub("\naxis = [0.0, 0.0, 1.0]", '\naxis = [0.0, "0", 1.0]'),
-     r"surface\[0\] 'body'.axis\[1\]: must be a number, got a string"),
-    ("vector too short", _sub("\naxis = [0.0, 0.0, 1.0]", "\naxis = [0.0, 1.0]"),
-     r"surface\[0\] 'body'.axis: Cylinder axis must have shape \(3,\)"),
-    ("scalar for a vector", _sub("start = [0.0, 0.0, 0.04999999999999999]", "start = 0.05"),
-     r"top level.start: must be an array of numbers, got float"),
-    ("string section", _sub(BODY_RADIUS, 'radius = 0.115\nstart = "0"'),
-     r"surface\[0\] 'body'.start: must be a number, got a string"),
-    ("string stroke", _sub("stroke = 0.0", 'stroke = "0.0"'),
-     r"workspace.stroke: must be a number, got a string"),
-    ("boolean link", _sub("link_lengths = [0.2032, 0.1524]", "link_lengths = [true, 0.1524]"),
-     r"workspace.link_lengths\[0\]: must be a number, got a boolean"),
-    ("string label", _sub('label = "body"', "label = 7"),
-     r"surface\[0\].label: must be a string, got int"),
-    ("non-string name", _sub('name = "generic"', "name = 3"),
-     r"top level.name: must be a string, got int"),
-    ("non-string free space", _sub('free_space = "(body & top) | cap"', "free_space = 3"),
-     r"top level.free_space: must be a string, got int"),
-    ("float seed", GOOD.replace("wall = true\n\n[[surface]]\nlabel = \"cap\"",
-                                "wall = true\n[surface.irregular]\nfraction = 0.01\nseed = 1.5"
-                                "\n\n[[surface]]\nlabel = \"cap\"", 1),
-     r"surface\[0\] 'body'.irregular.seed: must be an integer, got float"),
-    ("5000 parentheses", _sub('free_space = "(body & top) | cap"',
-                              f'free_space = "{NESTED} | (top & cap)"'),
-     r"free_space: expression nests deeper than 100 levels \('\(' or '~'\) at column 101"),
-    ("500 complements", _sub('free_space = "(body & top) | cap"',
-                             'free_space = "' + "~" * 500 + 'body | top | cap"'),
-     r"free_space: expression nests deeper than 100 levels"),
-    ("surface not a table", GOOD.split("[[surface]]")[0].replace("[workspace]", "surface = 3\n"
-     "[workspace]"), r"surface: must be an array of tables \(\[\[surface\]\]\)"),
-    ("angle range on a cylinder", _sub(BODY_RADIUS, "radius = 0.115\nangle_range = [0.0, 1.0]"),
-     r"surface\[0\] 'body': angle_range and reference are for tori, not a cylinder"),
-    ("end before start", _sub(BODY_RADIUS, "radius = 0.115\nstart = 0.3\nend = 0.1"),
-     r"surface\[0\] 'body': section start 0.3 must be < end 0.1"),
-    ("section cut label taken", _sub("(body & top) | cap", "(body & top) | cap | body__start")
-     + '\n[[surface]]\nlabel = "body__start"\nkind = "plane"\n'
-     "point = [0.0, 0.0, -1.0]\nnormal = [0.0, 0.0, -1.0]\nwall = false\n",
-     r"labels \['body__start'\] are taken by section cuts"),
+    (
+        "string radius",
+        _sub(BODY_RADIUS, 'radius = "0.115"\nstart = 0.0'),
+        r"surface\[0\] 'body'.radius: must be a number, got a string \('0.115'\)",
+    ),
+    (
+        "boolean radius",
+        _sub(BODY_RADIUS, "radius = true\nstart = 0.0"),
+        r"surface\[0\] 'body'.radius: must be a number, got a boolean \(True\)",
+    ),
+    (
+        "huge radius",
+        _sub(BODY_RADIUS, "radius = 1e300\nstart = 0.0"),
+        r"surface\[0\] 'body'.radius: must be within ±100000, got 1e\+300",
+    ),
+    (
+        "huge integer",
+        _sub(BODY_RADIUS, "radius = 1000000000\nstart = 0.0"),
+        r"'body'.radius: must be within ±100000, got 1000000000",
+    ),
+    (
+        "nan radius",
+        _sub(BODY_RADIUS, "radius = nan\nstart = 0.0"),
+        r"surface\[0\] 'body'.radius: must be finite, got nan",
+    ),
+    (
+        "huge axis",
+        _sub("\naxis = [0.0, 0.0, 1.0]", "\naxis = [0.0, 0.0, 1e300]"),
+        r"surface\[0\] 'body'.axis\[2\]: must be within ±100000",
+    ),
+    (
+        "string in a vector",
+        _sub("\naxis = [0.0, 0.0, 1.0]", '\naxis = [0.0, "0", 1.0]'),
+        r"surface\[0\] 'body'.axis\[1\]: must be a number, got a string",
+    ),
+    (
+        "vector too short",
+        _sub("\naxis = [0.0, 0.0, 1.0]", "\naxis = [0.0, 1.0]"),
+        r"surface\[0\] 'body'.axis: Cylinder axis must have shape \(3,\)",
+    ),
+    (
+        "scalar for a vector",
+        _sub("start = [0.0, 0.0, 0.04999999999999999]", "start = 0.05"),
+        r"top level.start: must be an array of numbers, got float",
+    ),
+    (
+        "string section",
+        _sub(BODY_RADIUS, 'radius = 0.115\nstart = "0"'),
+        r"surface\[0\] 'body'.start: must be a number, got a string",
+    ),
+    (
+        "string stroke",
+        _sub("stroke = 0.0", 'stroke = "0.0"'),
+        r"workspace.stroke: must be a number, got a string",
+    ),
+    (
+        "boolean link",
+        _sub("link_lengths = [0.2032, 0.1524]", "link_lengths = [true, 0.1524]"),
+        r"workspace.link_lengths\[0\]: must be a number, got a boolean",
+    ),
+    (
+        "string label",
+        _sub('label = "body"', "label = 7"),
+        r"surface\[0\].label: must be a string, got int",
+    ),
+    (
+        "non-string name",
+        _sub('name = "generic"', "name = 3"),
+        r"top level.name: must be a string, got int",
+    ),
+    (
+        "non-string free space",
+        _sub('free_space = "(body & top) | cap"', "free_space = 3"),
+        r"top level.free_space: must be a string, got int",
+    ),
+    (
+        "float seed",
+        GOOD.replace(
+            'wall = true\n\n[[surface]]\nlabel = "cap"',
+            "wall = true\n[surface.irregular]\nfraction = 0.01\nseed = 1.5"
+            '\n\n[[surface]]\nlabel = "cap"',
+            1,
+        ),
+        r"surface\[0\] 'body'.irregular.seed: must be an integer, got float",
+    ),
+    (
+        "5000 parentheses",
+        _sub('free_space = "(body & top) | cap"', f'free_space = "{NESTED} | (top & cap)"'),
+        r"free_space: expression nests deeper than 100 levels \('\(' or '~'\) at column 101",
+    ),
+    (
+        "500 complements",
+        _sub(
+            'free_space = "(body & top) | cap"', 'free_space = "' + "~" * 500 + 'body | top | cap"'
+        ),
+        r"free_space: expression nests deeper than 100 levels",
+    ),
+    (
+        "surface not a table",
+        GOOD.split("[[surface]]")[0].replace("[workspace]", "surface = 3\n[workspace]"),
+        r"surface: must be an array of tables \(\[\[surface\]\]\)",
+    ),
+    (
+        "angle range on a cylinder",
+        _sub(BODY_RADIUS, "radius = 0.115\nangle_range = [0.0, 1.0]"),
+        r"surface\[0\] 'body': angle_range and reference are for tori, not a cylinder",
+    ),
+    (
+        "end before start",
+        _sub(BODY_RADIUS, "radius = 0.115\nstart = 0.3\nend = 0.1"),
+        r"surface\[0\] 'body': section start 0.3 must be < end 0.1",
+    ),
+    (
+        "section cut label taken",
+        _sub("(body & top) | cap", "(body & top) | cap | body__start")
+        + '\n[[surface]]\nlabel = "body__start"\nkind = "plane"\n'
+        "point = [0.0, 0.0, -1.0]\nnormal = [0.0, 0.0, -1.0]\nwall = false\n",
+        r"labels \['body__start'\] are taken by section cuts",
+    ),
 ]
 
 
@@ -159,7 +228,9 @@ def test_bad_environment_files_name_the_key(case: str, text: str, message: str) 
 def test_non_utf8_and_non_text_files(tmp_path: Path) -> None:
     path = tmp_path / "latin1.toml"
     path.write_bytes(GOOD.replace("Generic", "G\xe9n\xe9ric").encode("latin-1"))
-    with pytest.raises(EnvironmentFileError, match=r"latin1.toml: file: is not UTF-8 text \(byte 0xe9"):
+    with pytest.raises(
+        EnvironmentFileError, match=r"latin1.toml: file: is not UTF-8 text \(byte 0xe9"
+    ):
         load(path)
     with pytest.raises(EnvironmentFileError, match=r"file: must be TOML text, got bytes"):
         loads(GOOD.encode())
