@@ -111,13 +111,22 @@ def issue_example(name: str) -> Environment:
     return loads({"reducer": ISSUE_REDUCER, "elbow": ISSUE_ELBOW}[name], source=name)
 
 
-def probe_touch_labels(env: Environment, n_paths: int, seed: int) -> list[str]:
+def probe_touch_labels(
+    env: Environment, n_paths: int, seed: int, *, restart_every: int | None = None
+) -> list[str]:
     """Labels of the touches of ``n_paths`` random straight probe paths, drawn as
-    ``tactile-opt probe`` draws them (after a touch, directions facing away from the wall)."""
+    ``tactile-opt probe`` draws them (after a touch, directions facing away from the wall).
+
+    With ``restart_every = k`` the tip is put back at a random point of the free space in the
+    workspace every ``k`` paths (a random walk from one start diffuses slowly along a long
+    stroke)."""
     rng = np.random.default_rng(seed)
     probe = GeometricProbe(env, rng=rng, noise=0.0)
     labels, away = [], None
-    for _ in range(n_paths):
+    for i in range(n_paths):
+        if restart_every and i % restart_every == 0:
+            probe.reset(env.workspace.sample(rng, 1, within=env.contains)[0])
+            away = None
         d = rng.normal(size=3)
         if away is not None and d @ away < 0:
             d = -d

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
@@ -55,7 +56,7 @@ def _joint_planes(specs):
         return float(np.linalg.norm(p.normal + q.normal) + abs((q.point - p.point) @ p.normal))
 
     out = []
-    for a, b in zip(specs[:-1], specs[1:], strict=True):
+    for a, b in itertools.pairwise(specs):
         pairs = [(p, q) for _, p in a.section.caps() for _, q in b.section.caps()]
         out.append(min(pairs, key=gap))
     return out
