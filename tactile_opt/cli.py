@@ -210,9 +210,18 @@ def _cmd_explore(args: argparse.Namespace) -> int:
                 "std": p.std,
                 "n_points": p.n_points,
                 "matched_label": p.matched_label,
+                "closest_label": p.closest_label,
+                "closest_error": p.closest_error,
                 "relations": list(p.relations),
+                "point_indices": list(p.point_indices),
             }
             for p in record.primitives
+        ]
+        out["touches_detail"] = [
+            {"point": pt.tolist(), "true_point": tp.tolist(), "true_label": lab}
+            for pt, tp, lab in zip(
+                record.touch_points, record.true_points, record.touch_labels, strict=True
+            )
         ]
         if args.figure:
             out["figure"] = str(args.figure)
@@ -238,10 +247,12 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         print(f"  (map of the tip centre, tip radius {1e3 * prober.tip_radius:g} mm: true "
               "dimensions below are of the walls eroded by it)")
     for p in record.primitives:
-        label = p.matched_label or "-"
-        known = p.matched_label is not None and p.matched_label in truth
+        # a wall it identifies (within tolerance), else "~wall" for the closest one
+        label = p.matched_label or (f"~{p.closest_label}" if p.closest_label else "-")
+        wall = p.matched_label or p.closest_label
+        known = wall is not None and wall in truth
         if p.kind == "plane":
-            dims, ref = _plane_line(p, truth[p.matched_label] if known else None)
+            dims, ref = _plane_line(p, truth[wall] if known else None)
         else:
             dims = ", ".join(
                 f"{k} {v:.5f} ± {1.96 * p.std.get(k, float('nan')):.5f}"
@@ -249,7 +260,7 @@ def _cmd_explore(args: argparse.Namespace) -> int:
             )
             ref = ""
             if known:
-                true_dims = truth[p.matched_label].dimensions()
+                true_dims = truth[wall].dimensions()
                 ref = "  (true " + ", ".join(f"{k} {v:.5f}" for k, v in true_dims.items()) + ")"
         print(f"  #{p.id:<3d} {p.kind:9s} {p.n_points:3d} pts  -> {label:13s} {dims}{ref}")
     if args.figure:

@@ -4,9 +4,9 @@ Cylinders, cones and tori are infinite (or closed) surfaces. A *section* keeps t
 primitive's solid between cut planes; the cuts are construction surfaces (they never bound the
 free space when the sections are joined correctly, and the loader checks that they do not):
 
-* :class:`AxialSection` — the solid of a cylinder or a cone between the planes
-  ``h = start`` and ``h = end`` perpendicular to its axis, ``h = (x - origin)·axis`` [m]
-  (``origin`` is the cylinder's ``point`` or the cone's ``apex`` when the section is made);
+* :class:`AxialSection` — the solid of a cylinder, an elliptic cylinder or a cone between the
+  planes ``h = start`` and ``h = end`` perpendicular to its axis, ``h = (x - origin)·axis`` [m]
+  (``origin`` is the wall's ``point``, or the cone's ``apex``, when the section is made);
   either end may be open (``None``);
 * :class:`AngularSection` — the solid of a torus between the half-planes through its axis at
   the angles ``start`` and ``end`` [rad] about it, measured right-handedly from
@@ -27,12 +27,24 @@ from numpy.typing import ArrayLike
 
 from tactile_opt._validation import FloatArray, as_unit_vector3, as_vector3
 from tactile_opt.errors import ConfigError
-from tactile_opt.geometry import Cone, Cylinder, Plane, Primitive, Torus
+from tactile_opt.geometry import Cone, Cylinder, EllipticCylinder, Plane, Primitive, Torus
 
 __all__ = ["AngularSection", "AxialSection", "Section", "cap_label", "section_keys"]
 
 #: Axis directions closer than this [rad] count as parallel (a section's axis and its wall's).
 _PARALLEL = 1e-9
+#: The kinds an axial section applies to.
+_AXIAL = (Cylinder, EllipticCylinder, Cone)
+
+
+def _axial_origin(primitive: Primitive) -> FloatArray:
+    """Where ``h = 0`` on a wall's axis: its ``point``, or a cone's ``apex``."""
+    if not isinstance(primitive, _AXIAL):
+        raise ConfigError(
+            f"axial sections are for cylinders, elliptic cylinders and cones, not a "
+            f"{primitive.kind}"
+        )
+    return primitive.apex if isinstance(primitive, Cone) else primitive.point
 
 
 def cap_label(label: str, end: str) -> str:
@@ -89,11 +101,10 @@ class AxialSection:
         end: float | None = None,
         length: float | None = None,
     ) -> AxialSection:
-        """The section of a cylinder (from its ``point``) or a cone (from its ``apex``);
-        ``length`` alone means ``start = 0, end = length``, with ``start`` it means
-        ``end = start + length``."""
-        if not isinstance(primitive, Cylinder | Cone):
-            raise ConfigError(f"axial sections are for cylinders and cones, not a {primitive.kind}")
+        """The section of a cylinder or an elliptic cylinder (from its ``point``) or a cone
+        (from its ``apex``); ``length`` alone means ``start = 0, end = length``, with
+        ``start`` it means ``end = start + length``."""
+        origin = _axial_origin(primitive)
         if length is not None:
             if end is not None:
                 raise ConfigError("give end or length, not both")
@@ -102,13 +113,11 @@ class AxialSection:
                 raise ConfigError(f"section length must be > 0, got {length}")
             start = 0.0 if start is None else start
             end = _optional(start, "start") + span  # type: ignore[operator]
-        origin = primitive.point if isinstance(primitive, Cylinder) else primitive.apex
         return cls(origin, primitive.axis, start, end)
 
     def check(self, primitive: Primitive) -> None:
         """Raise :class:`ConfigError` unless this section fits ``primitive``'s axis."""
-        if not isinstance(primitive, Cylinder | Cone):
-            raise ConfigError(f"axial sections are for cylinders and cones, not a {primitive.kind}")
+        _axial_origin(primitive)
         if abs(float(self.axis @ primitive.axis)) < 1.0 - _PARALLEL:
             raise ConfigError("the section's axis is not the wall's axis")
 
@@ -128,7 +137,7 @@ class AxialSection:
 
     def keys(self, primitive: Primitive) -> dict[str, float]:
         """The TOML keys of this section relative to ``primitive``'s point or apex."""
-        ref = primitive.point if isinstance(primitive, Cylinder) else primitive.apex
+        ref = _axial_origin(primitive)
         sign = float(np.sign(self.axis @ primitive.axis))
         shift = float((self.origin - ref) @ primitive.axis)
         lims = [None if v is None else sign * v + shift for v in (self.start, self.end)]

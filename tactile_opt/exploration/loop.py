@@ -176,10 +176,17 @@ def explore(
             break
     oracle = oracle_status(world, truth, tolerance)
     confident = truth_free_status(world, tolerance)
-    matched = {}
+    # matched: the wall a primitive identifies (every error within tolerance); closest: the
+    # wall the oracle paired it with, and its largest error, whether within tolerance or not
+    matched: dict[int, str] = {}
+    closest: dict[int, tuple[str, float]] = {}
     for label, detail in oracle.per_label.items():
         pid = detail[0] if isinstance(detail, tuple) else getattr(detail, "primitive_id", None)
-        if pid is not None:
+        errors = detail[1] if isinstance(detail, tuple) else getattr(detail, "errors", {})
+        if pid is None:
+            continue
+        closest[pid] = (label, max((float(e) for e in errors.values()), default=0.0))
+        if all(e <= tolerance for e in errors.values()):
             matched[pid] = label
     prims = tuple(
         MappedSummary(
@@ -192,6 +199,8 @@ def explore(
             covariance=None if p.covariance is None else np.asarray(p.covariance),
             relations=tuple(p.relations),
             matched_label=matched.get(p.id),
+            closest_label=closest.get(p.id, (None, None))[0],
+            closest_error=closest.get(p.id, (None, None))[1],
             point_indices=tuple(int(i) for i in p.indices),
         )
         for p in world.primitives

@@ -35,7 +35,13 @@ class MappedSummary:
     relations : tuple of str
         Constraints applied (tangency, intersecting axes, ...).
     matched_label : str or None
-        Ground-truth wall the oracle matched it to (evaluation only).
+        Ground-truth wall it identifies: the oracle paired it with that wall *and* every
+        error is within the run's tolerance (evaluation only).
+    closest_label : str or None
+        Ground-truth wall the oracle paired it with, within tolerance or not.
+    closest_error : float or None
+        Its largest error against that wall: relative for dimensions, radians for a plane's
+        normal.
     point_indices : tuple of int
         Indices of its supporting touches in the run's ``touch_points``.
     """
@@ -50,6 +56,8 @@ class MappedSummary:
     relations: tuple[str, ...] = ()
     matched_label: str | None = None
     point_indices: tuple[int, ...] = ()
+    closest_label: str | None = None
+    closest_error: float | None = None
 
     def primitive(self) -> Any:
         """The geometry value type of this primitive."""
@@ -69,6 +77,8 @@ class MappedSummary:
             "covariance": None if self.covariance is None else np.asarray(self.covariance).tolist(),
             "relations": list(self.relations),
             "matched_label": self.matched_label,
+            "closest_label": self.closest_label,
+            "closest_error": self.closest_error,
             "point_indices": list(self.point_indices),
         }
 

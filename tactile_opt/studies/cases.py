@@ -170,7 +170,7 @@ def _wall_report(record: RunRecord, truth: Mapping[str, Primitive]) -> dict[str,
 
     out: dict[str, Any] = {}
     for label, true in truth.items():
-        match = next((p for p in record.primitives if p.matched_label == label), None)
+        match = next((p for p in record.primitives if p.closest_label == label), None)
         entry: dict[str, Any] = {"kind": true.kind, "matched": match is not None}
         if match is not None:
             if true.kind == "plane":

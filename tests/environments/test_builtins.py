@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from env_cases import legacy
 
 from tactile_opt.environments import ENVIRONMENTS, generic, get, junction, junction_length, lab_tank
 from tactile_opt.errors import UnknownNameError
@@ -91,3 +92,45 @@ def test_unknown_environment_lists_the_valid_names() -> None:
 
 def test_lab_tank_dash_alias() -> None:
     assert get("lab-tank").name == "lab_tank"
+
+
+def _variants(env):
+    """The built-in, and the variants the studies derive from it."""
+    bore = "main_bore" if "main_bore" in env.labels else "body"
+    return {
+        "plain": lambda e: e,
+        "irregular": lambda e: e.with_irregular_walls(0.01, seed=4),
+        "elliptic": lambda e: e.with_elliptic_bore(bore, 0.5),
+        "eroded": lambda e: e.eroded(0.004),
+    }
+
+
+@pytest.mark.parametrize("variant", ["plain", "irregular", "elliptic", "eroded"])
+@pytest.mark.parametrize("name", sorted(ENVIRONMENTS))
+def test_sections_give_the_same_casts_as_the_old_cut_planes(name: str, variant: str) -> None:
+    # the built-ins now use finite sections; their geometry, and so every existing result,
+    # is that of the explicit cut planes they were written with before
+    new = get(name)
+    make = _variants(new)[variant]
+    a, b = make(new), make(legacy(new))
+    rng = np.random.default_rng(abs(hash((name, variant))) % 2**32)
+    n = 600 if variant == "irregular" else 4000
+    lo, hi = new.workspace.bounds()
+    o = rng.uniform(lo, hi, (n, 3))
+    d = rng.normal(size=(n, 3))
+    ha, hb = a.cast_rays(o, d), b.cast_rays(o, d)
+    np.testing.assert_array_equal(ha.hit, hb.hit)
+    np.testing.assert_allclose(ha.t[ha.hit], hb.t[hb.hit], rtol=0, atol=1e-12)
+    # the old cut planes are the sections' cuts (the elliptic generic bore pokes out of the
+    # cap's sphere, so rays from outside the free space do meet its cut, under either name)
+    renamed = {"equator": "body__start", "lateral_cut": "lateral_bore__start"}
+    np.testing.assert_array_equal(ha.labels, [renamed.get(x, x) for x in hb.labels])
+    np.testing.assert_allclose(ha.normals[ha.hit], hb.normals[hb.hit], atol=1e-12)
+    np.testing.assert_array_equal(a.contains(o), b.contains(o))
+    # arcs about the bore axis and about random axes
+    c = o + 0.05 * rng.normal(size=(n, 3))
+    axes = rng.normal(size=(n, 3))
+    ok = np.linalg.norm(np.cross(o - c, axes), axis=1) > 1e-3
+    aa, ab = a.cast_arcs(o[ok], c[ok], axes[ok]), b.cast_arcs(o[ok], c[ok], axes[ok])
+    np.testing.assert_allclose(aa.angle[aa.hit], ab.angle[ab.hit], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(aa.labels, [renamed.get(x, x) for x in ab.labels])

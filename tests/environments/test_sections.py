@@ -99,7 +99,7 @@ BAD_SECTIONS = [
     (lambda: AxialSection([0, 0, 0], [0, 0, 1], 0.0, math.inf), r"section end must be finite"),
     (
         lambda: AxialSection.of(Sphere([0, 0, 0], 1.0), 0.0, 1.0),
-        r"axial sections are for cylinders and cones, not a sphere",
+        r"axial sections are for cylinders, elliptic cylinders and cones, not a sphere",
     ),
     (
         lambda: AxialSection.of(Cylinder([0, 0, 0], [0, 0, 1], 1.0), end=1.0, length=1.0),
