@@ -41,25 +41,12 @@ def _environment(args: argparse.Namespace):
 
 
 def _cmd_env(args: argparse.Namespace) -> int:
-    from tactile_opt.environments import ENVIRONMENTS, FITTING_FAMILIES, describe, dumps, get
-    from tactile_opt.environments.describe import render
+    from tactile_opt.environments import describe, dumps, get
+    from tactile_opt.environments.describe import catalogue, render, render_catalogue
 
     if args.action == "list":
-        rows = [
-            {"name": name, "kind": "builtin", "description": factory().description}
-            for name, factory in ENVIRONMENTS.items()
-        ]
-        rows += [
-            {"name": name, "kind": "fitting family", "description": get(name, seed=0).description}
-            for name in FITTING_FAMILIES
-        ]
-        if args.json:
-            print(json.dumps(rows, indent=2))
-            return 0
-        for row in rows:
-            tag = "" if row["kind"] == "builtin" else " [family; seed 0:]"
-            print(f"{row['name']:18s}{tag} {row['description']}")
-        print("a fitting family draws with --seed N (or NAME@N); FILE.toml loads a file")
+        rows = catalogue()
+        print(json.dumps(rows, indent=2) if args.json else render_catalogue(rows))
         return 0
     if args.name is None:
         raise SystemExit(f"tactile-opt env {args.action}: give an environment name or FILE.toml")
@@ -217,12 +204,7 @@ def _cmd_explore(args: argparse.Namespace) -> int:
             }
             for p in record.primitives
         ]
-        out["touches_detail"] = [
-            {"point": pt.tolist(), "true_point": tp.tolist(), "true_label": lab}
-            for pt, tp, lab in zip(
-                record.touch_points, record.true_points, record.touch_labels, strict=True
-            )
-        ]
+        out["touch_labels"] = list(record.touch_labels)  # true wall of each touch, in order
         if args.figure:
             out["figure"] = str(args.figure)
         if prober is not None:

@@ -19,7 +19,7 @@ from tactile_opt.environments.environment import Environment, SurfaceSpec
 from tactile_opt.environments.sections import AngularSection, AxialSection
 from tactile_opt.geometry import Cone
 
-__all__ = ["describe", "render"]
+__all__ = ["catalogue", "describe", "render", "render_catalogue"]
 
 _DIRECTIONS = {"axis", "normal", "major_direction", "minor_direction", "reference"}
 
@@ -166,4 +166,30 @@ def render(info: dict[str, Any]) -> str:
     leaks = {k: v for k, v in rep["construction"].items() if v > 0}
     if leaks:
         lines.append(f"construction surfaces touched (an error): {leaks}")
+    return "\n".join(lines)
+
+
+def catalogue() -> list[dict[str, str]]:
+    """Every named environment: the built-ins, and each fitting family (described by its
+    draw 0), as ``{"name", "kind", "description"}`` rows."""
+    from tactile_opt.environments import ENVIRONMENTS, FITTING_FAMILIES, fitting
+
+    rows = [
+        {"name": name, "kind": "builtin", "description": factory().description}
+        for name, factory in ENVIRONMENTS.items()
+    ]
+    rows += [
+        {"name": name, "kind": "fitting family", "description": fitting(name, 0).description}
+        for name in FITTING_FAMILIES
+    ]
+    return rows
+
+
+def render_catalogue(rows: list[dict[str, str]]) -> str:
+    """The text of ``tactile-opt env list``."""
+    lines = []
+    for row in rows:
+        tag = "" if row["kind"] == "builtin" else " [family; draw 0:]"
+        lines.append(f"{row['name']:18s}{tag} {row['description']}")
+    lines.append("a fitting family draws with --seed N (or NAME@N); FILE.toml loads a file")
     return "\n".join(lines)
