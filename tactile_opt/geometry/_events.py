@@ -97,8 +97,10 @@ def first_crossing(solid: Solid, path: Path, lo: FloatArray, hi: FloatArray) -> 
             for k, st in enumerate(states)
         ]
     )  # (K, n, m + 1): leaf k's state after each merged crossing
-    nxt = _next_real(_real_columns(leaves, path, lo, ts, owner, tol))
-    cols = np.take_along_axis(cols, np.broadcast_to(nxt, cols.shape), axis=2)
+    real = _real_columns(leaves, path, lo, ts, owner, tol)
+    nxt = _next_real(real)
+    if not real.all():  # the common case has no thin interval: nothing to merge
+        cols = np.take_along_axis(cols, np.broadcast_to(nxt, cols.shape), axis=2)
     solid_cols = solid._compose(iter(cols), _bool_ops())
     change = (solid_cols[:, 1:] != solid_cols[:, :-1]) & np.isfinite(ts) & (ts <= hi[:, None])
     hit = change.any(axis=1)
