@@ -17,8 +17,9 @@ reported, **intervals thinner than a tolerance are merged away**:
   metre-sized bores here, six orders of magnitude above the rounding of the roots and six
   below the probe's 1 mm noise;
 * an interval is *thin* when its length along the path is at most ``tol``, or at most
-  ``SLIVER_FACTOR · tol`` with its midpoint within ``tol`` of both walls that bound it (a
-  grazing path through a sliver);
+  ``SLIVER_FACTOR · tol`` with its midpoint within ``tol`` of a wall that bounds it (a path
+  grazing a wall, or through a sliver between two): there the membership is decided by
+  rounding;
 * a thin interval takes the membership of the interval after it, so a cluster of crossings
   acts as one: it is a hit only if the membership before the cluster differs from the
   membership after it, and the reported wall is the first crossing of the cluster whose leaf
@@ -27,7 +28,10 @@ reported, **intervals thinner than a tolerance are merged away**:
   within ``tol`` of a wall is classified by the side the path enters, and crossings within
   ``tol`` of the start are never reported;
 * crossings up to ``tol`` past ``hi`` are searched so that a seam at the end of the path
-  merges too; hits are reported only within ``(lo, hi]``.
+  merges too, and the state after a leaf's last crossing is sampled at least
+  ``SLIVER_FACTOR · tol`` past it (a path ending along a wall it grazes, such as a full turn
+  back to a start on the wall, is not classified by rounding); hits are reported only within
+  ``(lo, hi]``.
 
 A tangent touch of one leaf (a double root, or two roots closer than ``tol``) is the same rule
 applied to a single leaf: it changes nothing.
@@ -82,7 +86,10 @@ def first_crossing(solid: Solid, path: Path, lo: FloatArray, hi: FloatArray) -> 
     tol = merge_tolerance(solid, path.point(np.arange(n), lo))
     reach = hi + tol / path.speed
     roots = [lf._path_roots(path, lo, reach) for lf in leaves]
-    states = [_interval_states(lf, path, r, lo, reach) for lf, r in zip(leaves, roots, strict=True)]
+    clear = SLIVER_FACTOR * tol / path.speed
+    states = [
+        _interval_states(lf, path, r, lo, reach, clear) for lf, r in zip(leaves, roots, strict=True)
+    ]
     all_roots = np.concatenate(roots, axis=1)
     if all_roots.shape[1] == 0:
         return _no_hits(n)
@@ -197,7 +204,7 @@ def _real_columns(
         p = path.point(r, 0.5 * (left[r, c] + ts[r, c]))
         near = np.abs(_leaf_values(leaves, owner[r, c], p)) <= tol[r]
         prev = np.abs(_leaf_values(leaves, owner[r, np.maximum(c - 1, 0)], p)) <= tol[r]
-        near &= (c == 0) | prev
+        near |= (c > 0) & prev
         thin[r[near], c[near]] = True
     return np.concatenate([~thin, np.ones((n, 1), dtype=bool)], axis=1)
 
@@ -225,14 +232,21 @@ def subpath(path: Path, sel: np.ndarray) -> Path:
 
 
 def _interval_states(
-    lf: Leaf, path: Path, roots: FloatArray, lo: FloatArray, hi: FloatArray
+    lf: Leaf,
+    path: Path,
+    roots: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    clear: FloatArray,
 ) -> np.ndarray:
     """Membership of ``lf`` inside each of its own crossing intervals, shape (N, M + 1).
 
     Column ``i`` is the state after the leaf's ``i``-th crossing (column 0: just after ``lo``),
     evaluated at the interval's midpoint; the interval after the last crossing is sampled
-    half-way to ``hi`` (1 unit beyond the crossing when ``hi`` is infinite). A zero-length
-    interval (a double root) inherits the state before it, so tangency changes nothing.
+    half-way to ``hi``, but at least ``clear`` (N,) past the crossing (so that a path ending
+    along a wall it grazes is not classified by rounding), and 1 unit beyond the crossing when
+    ``hi`` is infinite. A zero-length interval (a double root) inherits the state before it, so
+    tangency changes nothing.
     """
     n, m = roots.shape
     start = np.concatenate([lo[:, None], roots], axis=1)  # (n, m + 1)
@@ -243,7 +257,8 @@ def _interval_states(
     b = np.where(start_ok, start, 0.0)
     e = np.where(next_ok, nxt, 0.0)
     hi_fin = np.isfinite(hi_col)
-    tail = np.where(hi_fin, 0.5 * (b + np.where(hi_fin, hi_col, 0.0)), b + 1.0)
+    half = np.maximum(0.5 * (b + np.where(hi_fin, hi_col, 0.0)), b + clear[:, None])
+    tail = np.where(hi_fin, half, b + 1.0)
     s = np.where(next_ok, 0.5 * (b + e), tail)
     s = np.where(start_ok, s, lo[:, None])
     rows = np.repeat(np.arange(n), m + 1)

@@ -64,7 +64,5 @@ def offset_primitive(primitive: Primitive, delta: float) -> Primitive:
                 primitive.semi_minor + delta,
             )
     except InvalidInputError as exc:
-        raise DegenerateError(
-            f"cannot offset {primitive.kind} by {delta} m: {exc}"
-        ) from exc
+        raise DegenerateError(f"cannot offset {primitive.kind} by {delta} m: {exc}") from exc
     raise InvalidInputError(f"no offset rule for {type(primitive).__name__}")

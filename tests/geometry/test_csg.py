@@ -12,7 +12,7 @@ from geometry_cases import (
     points3,
     unit3,
 )
-from hypothesis import example, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from tactile_opt.errors import DegenerateError, InvalidInputError, UnknownNameError
@@ -61,6 +61,12 @@ def _leaf_distance(solid, leaf_index, points):
     return out
 
 
+def _lies_in_a_wall(solid, points):
+    """Whether the sampled path lies in some leaf's surface (within rounding): membership *on*
+    a wall is decided by rounding, so such a path has no defined first crossing to check."""
+    return any(np.max(np.abs(lf.surface.signed_distance(points))) < 1e-9 for lf in solid.leaves)
+
+
 def _check_first_along(solid, path_points, s_hit, s_max, step_scale):
     """Membership is constant on (GUARD, s_hit - GUARD) and, if hit, differs just after."""
     s_end = s_hit if np.isfinite(s_hit) else s_max
@@ -82,8 +88,12 @@ def _check_first_along(solid, path_points, s_hit, s_max, step_scale):
 
 @settings(max_examples=60, deadline=None)
 @given(name=solid_names, origin=points3, direction=unit3)
+# found by --hypothesis-seed=38: a start on the seam of the sphere and the cylinder (5e-14 m
+# outside both), the crossing at t = 5e-14 is merged with the start
+@example(name="generic", origin=np.array([1e-07, 0.1, 0.0]), direction=np.array([0.0, -1.0, 0.0]))
 def test_ray_hit_is_on_the_wall_and_first(name, origin, direction):
     solid = SOLIDS[name]
+    assume(not _lies_in_a_wall(solid, origin + np.linspace(0, 3, 16)[:, None] * direction))
     hits = solid.cast_rays(origin, direction, max_distance=3.0)
     assert isinstance(hits, RayHits) and len(hits) == 1
     if hits.hit[0]:
@@ -107,6 +117,20 @@ def test_ray_hit_is_on_the_wall_and_first(name, origin, direction):
 
 @settings(max_examples=40, deadline=None)
 @given(name=solid_names, start=points3, center=points3, axis=unit3)
+# found by --hypothesis-seed=107: starts on the generic shape's seam, the arc leaving them along
+# (tangent to) the cylinder and the sphere: the near-double roots there are merged with the start
+@example(
+    name="generic",
+    start=np.array([-0.1, 1e-09, 0.0]),
+    center=np.array([0.2563901125969225, -0.09765625, 0.0]),
+    axis=np.array([-0.36337005430631153, 0.9316448913794506, 0.0]),
+)
+@example(
+    name="generic",
+    start=np.array([-0.1, 0.0, 1e-09]),
+    center=np.array([-0.125, -0.010350006933107503, 0.0]),
+    axis=np.array([0.0, 1.0, 0.0]),
+)
 def test_arc_hit_is_on_the_wall_and_first(name, start, center, axis):
     solid = SOLIDS[name]
     q = start - center
@@ -123,6 +147,8 @@ def test_arc_hit_is_on_the_wall_and_first(name, start, center, axis):
 
     def along(theta):
         return foot + radius * (np.cos(theta)[:, None] * e1 + np.sin(theta)[:, None] * e2)
+
+    assume(not _lies_in_a_wall(solid, along(np.linspace(0, 2 * np.pi, 16))))
 
     if hits.hit[0]:
         d = _leaf_distance(solid, hits.leaf_index, hits.points)
