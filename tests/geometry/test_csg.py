@@ -424,3 +424,22 @@ def test_shared_faces_of_a_union_are_never_touched(family, seed):
     keep = solid.contains(on + 1e-6 * plane.normal) & solid.contains(on - 1e-6 * plane.normal)
     across = solid.cast_rays(on[keep], plane.normal)
     assert not set(across.labels[across.hit]) & cuts
+
+
+@pytest.mark.parametrize("combine", [union, intersection])
+def test_coincident_boundaries_give_one_wall_where_the_solid_ends(combine):
+    # two pieces whose boundaries coincide on the plane z = 0.1 (written from different points
+    # of it): the solid ends there, so that is a wall, reported once, with the solid's normal
+    rng = np.random.default_rng(3)
+    a = leaf(Plane([0.3, -0.2, 0.1], [0, 0, 1]), "a")
+    b = leaf(Plane([-0.7, 0.4, 0.1], [0, 0, 1]), "b")
+    bore = leaf(Cylinder([0, 0, 0], [0, 0, 1], 0.5), "bore")
+    solid = intersection(bore, combine(a, b))
+    d = rng.normal(size=(500, 3))
+    d[:, 2] = np.abs(d[:, 2]) + 0.05  # upwards
+    o = rng.uniform(-0.2, 0.2, (500, 3)) * [1, 1, 0]
+    hits = solid.cast_rays(o, d / np.linalg.norm(d, axis=1, keepdims=True))
+    on_top = hits.labels != "bore"
+    assert set(hits.labels[on_top]) <= {"a", "b"} and on_top.sum() > 100
+    np.testing.assert_allclose(hits.points[on_top, 2], 0.1, atol=1e-12)
+    np.testing.assert_allclose(hits.normals[on_top], np.tile([0, 0, 1.0], (on_top.sum(), 1)))
