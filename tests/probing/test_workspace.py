@@ -86,3 +86,32 @@ def test_exit_from_outside_is_zero() -> None:
 def test_bad_workspace(kwargs, error, message) -> None:
     with pytest.raises(error, match=message):
         Workspace(**kwargs)
+
+
+@pytest.mark.parametrize("ws", [FIXED, SWEPT])
+def test_samples_are_uniform_in_the_workspace(ws: Workspace) -> None:
+    rng = np.random.default_rng(0)
+    pts = ws.sample(rng, 4000)
+    assert pts.shape == (4000, 3) and brute_contains(ws, pts).all()
+    lo, hi = ws.bounds()
+    assert np.all(pts >= lo) and np.all(pts <= hi)
+    # uniform: the share of samples in the upper half-space z > shoulder matches its volume
+    # share, estimated by plain rejection from the box (binomial error, 5 sigma)
+    box = rng.uniform(lo, hi, (40000, 3))
+    inside = box[ws.contains(box)]
+    expected = float(np.mean(inside[:, 2] > ws.shoulder[2]))
+    share = float(np.mean(pts[:, 2] > ws.shoulder[2]))
+    assert abs(share - expected) < 5 * np.sqrt(expected * (1 - expected) / 4000) + 0.01
+    # a mask restricts the region
+    ball = ws.sample(rng, 200, within=lambda p: np.linalg.norm(p - ws.shoulder, axis=1) < 0.2)
+    assert np.all(np.linalg.norm(ball - ws.shoulder, axis=1) < 0.2)
+
+
+def test_sampling_errors() -> None:
+    rng = np.random.default_rng(0)
+    with pytest.raises(DegenerateError, match=r"only 0 of 10 points accepted in 2 rounds"):
+        FIXED.sample(rng, 10, within=lambda p: np.zeros(len(p), dtype=bool), max_rounds=2)
+    with pytest.raises(InvalidInputError, match=r"n must be a positive integer, got 0"):
+        FIXED.sample(rng, 0)
+    with pytest.raises(InvalidInputError, match=r"rng must be a numpy Generator, got int"):
+        FIXED.sample(3, 10)
