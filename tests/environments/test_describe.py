@@ -8,10 +8,11 @@ import math
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tactile_opt.cli import main
-from tactile_opt.environments import describe, fitting, generic, load
+from tactile_opt.environments import describe, dumps, fitting, generic, load, loads
 from tactile_opt.environments.describe import render
 
 FITTINGS = Path(__file__).resolve().parents[2] / "sims" / "fittings"
@@ -77,3 +78,8 @@ def test_shipped_fittings_load_cleanly(path: Path) -> None:
     info = describe(env)
     assert not any(info["reach"]["construction"].values())
     assert min(info["reach"]["walls"].values()) > 0.02
+    # a chain is exported as its sections, which load back to the same free space
+    back = loads(dumps(env))
+    rng = np.random.default_rng(0)
+    o, d = env.workspace.sample(rng, 300, within=env.contains), rng.normal(size=(300, 3))
+    np.testing.assert_allclose(back.cast_rays(o, d).t, env.cast_rays(o, d).t, atol=1e-9)
