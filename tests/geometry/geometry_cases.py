@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import settings
 from hypothesis import strategies as st
 
 from tactile_opt.geometry import Cone, Cylinder, Plane, Sphere, Torus
@@ -33,6 +34,12 @@ def generic_solid() -> Solid:
     sphere = leaf(Sphere([0, 0, 0], r), "sphere")
     cut = leaf(Plane([0, 0, 0.3], [0, 0.3, 1]), "cut")
     return intersection(union(intersection(cyl, complement(cap)), sphere), cut)
+
+
+def examples(n: int) -> int:
+    """``n`` examples under the default profile (40), scaled with the loaded profile's
+    ``max_examples`` (12x under ``HYPOTHESIS_PROFILE=thorough``)."""
+    return n * max(1, settings.default.max_examples // 40)
 
 
 coords = st.floats(-0.3, 0.3, allow_nan=False, allow_infinity=False)

@@ -7,6 +7,7 @@ import pytest
 from geometry_cases import (
     MAIN_RADIUS,
     SPLIT_SOLIDS,
+    examples,
     generic_solid,
     junction_solid,
     points3,
@@ -86,7 +87,7 @@ def _check_first_along(solid, path_points, s_hit, s_max, step_scale):
             assert nearby != before
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(name=solid_names, origin=points3, direction=unit3)
 # found by --hypothesis-seed=38: a start on the seam of the sphere and the cylinder (5e-14 m
 # outside both), the crossing at t = 5e-14 is merged with the start
@@ -115,7 +116,7 @@ def test_ray_hit_is_on_the_wall_and_first(name, origin, direction):
     )
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(name=solid_names, start=points3, center=points3, axis=unit3)
 # found by --hypothesis-seed=107: starts on the generic shape's seam, the arc leaving them along
 # (tangent to) the cylinder and the sphere: the near-double roots there are merged with the start
@@ -226,7 +227,7 @@ def test_tangent_touch_is_not_a_hit():
     assert not hits.hit[0]
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=examples(80), deadline=None)
 @given(name=solid_names, point=points3)
 # found by random search: a subnormal offset from the elliptic bore's major axis (inside the
 # ellipse) made the bore's distance NaN (the foot point divided 0 by 0), and NaN won the max
@@ -254,7 +255,7 @@ def test_elliptic_bore_distance_is_continuous_at_its_major_axis(offset):
         np.testing.assert_array_less(np.abs(d - expected), offset + 1e-15)
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=examples(80), deadline=None)
 @given(point=points3, which=st.sampled_from(["union", "intersection", "difference"]))
 def test_composed_distance_is_exact_away_from_edges(point, which):
     a = leaf(Sphere([-0.05, 0, 0], 0.12), "a")
@@ -393,7 +394,7 @@ def test_leaf_of_every_primitive_kind_casts():
             assert np.all(np.abs(prim.signed_distance(h.points[sel])) < WALL_TOL)
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(family=st.sampled_from(sorted(SPLIT_SOLIDS)), seed=st.integers(0, 2**32 - 1))
 def test_shared_faces_of_a_union_are_never_touched(family, seed):
     # pieces cut on shared planes (each plane written with a different point of it, so the
