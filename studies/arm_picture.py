@@ -71,7 +71,10 @@ def main() -> None:
             matplotlib.use("Agg")
             import matplotlib.pyplot as plt
 
-            plt.imsave(out, img)
+            from tactile_opt._io import atomic_path
+
+            with atomic_path(out) as tmp:
+                plt.imsave(tmp, img, format=out.suffix[1:] or "png")
             return
         except RenderingUnavailableError as exc:
             if args.backend == "mujoco":

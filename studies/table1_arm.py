@@ -135,9 +135,10 @@ def main(argv: list[str] | None = None) -> int:
         for k, ss in enumerate(seeds):
             rows.append(_run(name, ss, args.max_touches))
             _log.info("%s trial %d: %s", name, k, rows[-1])
-    RUNS.write_text(json.dumps(rows, indent=1))
+    from tactile_opt._io import write_text
     from tactile_opt.studies.report import write_keeping_notes
 
+    write_text(RUNS, json.dumps(rows, indent=1))
     write_keeping_notes(OUT, _table(rows, args), MARK)
     return 0
 

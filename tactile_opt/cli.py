@@ -53,8 +53,9 @@ def _cmd_env(args: argparse.Namespace) -> int:
     if args.action == "export":
         text = dumps(env)
         if args.output:
-            with open(args.output, "w", encoding="utf-8") as fh:
-                fh.write(text)
+            from tactile_opt._io import write_text
+
+            write_text(args.output, text)
         else:
             sys.stdout.write(text)
         return 0
@@ -195,7 +196,11 @@ def _cmd_explore(args: argparse.Namespace) -> int:
     if args.figure:
         from tactile_opt.plotting import plot_runs
 
-        plot_runs(env, [record], args.figure, seed=args.seed)
+        plot_runs(env, [record], args.figure, seed=args.seed, truth=args.truth)
+    if args.html:
+        from tactile_opt.plotting.run_html import run_page
+
+        run_page(env, record, args.html, seed=args.seed, truth=args.truth)
     if args.json:
         out = record.summary()
         out["primitives"] = [
@@ -212,6 +217,8 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         ]
         if args.figure:
             out["figure"] = str(args.figure)
+        if args.html:
+            out["html"] = str(args.html)
         if prober is not None:
             out["simulated_time"] = prober.elapsed
             out["medium"] = prober.medium.name
@@ -250,6 +257,8 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         print(f"  #{p.id:<3d} {p.kind:9s} {p.n_points:3d} pts  -> {label:13s} {dims}{ref}")
     if args.figure:
         print(f"figure written to {args.figure}")
+    if args.html:
+        print(f"interactive page written to {args.html}")
     return 0
 
 
@@ -275,7 +284,9 @@ def _plane_line(summary: MappedSummary, truth: Primitive | None) -> tuple[str, s
 
 #: Default results store and figure folder of ``study``, ``figures`` and ``reproduce``.
 DEFAULT_STORE = "results/studies.sqlite"
-DEFAULT_FIGURES = "paper/figures"
+DEFAULT_FIGURES = "results"
+_OUT_HELP = ("figure folder: results (default: results/figures/, ignored by git), paper "
+             "(paper/figures/, the tracked reproduction) or any FOLDER")
 
 
 def _study_configs(args: argparse.Namespace) -> list:
@@ -337,9 +348,10 @@ def _cmd_study(args: argparse.Namespace) -> int:
 
 def _write_figures(store: str, out: str) -> None:
     from tactile_opt.studies import ResultStore, make_figures
+    from tactile_opt.studies.figures import figures_folder
 
     with ResultStore(store) as db:
-        for path in make_figures(db, out):
+        for path in make_figures(db, figures_folder(out)):
             print(f"wrote {path}")
 
 
@@ -350,6 +362,24 @@ def _cmd_figures(args: argparse.Namespace) -> int:
         print(f"tactile-opt: error: no results store {args.store}", file=sys.stderr)
         return 2
     _write_figures(args.store, args.out)
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from tactile_opt.studies import ResultStore, report
+
+    if not Path(args.store).is_file():
+        print(f"tactile-opt: error: no results store {args.store}", file=sys.stderr)
+        return 2
+    with ResultStore(args.store) as db:
+        if args.html:
+            from tactile_opt.studies.html_report import write_html_report
+
+            print(f"report written to {write_html_report(db, args.html)}")
+        else:
+            sys.stdout.write(report.merge_report(db))
     return 0
 
 
@@ -364,15 +394,14 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _figure8(out: str) -> str:
     """Figure 8 of the paper: a USD and a Best Cone run in the laboratory junction, side by side
     (two seeded runs of ``explore``, 2 % tolerance as in Table I)."""
-    from pathlib import Path
-
     from tactile_opt.environments import lab_tank
     from tactile_opt.exploration import explore
     from tactile_opt.plotting import plot_runs
+    from tactile_opt.studies.figures import figures_folder
 
     env = lab_tank()
     runs = [explore(env, name, seed=1, tolerance=0.02) for name in ("usd", "best-cone")]
-    return str(plot_runs(env, runs, Path(out) / "fig8_usd_vs_best_cone.png", seed=1))
+    return str(plot_runs(env, runs, figures_folder(out) / "fig8_usd_vs_best_cone.png", seed=1))
 
 
 def _add_sweep_options(p: argparse.ArgumentParser) -> None:
@@ -523,6 +552,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     px.add_argument("--json", action="store_true", help="print one JSON object")
     px.add_argument("--figure", help="write a Figure 8-style 3-D picture (PNG) here")
+    px.add_argument("--html", help="write an interactive page (3-D map, replay slider) here")
+    px.add_argument("--truth", action=argparse.BooleanOptionalAction, default=True,
+                    help="draw the true walls in --figure and --html (default: yes)")
     px.set_defaults(func=_cmd_explore)
 
     ps = sub.add_parser("study", help="run a study sweep into the results store")
@@ -539,7 +571,7 @@ def _parser() -> argparse.ArgumentParser:
         "reproduce", help="run all four paper studies, then draw the figures and tables"
     )
     _add_sweep_options(pr)
-    pr.add_argument("--out", default=DEFAULT_FIGURES, help=f"figure folder ({DEFAULT_FIGURES})")
+    pr.add_argument("--out", default=DEFAULT_FIGURES, help=_OUT_HELP)
     pr.add_argument(
         "--with-extensions",
         action="store_true",
@@ -550,8 +582,12 @@ def _parser() -> argparse.ArgumentParser:
 
     pf = sub.add_parser("figures", help="draw the study figures and tables from the store")
     pf.add_argument("--store", default=DEFAULT_STORE, help=f"SQLite store ({DEFAULT_STORE})")
-    pf.add_argument("--out", default=DEFAULT_FIGURES, help=f"output folder ({DEFAULT_FIGURES})")
+    pf.add_argument("--out", default=DEFAULT_FIGURES, help=_OUT_HELP)
     pf.set_defaults(func=_cmd_figures)
+    pt = sub.add_parser("report", help="every study in the store: Markdown on stdout, or --html")
+    pt.add_argument("--store", default=DEFAULT_STORE, help=f"SQLite store ({DEFAULT_STORE})")
+    pt.add_argument("--html", help="write one self-contained interactive page here")
+    pt.set_defaults(func=_cmd_report)
     pg = sub.add_parser(
         "tune-gains", help="tune the impedance gains by JAX gradients and validate in MuJoCo"
     )

@@ -16,6 +16,7 @@ __all__ = [
     "DegenerateError",
     "EnvironmentFileError",
     "InvalidInputError",
+    "MissingExtraError",
     "NoContactError",
     "OutsideFreeSpaceError",
     "OutsideWorkspaceError",
@@ -94,3 +95,8 @@ class OutsideWorkspaceError(InvalidInputError):
 class SimulationError(TactileOptError, RuntimeError):
     """A physics simulation became unstable (non-finite state, runaway joint speeds); the
     message gives the simulated time and what blew up."""
+
+
+class MissingExtraError(TactileOptError, ImportError):
+    """An optional dependency is not installed; the message names the extra that brings it
+    (``pip install 'tactile_opt[html]'``)."""

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from tactile_opt._io import write_text
 from tactile_opt.control._jax import enable_x64
 
 __all__ = ["StudyConfig", "run_gain_study"]
@@ -143,7 +144,7 @@ def run_gain_study(out_dir: Path, config: StudyConfig) -> dict[str, Any]:
         "mujoco": mujoco,
         "table_i": table,
     }
-    (out_dir / "results.json").write_text(json.dumps(results, indent=1))
+    write_text(out_dir / "results.json", json.dumps(results, indent=1))
     gains_json = {
         "method": "lbfgs",
         "tuned": tuned["gains"],
@@ -151,7 +152,7 @@ def run_gain_study(out_dir: Path, config: StudyConfig) -> dict[str, Any]:
         "loss_tuned": tuned["loss"],
         "loss_default": results["default"]["loss"],
     }
-    (out_dir / "gains.json").write_text(json.dumps(gains_json, indent=1))
+    write_text(out_dir / "gains.json", json.dumps(gains_json, indent=1))
     from tactile_opt.plotting.gains import plot_gain_study
 
     results["figures"] = [str(p) for p in plot_gain_study(out_dir / "results.json", out_dir)]

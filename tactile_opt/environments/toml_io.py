@@ -219,6 +219,6 @@ def dumps(env: Environment) -> str:
 
 def save(env: Environment, path: str | Path) -> Path:
     """Write ``env`` to ``path`` as TOML; returns the path."""
-    p = Path(path)
-    p.write_text(dumps(env), encoding="utf-8")
-    return p
+    from tactile_opt._io import write_text
+
+    return write_text(path, dumps(env))

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from tactile_opt.plotting.scene import save_figure
+
 __all__ = ["plot_gain_study"]
 
 
@@ -30,9 +32,7 @@ def plot_gain_study(results_path: Path, out_dir: Path) -> list[Path]:
     ax.set_ylabel("best batch loss")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    paths.append(out_dir / "loss.png")
-    fig.savefig(paths[-1], dpi=150)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / "loss.png", dpi=150, tight=False))
 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
     for method, run in res["runs"].items():
@@ -58,7 +58,5 @@ def plot_gain_study(results_path: Path, out_dir: Path) -> list[Path]:
     a2.set_title("MuJoCo, real prober, junction", fontsize=9)
     a2.legend(fontsize=7)
     fig.tight_layout()
-    paths.append(out_dir / "tradeoff.png")
-    fig.savefig(paths[-1], dpi=150)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / "tradeoff.png", dpi=150, tight=False))
     return paths

@@ -17,21 +17,29 @@ if TYPE_CHECKING:
 __all__ = ["plot_probe_run", "save_figure", "set_metric_box", "wall_points"]
 
 
-def save_figure(fig, path: str | Path) -> Path:
-    """Write ``fig`` to ``path`` (folders created; 130 dpi, tight box), close it and return
-    the path."""
+def save_figure(fig, path: str | Path, *, dpi: int = 130, tight: bool = True) -> Path:
+    """Write ``fig`` to ``path`` atomically (folders created; format from the suffix, PNG by
+    default; tight bounding box unless ``tight=False``), close it and return the path."""
     import matplotlib.pyplot as plt
 
+    from tactile_opt._io import atomic_path
+
     out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130, bbox_inches="tight")
-    plt.close(fig)
+    try:
+        with atomic_path(out) as tmp:
+            fig.savefig(tmp, dpi=dpi, format=out.suffix[1:] or "png",
+                        **({"bbox_inches": "tight"} if tight else {}))  # fmt: skip
+    finally:
+        plt.close(fig)
     return out
 
 
-def set_metric_box(ax, points: FloatArray, *, max_ratio: float = 4.0) -> None:
+def set_metric_box(
+    ax, points: FloatArray, *, max_ratio: float = 4.0, max_ticks: int = 6
+) -> None:
     """Fit 3-D axes to ``points`` with one scale on every axis, except that no box side is
-    drawn shorter than ``1 / max_ratio`` of the longest (long narrow bores stay readable)."""
+    drawn shorter than ``1 / max_ratio`` of the longest (long narrow bores stay readable); the
+    longest side gets at most ``max_ticks`` ticks, the others proportionally fewer (at least 2)."""
     lo, hi = points.min(axis=0), points.max(axis=0)
     span = np.maximum(hi - lo, 1e-6)
     mid = 0.5 * (lo + hi)
@@ -43,7 +51,8 @@ def set_metric_box(ax, points: FloatArray, *, max_ratio: float = 4.0) -> None:
     from matplotlib.ticker import MaxNLocator
 
     for axis, side in zip((ax.xaxis, ax.yaxis, ax.zaxis), shown, strict=True):
-        axis.set_major_locator(MaxNLocator(max(2, round(6 * side / shown.max()))))
+        n = max(2, round(max_ticks * side / shown.max()))
+        axis.set_major_locator(MaxNLocator(n, steps=[1, 2, 2.5, 5, 10]))
 
 
 def wall_points(

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from tactile_opt.plotting.scene import save_figure
+
 __all__ = ["plot_grouped_bars", "plot_mean_band", "plot_rate_band"]
 
 
@@ -30,11 +32,7 @@ def _finish(plt, fig, ax, path: str | Path, *, title: str, grid_axis: str = "bot
     ax.grid(axis=grid_axis, alpha=0.3)
     ax.legend(frameon=False, fontsize="small")
     fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=150)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path, dpi=150, tight=False)
 
 
 def plot_grouped_bars(

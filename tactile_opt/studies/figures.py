@@ -8,6 +8,12 @@ and ``irregular_touches.png``, ``eccentricity.png`` (rates with 95 % Wilson band
 ``beyond_irregular_convergence.png``, ``beyond_irregular_touches.png`` and ``beyond_table1.md``;
 for the sweeps on the MuJoCo arm ``irregular_arm_convergence.png``, ``irregular_arm_touches.png``
 and ``eccentricity_arm.png``.
+
+Every file is written atomically (:mod:`tactile_opt._io`). ``results.md`` is merged with the one
+already in the folder: the sections of studies the store holds are rebuilt, the others are kept
+as they were, so drawing from a store with one study never deletes the tables of the rest. The
+default folder is ``results/figures/`` (ignored by git); ``paper/figures/``, the tracked
+reproduction, is written only when asked for (:func:`figures_folder`).
 """
 
 from __future__ import annotations
@@ -17,10 +23,15 @@ from pathlib import Path
 
 import numpy as np
 
+from tactile_opt._io import write_text
 from tactile_opt.studies import report
 from tactile_opt.studies.store import ResultStore
 
-__all__ = ["make_figures"]
+__all__ = ["DESTINATIONS", "figures_folder", "make_figures"]
+
+#: Named figure folders: ``results`` (the default, ignored by git) and ``paper`` (the tracked
+#: reproduction report); any other value of ``--out`` is a folder path.
+DESTINATIONS: dict[str, Path] = {"results": Path("results/figures"), "paper": Path("paper/figures")}
 
 logger = logging.getLogger(__name__)
 
@@ -92,9 +103,7 @@ def _eccentricity(store: ResultStore, out: Path, study: str = "eccentricity") ->
 
 
 def _table1(store: ResultStore, out: Path, study: str = "table1") -> list[Path]:
-    path = out / f"{study}.md"
-    path.write_text(report.study_markdown(store, study), encoding="utf-8")
-    return [path]
+    return [write_text(out / f"{study}.md", report.study_markdown(store, study))]
 
 
 def _beyond_irregular(store: ResultStore, out: Path) -> list[Path]:
@@ -140,6 +149,17 @@ _MAKERS = {
 }
 
 
+def figures_folder(out: str | Path) -> Path:
+    """The folder that ``--out`` names: ``"results"`` → ``results/figures``, ``"paper"`` →
+    ``paper/figures`` (relative to the working directory, like the default store); anything
+    else is the folder itself.
+
+    >>> figures_folder("paper").as_posix(), figures_folder("/tmp/figs").as_posix()
+    ('paper/figures', '/tmp/figs')
+    """
+    return DESTINATIONS.get(str(out), Path(out))
+
+
 def make_figures(store: ResultStore | str | Path, out: str | Path) -> list[Path]:
     """Draw every figure and table the store has results for; returns the files written.
 
@@ -148,7 +168,8 @@ def make_figures(store: ResultStore | str | Path, out: str | Path) -> list[Path]
     store : ResultStore or path
         The results store (read only).
     out : str or Path
-        Output folder (created).
+        Output folder (created). The sections of ``out/results.md`` of studies the store does
+        not hold are kept (:func:`~tactile_opt.studies.report.merge_report`).
     """
     owned = not isinstance(store, ResultStore)
     db = ResultStore(store) if owned else store
@@ -166,8 +187,8 @@ def make_figures(store: ResultStore | str | Path, out: str | Path) -> list[Path]
                 continue
             written.extend(maker(db, folder))
         results = folder / "results.md"
-        results.write_text("# Study results\n\n" + report.report_markdown(db), encoding="utf-8")
-        written.append(results)
+        previous = results.read_text(encoding="utf-8") if results.is_file() else ""
+        written.append(write_text(results, report.merge_report(db, previous)))
         return written
     finally:
         if owned:

@@ -1,7 +1,8 @@
 r"""Numbers of the studies, computed from the results store only.
 
 Means and sample standard deviations over the ``'done'`` cases of each group; rates (converged,
-identified as a cylinder) with Wilson score intervals,
+identified as a cylinder) with Wilson score intervals (scipy's
+``binomtest(k, n).proportion_ci(method="wilson")``),
 
 .. math:: \frac{\hat p + z^2/2n \pm z\sqrt{\hat p(1-\hat p)/n + z^2/4n^2}}{1 + z^2/n},
 
@@ -18,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from tactile_opt._io import write_text
 from tactile_opt.errors import InvalidInputError
 from tactile_opt.studies.store import ResultStore, StoredCase
 
@@ -26,8 +28,11 @@ __all__ = [
     "Z95",
     "eccentricity_summary",
     "fig5_summary",
+    "generic_markdown",
+    "generic_summary",
     "irregular_summary",
     "markdown_table",
+    "merge_report",
     "report_markdown",
     "table1_summary",
     "wilson_interval",
@@ -66,12 +71,12 @@ def write_keeping_notes(path: Path, generated: str, mark: str) -> Path:
     path = Path(path)
     old = path.read_text() if path.is_file() else ""
     tail = old.split(mark, 1)[1].lstrip("\n") if mark in old else ""
-    path.write_text(head + tail)
-    return path
+    return write_text(path, head + tail)
 
 
 def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """Wilson score interval of a binomial rate (``(nan, nan)`` for ``n = 0``).
+    """Wilson score interval of a binomial rate at the two-sided level of the normal quantile
+    ``z`` (``(nan, nan)`` for ``n = 0``).
 
     >>> lo, hi = wilson_interval(9, 10)
     >>> round(lo, 3), round(hi, 3)
@@ -79,13 +84,15 @@ def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, floa
     """
     if n < 0 or successes < 0 or successes > n:
         raise InvalidInputError(f"need 0 <= successes <= n, got {successes} of {n}")
+    if not (math.isfinite(z) and z > 0):
+        raise InvalidInputError(f"z must be a finite quantile > 0, got {z}")
     if n == 0:
         return (math.nan, math.nan)
-    p = successes / n
-    denom = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    from scipy.stats import binomtest
+
+    level = math.erf(z / math.sqrt(2.0))
+    ci = binomtest(int(successes), int(n)).proportion_ci(confidence_level=level, method="wilson")
+    return (max(0.0, float(ci.low)), min(1.0, float(ci.high)))
 
 
 def _mean_sd(values: Iterable[float]) -> tuple[float, float]:
@@ -149,6 +156,27 @@ def table1_summary(store: ResultStore, study: str = "table1") -> list[dict[str, 
     """Per strategy: touches, distance and motion time (mean, sd) and the identification rate."""
     groups = _groups(store, study, lambda r: (r.case.env, r.case.strategy))
     return [{"env": e, "strategy": s, **_stats(rows)} for (e, s), rows in groups.items()]
+
+
+def generic_summary(store: ResultStore, study: str) -> list[dict[str, Any]]:
+    """Any study (one of ours or a user's TOML sweep): per environment, strategy, noise,
+    irregularity and eccentricity, the identification rate and the touches, path and time."""
+    names = ("env", "strategy", "noise", "irregularity", "eccentricity")
+    groups = _groups(store, study, lambda r: tuple(getattr(r.case, n) for n in names))
+    return [{**dict(zip(names, k, strict=True)), **_stats(rows)} for k, rows in groups.items()]
+
+
+def generic_markdown(store: ResultStore, study: str) -> str:
+    """The Markdown section of any study in the store (see :func:`generic_summary`)."""
+    rows = [
+        [g["env"], g["strategy"], f"{1e3 * g['noise']:g}", f"{100 * g['irregularity']:g} %",
+         f"{g['eccentricity']:g}", _pm(g["touches_mean"], g["touches_sd"]),
+         _pm(g["path_length_m_mean"], g["path_length_m_sd"], ".2f"), _rate(g), str(g["failed"])]
+        for g in generic_summary(store, study)
+    ]  # fmt: skip
+    head = ["environment", "strategy", "noise [mm]", "irregularity", "eccentricity", "touches",
+            "path length [m]", "identified", "failed"]  # fmt: skip
+    return f"## Study {study}\n\n" + markdown_table(head, rows)
 
 
 def markdown_table(header: list[str], rows: list[list[str]]) -> str:
@@ -261,3 +289,41 @@ def report_markdown(store: ResultStore) -> str:
     present = set(store.studies())
     parts = [study_markdown(store, s) for s in SECTIONS if s in present]
     return "\n".join(parts) if parts else "No study results in the store.\n"
+
+
+_HEADER = "# Study results\n\n"
+
+
+def _sections(text: str) -> dict[str, str]:
+    """The ``## `` sections of a report, by title, each ending in one newline."""
+    out: dict[str, str] = {}
+    for chunk in ("\n" + text).split("\n## ")[1:]:
+        title = chunk.split("\n", 1)[0].strip()
+        out[title] = "## " + chunk.rstrip() + "\n"
+    return out
+
+
+def merge_report(store: ResultStore, previous: str = "") -> str:
+    """The ``results.md`` report: the section of every study the store holds, rebuilt from it
+    (:func:`generic_markdown` for studies without a section of their own), and the sections of
+    ``previous`` (the report being replaced) for the studies it does not hold, kept verbatim, in
+    the order of :data:`SECTIONS`; sections of ``previous`` with titles we do not know go last,
+    unchanged, and so does its text above the first section. Nothing the store cannot rebuild
+    is lost.
+    """
+    present = set(store.studies())
+    old = _sections(previous)
+    parts = []
+    for study, (title, _, _) in SECTIONS.items():
+        if study in present:
+            parts.append(study_markdown(store, study))
+        elif title in old:
+            parts.append(old.pop(title))
+    for study in sorted(present - set(SECTIONS)):  # a user's sweeps: the generic table
+        old.pop(f"Study {study}", None)
+        parts.append(generic_markdown(store, study))
+    known = {title for title, _, _ in SECTIONS.values()}
+    parts += [text for title, text in old.items() if title not in known]
+    preamble = ("\n" + previous).split("\n## ")[0].strip()
+    head = preamble + "\n\n" if preamble else _HEADER
+    return head + ("\n".join(parts) if parts else "No study results in the store.\n")

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from tactile_opt._io import atomic_open
 from tactile_opt.errors import ConfigError
 from tactile_opt.studies.plan import Case
 
@@ -347,8 +348,7 @@ class ResultStore:
                 if not isinstance(v, dict | list) and f"metric.{k}" not in names:
                     names.append(f"metric.{k}")
         out = Path(path)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        with out.open("w", newline="", encoding="utf-8") as fh:
+        with atomic_open(out, "w", newline="", encoding="utf-8") as fh:
             writer = csv.writer(fh)
             writer.writerow([*_CSV_COLUMNS, *names])
             for r in rows:
