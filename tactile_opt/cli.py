@@ -340,6 +340,10 @@ def _cmd_study(args: argparse.Namespace) -> int:
         if args.csv:
             store.export_csv(args.csv)
             print(f"CSV written to {args.csv}")
+        if args.parquet:
+            from tactile_opt.studies.export import export_parquet
+
+            print(f"Parquet written to {export_parquet(store, args.parquet)}")
     print(f"results in {args.store}")
     if getattr(args, "out", None):
         _write_figures(args.store, args.out)
@@ -418,6 +422,8 @@ def _add_sweep_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", action="store_true", help="skip the cases already done")
     p.add_argument("--store", default=DEFAULT_STORE, help=f"SQLite store (default {DEFAULT_STORE})")
     p.add_argument("--csv", default=None, help="also export the whole store to this CSV file")
+    p.add_argument("--parquet", default=None, help="also export the whole store to this "
+                   "Parquet file (needs pyarrow: the [parquet] extra)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
 

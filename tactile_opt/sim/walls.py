@@ -99,24 +99,12 @@ def _frames(normals: FloatArray) -> FloatArray:
 
 
 def quaternion_from_matrix(r: FloatArray) -> FloatArray:
-    """Unit quaternions ``(w, x, y, z)`` of rotation matrices, shape (N, 4) from (N, 3, 3)."""
-    r = np.asarray(r, dtype=float)
-    q = np.empty((r.shape[0], 4))
-    for i, m in enumerate(r):
-        t = np.trace(m)
-        if t > 0:
-            s = 2.0 * np.sqrt(t + 1.0)
-            q[i] = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s,
-                    (m[1, 0] - m[0, 1]) / s]  # fmt: skip
-        else:
-            k = int(np.argmax(np.diag(m)))
-            j, i2 = (k + 1) % 3, (k + 2) % 3
-            s = 2.0 * np.sqrt(1.0 + m[k, k] - m[j, j] - m[i2, i2])
-            v = np.empty(3)
-            v[k] = 0.25 * s
-            v[j] = (m[j, k] + m[k, j]) / s
-            v[i2] = (m[i2, k] + m[k, i2]) / s
-            q[i] = [(m[i2, j] - m[j, i2]) / s, *v]
+    """Unit quaternions ``(w, x, y, z)`` (MuJoCo's order, ``w >= 0``) of rotation matrices,
+    shape (N, 4) from (N, 3, 3) (:class:`scipy.spatial.transform.Rotation`)."""
+    from scipy.spatial.transform import Rotation
+
+    r = np.asarray(r, dtype=float).reshape(-1, 3, 3)
+    q = Rotation.from_matrix(r).as_quat()[:, [3, 0, 1, 2]]  # scipy's order is (x, y, z, w)
     return q * np.where(q[:, :1] < 0, -1.0, 1.0)
 
 

@@ -339,27 +339,46 @@ class ResultStore:
         return (" WHERE " + " AND ".join(clauses) if clauses else ""), args
 
     # -- export ---------------------------------------------------------------------------
-    def export_csv(self, path: str | Path, study: str | None = None) -> Path:
-        """Write the rows (scalar metrics flattened to ``metric.NAME`` columns) to a CSV file."""
+    def _flat(self, study: str | None) -> tuple[list[str], list[list[Any]]]:
+        """Column names and rows of the export: the case columns, then every scalar metric as
+        a ``metric.NAME`` column (None where a row lacks it)."""
         rows = self.rows(study)
         names: list[str] = []
         for r in rows:
             for k, v in r.metrics.items():
                 if not isinstance(v, dict | list) and f"metric.{k}" not in names:
                     names.append(f"metric.{k}")
+        table = []
+        for r in rows:
+            c = r.case
+            base = [
+                c.id, c.study, c.env, c.strategy, c.noise, c.irregularity, c.eccentricity,
+                c.trial, c.seed, r.status, r.error, r.started_at, r.finished_at, r.wall_s,
+                r.git_commit,
+            ]  # fmt: skip
+            table.append([*base, *(r.metrics.get(n[7:]) for n in names)])
+        return [*_CSV_COLUMNS, *names], table
+
+    def export_csv(self, path: str | Path, study: str | None = None) -> Path:
+        """Write the rows (scalar metrics flattened to ``metric.NAME`` columns) to a CSV file
+        (atomically)."""
+        columns, table = self._flat(study)
         out = Path(path)
         with atomic_open(out, "w", newline="", encoding="utf-8") as fh:
             writer = csv.writer(fh)
-            writer.writerow([*_CSV_COLUMNS, *names])
-            for r in rows:
-                c = r.case
-                base = [
-                    c.id, c.study, c.env, c.strategy, c.noise, c.irregularity, c.eccentricity,
-                    c.trial, c.seed, r.status, r.error, r.started_at, r.finished_at, r.wall_s,
-                    r.git_commit,
-                ]  # fmt: skip
-                writer.writerow([*base, *(r.metrics.get(n[7:], "") for n in names)])
+            writer.writerow(columns)
+            for row in table:
+                writer.writerow(["" if v is None else v for v in row])
         return out
+
+    def to_dataframe(self, study: str | None = None) -> Any:
+        """The rows as a :class:`pandas.DataFrame`, one row per case in id order, with the
+        columns of :meth:`export_csv` (``metric.NAME`` columns hold NaN/None where a case has
+        no such metric); ``df.to_parquet(...)`` writes it to Parquet (with pyarrow)."""
+        import pandas as pd
+
+        columns, table = self._flat(study)
+        return pd.DataFrame(table, columns=columns)
 
 
 class _Transaction:

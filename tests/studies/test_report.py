@@ -6,16 +6,12 @@ import math
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from report_store import fill_report_store
 
 from tactile_opt.errors import InvalidInputError
-from tactile_opt.studies import (
-    ResultStore,
-    StudyConfig,
-    make_figures,
-    plan,
-    report,
-    wilson_interval,
-)
+from tactile_opt.studies import ResultStore, make_figures, report, wilson_interval
 
 
 @pytest.mark.parametrize(
@@ -34,42 +30,9 @@ def test_wilson_interval_edges() -> None:
         wilson_interval(3, 2)
 
 
-def _fill(store: ResultStore, *, beyond: bool = False) -> None:
-    """Fake stored results of the four paper studies (two trials each), and with ``beyond``
-    of the three ``beyond_*`` ones."""
-    configs = {
-        "fig5": StudyConfig(name="fig5", environments=("junction", "generic"),
-                            strategies=("usd", "best-cone"), trials=2),
-        "irregular": StudyConfig(name="irregular", environments=("junction",),
-                                 strategies=("best-cone",), irregularities=(0.001, 0.02), trials=2),
-        "eccentricity": StudyConfig(name="eccentricity", environments=("generic",),
-                                    strategies=("best-cone",), eccentricities=(0.0, 0.5), trials=2),
-        "table1": StudyConfig(name="table1", environments=("lab_tank",),
-                              strategies=("usd", "best-cone"), tolerance=0.02, trials=2),
-    }  # fmt: skip
-    if beyond:
-        configs.update({
-            "beyond_fig5": StudyConfig(name="beyond_fig5", environments=("junction",),
-                                       strategies=("best-cone", "info-gain"), trials=2),
-            "beyond_irregular": StudyConfig(name="beyond_irregular", environments=("junction",),
-                                            strategies=("best-cone", "gpis"),
-                                            irregularities=(0.001, 0.01), trials=2),
-            "beyond_table1": StudyConfig(name="beyond_table1", environments=("lab_tank",),
-                                         strategies=("info-gain",), tolerance=0.02, trials=2),
-        })  # fmt: skip
-    for config in configs.values():
-        for case in plan(config, check=False):
-            ok = case.trial == 0
-            metrics = {
-                "touches": 10 + case.trial, "path_length_m": 1.0 + case.trial,
-                "motion_time_s": 40.0, "identified": ok, "cylinder_identified": ok,
-            }  # fmt: skip
-            store.put(case, status="done", metrics=metrics)
-
-
 def test_summaries_and_tables(tmp_path: Path) -> None:
     with ResultStore(tmp_path / "r.sqlite") as store:
-        _fill(store)
+        fill_report_store(store)
         fig5 = report.fig5_summary(store)
         assert len(fig5) == 4
         g = fig5[0]
@@ -85,7 +48,7 @@ def test_summaries_and_tables(tmp_path: Path) -> None:
 
 def test_make_figures_writes_every_output(tmp_path: Path) -> None:
     with ResultStore(tmp_path / "r.sqlite") as store:
-        _fill(store)
+        fill_report_store(store)
     written = make_figures(tmp_path / "r.sqlite", tmp_path / "figures")
     names = sorted(p.name for p in written)
     assert names == sorted([
@@ -98,7 +61,7 @@ def test_make_figures_writes_every_output(tmp_path: Path) -> None:
 
 def test_beyond_studies_get_their_own_tables_and_figures(tmp_path: Path) -> None:
     with ResultStore(tmp_path / "r.sqlite") as store:
-        _fill(store, beyond=True)
+        fill_report_store(store, beyond=True)
         text = report.report_markdown(store)
     assert "## Beyond the paper: Figure 5" in text and "| junction | info-gain |" in text
     assert "| 1 % | gpis |" in text and "| info-gain | 10.5 ± 0.7 | – |" in text
@@ -129,3 +92,76 @@ def test_write_keeping_notes_keeps_what_followed_the_mark(tmp_path) -> None:
     assert out.read_text() == f"table 2\n{mark}\nhand-written notes\n"
     with pytest.raises(InvalidInputError, match="mark"):
         write_keeping_notes(out, "no mark here", mark)
+
+
+@settings(max_examples=200)
+@given(st.integers(0, 400).flatmap(lambda n: st.tuples(st.integers(0, n), st.just(n))),
+       st.floats(0.5, 3.5))  # fmt: skip
+def test_wilson_interval_is_the_closed_form(kn: tuple[int, int], z: float) -> None:
+    """scipy's interval agrees with the score-interval formula (the hand-written one it
+    replaced) to rounding, at any level."""
+    k, n = kn
+    if n == 0:
+        assert all(math.isnan(v) for v in wilson_interval(k, n, z))
+        return
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    lo, hi = wilson_interval(k, n, z)
+    assert lo == pytest.approx(max(0.0, centre - half), abs=1e-12)
+    assert hi == pytest.approx(min(1.0, centre + half), abs=1e-12)
+
+
+PAPER_RESULTS = Path(__file__).resolve().parents[2] / "paper" / "figures" / "results.md"
+
+
+def test_a_store_with_one_study_keeps_the_other_sections(tmp_path: Path) -> None:
+    """Drawing from a store that holds fig5 alone rebuilds fig5's section of the existing
+    results.md and keeps every other section byte for byte (the paper's report lost 71 lines
+    this way)."""
+    out = tmp_path / "figures"
+    out.mkdir()
+    old = PAPER_RESULTS.read_text(encoding="utf-8")
+    (out / "results.md").write_text(old, encoding="utf-8")
+    with ResultStore(tmp_path / "r.sqlite") as store:
+        fill_report_store(store, only=("fig5",))
+        assert store.studies() == ["fig5"]
+        make_figures(store, out)
+    new = (out / "results.md").read_text(encoding="utf-8")
+    old_sections, new_sections = report._sections(old), report._sections(new)
+    assert list(new_sections) == list(old_sections)
+    fig5 = report.SECTIONS["fig5"][0]
+    assert new_sections[fig5] != old_sections[fig5] and "| generic | usd |" in new_sections[fig5]
+    for title, text in old_sections.items():
+        if title != fig5:
+            assert new_sections[title] == text
+    assert len(new.splitlines()) >= len(old.splitlines()) - 8  # fig5's table may shrink
+
+
+def test_merge_keeps_unknown_sections_and_notes_and_rebuilds_a_users_study(
+    tmp_path: Path,
+) -> None:
+    from studies_helpers import tiny_config
+
+    from tactile_opt.studies import plan
+
+    previous = ("# Study results\n\nNotes of ours.\n\n## Hand-written\n\nkeep me\n\n"
+                "## Study tiny\n\nstale\n")  # fmt: skip
+    with ResultStore(tmp_path / "r.sqlite") as store:
+        for case in plan(tiny_config(), check=False):
+            metrics = {"touches": 5, "path_length_m": 1.0, "motion_time_s": 9.0,
+                       "identified": True}  # fmt: skip
+            store.put(case, status="done", metrics=metrics)
+        text = report.merge_report(store, previous)
+    assert text.startswith("# Study results\n\nNotes of ours.\n\n## Study tiny\n")
+    assert "stale" not in text and "| lab_tank | usd | 1 | 0 % | 0 | 5.0 ± 0.0 |" in text
+    assert text.endswith("## Hand-written\n\nkeep me\n")
+
+
+def test_figures_folder_names() -> None:
+    from tactile_opt.studies.figures import figures_folder
+
+    assert figures_folder("results") == Path("results/figures")
+    assert figures_folder("paper") == Path("paper/figures")
+    assert figures_folder("/tmp/x") == Path("/tmp/x")
+    assert figures_folder(Path("paper/figures")) == Path("paper/figures")
