@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from tactile_opt._cli_views import add_explore_view_options, add_report_command, write_run_page
 from tactile_opt.errors import TactileOptError
 
 if TYPE_CHECKING:
@@ -197,10 +198,7 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         from tactile_opt.plotting import plot_runs
 
         plot_runs(env, [record], args.figure, seed=args.seed, truth=args.truth)
-    if args.html:
-        from tactile_opt.plotting.run_html import run_page
-
-        run_page(env, record, args.html, seed=args.seed, truth=args.truth)
+    html = write_run_page(env, record, args)
     if args.json:
         out = record.summary()
         out["primitives"] = [
@@ -217,8 +215,8 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         ]
         if args.figure:
             out["figure"] = str(args.figure)
-        if args.html:
-            out["html"] = str(args.html)
+        if html:
+            out["html"] = html
         if prober is not None:
             out["simulated_time"] = prober.elapsed
             out["medium"] = prober.medium.name
@@ -257,8 +255,8 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         print(f"  #{p.id:<3d} {p.kind:9s} {p.n_points:3d} pts  -> {label:13s} {dims}{ref}")
     if args.figure:
         print(f"figure written to {args.figure}")
-    if args.html:
-        print(f"interactive page written to {args.html}")
+    if html:
+        print(f"interactive page written to {html}")
     return 0
 
 
@@ -369,43 +367,14 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_report(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from tactile_opt.studies import ResultStore, report
-
-    if not Path(args.store).is_file():
-        print(f"tactile-opt: error: no results store {args.store}", file=sys.stderr)
-        return 2
-    with ResultStore(args.store) as db:
-        if args.html:
-            from tactile_opt.studies.html_report import write_html_report
-
-            print(f"report written to {write_html_report(db, args.html)}")
-        else:
-            sys.stdout.write(report.merge_report(db))
-    return 0
-
-
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     args.name = "all"
     status = _cmd_study(args)
     if args.out:
-        print(f"wrote {_figure8(args.out)}")
+        from tactile_opt.studies.figures import figures_folder, make_figure8
+
+        print(f"wrote {make_figure8(figures_folder(args.out))}")
     return status
-
-
-def _figure8(out: str) -> str:
-    """Figure 8 of the paper: a USD and a Best Cone run in the laboratory junction, side by side
-    (two seeded runs of ``explore``, 2 % tolerance as in Table I)."""
-    from tactile_opt.environments import lab_tank
-    from tactile_opt.exploration import explore
-    from tactile_opt.plotting import plot_runs
-    from tactile_opt.studies.figures import figures_folder
-
-    env = lab_tank()
-    runs = [explore(env, name, seed=1, tolerance=0.02) for name in ("usd", "best-cone")]
-    return str(plot_runs(env, runs, figures_folder(out) / "fig8_usd_vs_best_cone.png", seed=1))
 
 
 def _add_sweep_options(p: argparse.ArgumentParser) -> None:
@@ -422,8 +391,7 @@ def _add_sweep_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", action="store_true", help="skip the cases already done")
     p.add_argument("--store", default=DEFAULT_STORE, help=f"SQLite store (default {DEFAULT_STORE})")
     p.add_argument("--csv", default=None, help="also export the whole store to this CSV file")
-    p.add_argument("--parquet", default=None, help="also export the whole store to this "
-                   "Parquet file (needs pyarrow: the [parquet] extra)")
+    p.add_argument("--parquet", help="also export the whole store to this Parquet file (pyarrow)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
 
@@ -558,9 +526,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     px.add_argument("--json", action="store_true", help="print one JSON object")
     px.add_argument("--figure", help="write a Figure 8-style 3-D picture (PNG) here")
-    px.add_argument("--html", help="write an interactive page (3-D map, replay slider) here")
-    px.add_argument("--truth", action=argparse.BooleanOptionalAction, default=True,
-                    help="draw the true walls in --figure and --html (default: yes)")
+    add_explore_view_options(px)
     px.set_defaults(func=_cmd_explore)
 
     ps = sub.add_parser("study", help="run a study sweep into the results store")
@@ -590,10 +556,7 @@ def _parser() -> argparse.ArgumentParser:
     pf.add_argument("--store", default=DEFAULT_STORE, help=f"SQLite store ({DEFAULT_STORE})")
     pf.add_argument("--out", default=DEFAULT_FIGURES, help=_OUT_HELP)
     pf.set_defaults(func=_cmd_figures)
-    pt = sub.add_parser("report", help="every study in the store: Markdown on stdout, or --html")
-    pt.add_argument("--store", default=DEFAULT_STORE, help=f"SQLite store ({DEFAULT_STORE})")
-    pt.add_argument("--html", help="write one self-contained interactive page here")
-    pt.set_defaults(func=_cmd_report)
+    add_report_command(sub, DEFAULT_STORE)
     pg = sub.add_parser(
         "tune-gains", help="tune the impedance gains by JAX gradients and validate in MuJoCo"
     )

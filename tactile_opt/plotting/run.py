@@ -21,6 +21,7 @@ if TYPE_CHECKING:
     from tactile_opt.exploration.record import MappedSummary
 
 __all__ = [
+    "dimensions_text",
     "draw_run",
     "map_intersections",
     "plot_runs",
@@ -104,6 +105,14 @@ def primitive_label(summary: MappedSummary, truth: Primitive | None = None) -> s
     dimensions (lengths in cm, angles in degrees; the true value beside each where known) and
     touch count, e.g. ``main_bore: cylinder r 11.57 cm (true 11.50), 34 touches``."""
     name = summary.matched_label or f"{summary.kind} #{summary.id}"
+    what = " ".join([summary.kind, dimensions_text(summary, truth)]).rstrip()
+    return f"{name}: {what}, {summary.n_points} touches"
+
+
+def dimensions_text(summary: MappedSummary, truth: Primitive | None = None) -> str:
+    """A mapped primitive's dimensions, lengths in cm and angles in degrees, each with the true
+    value beside it where ``truth`` is given (``r 11.57 cm (true 11.50)``; empty for a
+    plane)."""
     true_dims = truth.dimensions() if truth is not None else {}
     dims = []
     for key, val in summary.dimensions.items():
@@ -111,8 +120,7 @@ def primitive_label(summary: MappedSummary, truth: Primitive | None = None) -> s
         scale, unit, short = (np.degrees(1.0), "°", key) if angle else (100.0, " cm", key[0])
         ref = f" (true {true_dims[key] * scale:.2f})" if key in true_dims else ""
         dims.append(f"{short} {val * scale:.2f}{unit}{ref}")
-    what = " ".join([summary.kind, *dims]) if dims else summary.kind
-    return f"{name}: {what}, {summary.n_points} touches"
+    return ", ".join(dims)
 
 
 def run_view_box(record: RunRecord, *, margin: float = 0.03) -> tuple[FloatArray, FloatArray]:
@@ -133,7 +141,7 @@ def _draw_truth(ax, env: Environment, box, colour_of: dict[str, str], seed: int)
     walls = wall_points(env, np.random.default_rng(seed), n=12000, bounds=box)
     for label, pts in walls.items():
         if len(pts):
-            ax.scatter(*pts.T, s=2.5, alpha=0.3, color=colour_of.get(label, "0.55"),
+            ax.scatter(*pts.T, s=3.0, alpha=0.35, color=colour_of.get(label, "0.55"),
                        edgecolor="none", rasterized=True, label=f"true wall {label}")  # fmt: skip
 
 

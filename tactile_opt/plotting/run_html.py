@@ -19,8 +19,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from tactile_opt._validation import FloatArray
-from tactile_opt.plotting.html import PALETTE, figure_div, plotly, write_page
-from tactile_opt.plotting.run import map_intersections, primitive_label, run_view_box, surface_mesh
+from tactile_opt.plotting.html import PALETTE, figure_div, html_table, plotly, write_page
+from tactile_opt.plotting.run import (
+    dimensions_text,
+    map_intersections,
+    primitive_label,
+    run_view_box,
+    surface_mesh,
+)
 from tactile_opt.plotting.scene import wall_points
 
 if TYPE_CHECKING:
@@ -249,13 +255,13 @@ def run_page(
     the table of the final map. ``notes`` is extra text shown under the title."""
     fig, replay = run_figure(env, record, truth=truth, seed=seed)
     replay["div"] = SCENE_ID
-    rows = "".join(
-        f"<tr><td>{html.escape(s.matched_label or '-')}</td><td>{s.kind}</td>"
-        f"<td>{s.n_points}</td><td>{html.escape(primitive_label(s).split(': ', 1)[1])}</td></tr>"
+    truth = env.ground_truth
+    rows = [
+        [s.matched_label or "-", s.kind, str(s.n_points),
+         dimensions_text(s, truth.get(s.matched_label or "")) or "–"]
         for s in record.primitives
-    )
-    table = ("<table><thead><tr><th>matched wall</th><th>kind</th><th>touches</th>"
-             f"<th>fit</th></tr></thead><tbody>{rows}</tbody></table>")  # fmt: skip
+    ]  # fmt: skip
+    table = html_table(["matched wall", "kind", "touches", "fitted dimensions (true)"], rows)
     parts = [
         f'<p class="note">{html.escape(notes)}</p>' if notes else "",
         figure_div(fig, SCENE_ID, height=720),

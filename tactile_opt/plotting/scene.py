@@ -52,7 +52,7 @@ def set_metric_box(
 
     for axis, side in zip((ax.xaxis, ax.yaxis, ax.zaxis), shown, strict=True):
         n = max(2, round(max_ticks * side / shown.max()))
-        axis.set_major_locator(MaxNLocator(n, steps=[1, 2, 2.5, 5, 10]))
+        axis.set_major_locator(MaxNLocator(n + 1, steps=[1, 2, 2.5, 5, 10]))
 
 
 def wall_points(

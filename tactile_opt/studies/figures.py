@@ -27,7 +27,7 @@ from tactile_opt._io import write_text
 from tactile_opt.studies import report
 from tactile_opt.studies.store import ResultStore
 
-__all__ = ["DESTINATIONS", "figures_folder", "make_figures"]
+__all__ = ["DESTINATIONS", "figures_folder", "make_figure8", "make_figures"]
 
 #: Named figure folders: ``results`` (the default, ignored by git) and ``paper`` (the tracked
 #: reproduction report); any other value of ``--out`` is a folder path.
@@ -147,6 +147,19 @@ _MAKERS = {
     "irregular_arm": lambda db, out: _irregular(db, out, "irregular_arm"),
     "eccentricity_arm": lambda db, out: _eccentricity(db, out, "eccentricity_arm"),
 }
+
+
+def make_figure8(out: str | Path, *, truth: bool = True) -> Path:
+    """Figure 8 of the paper: a USD and a Best Cone run in the laboratory junction, side by
+    side (two seeded runs of ``explore``, seed 1, 2 % tolerance as in Table I), written to
+    ``out/fig8_usd_vs_best_cone.png``; returns the path."""
+    from tactile_opt.environments import lab_tank
+    from tactile_opt.exploration import explore
+    from tactile_opt.plotting import plot_runs
+
+    env = lab_tank()
+    runs = [explore(env, name, seed=1, tolerance=0.02) for name in ("usd", "best-cone")]
+    return plot_runs(env, runs, Path(out) / "fig8_usd_vs_best_cone.png", seed=1, truth=truth)
 
 
 def figures_folder(out: str | Path) -> Path:
