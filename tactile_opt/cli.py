@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from tactile_opt._cli_views import add_explore_view_options, add_report_command, write_run_page
 from tactile_opt.errors import TactileOptError
 
 if TYPE_CHECKING:
@@ -54,8 +55,9 @@ def _cmd_env(args: argparse.Namespace) -> int:
     if args.action == "export":
         text = dumps(env)
         if args.output:
-            with open(args.output, "w", encoding="utf-8") as fh:
-                fh.write(text)
+            from tactile_opt._io import write_text
+
+            write_text(args.output, text)
         else:
             sys.stdout.write(text)
         return 0
@@ -186,7 +188,8 @@ def _cmd_explore(args: argparse.Namespace) -> int:
     if args.figure:
         from tactile_opt.plotting import plot_runs
 
-        plot_runs(env, [record], args.figure, seed=args.seed)
+        plot_runs(env, [record], args.figure, seed=args.seed, truth=args.truth)
+    html = write_run_page(env, record, args)
     if args.json:
         out = record.summary()
         out["primitives"] = [
@@ -207,6 +210,8 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         out["touch_labels"] = list(record.touch_labels)  # true wall of each touch, in order
         if args.figure:
             out["figure"] = str(args.figure)
+        if html:
+            out["html"] = html
         if prober is not None:
             out["simulated_time"] = prober.elapsed
             out["medium"] = prober.medium.name
@@ -247,6 +252,8 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         print(f"  #{p.id:<3d} {p.kind:9s} {p.n_points:3d} pts  -> {label:13s} {dims}{ref}")
     if args.figure:
         print(f"figure written to {args.figure}")
+    if html:
+        print(f"interactive page written to {html}")
     return 0
 
 
@@ -272,7 +279,9 @@ def _plane_line(summary: MappedSummary, truth: Primitive | None) -> tuple[str, s
 
 #: Default results store and figure folder of ``study``, ``figures`` and ``reproduce``.
 DEFAULT_STORE = "results/studies.sqlite"
-DEFAULT_FIGURES = "paper/figures"
+DEFAULT_FIGURES = "results"
+_OUT_HELP = ("figure folder: results (default: results/figures/, ignored by git), paper "
+             "(paper/figures/, the tracked reproduction) or any FOLDER")
 
 
 def _study_configs(args: argparse.Namespace) -> list:
@@ -326,6 +335,10 @@ def _cmd_study(args: argparse.Namespace) -> int:
         if args.csv:
             store.export_csv(args.csv)
             print(f"CSV written to {args.csv}")
+        if args.parquet:
+            from tactile_opt.studies.export import export_parquet
+
+            print(f"Parquet written to {export_parquet(store, args.parquet)}")
     print(f"results in {args.store}")
     if getattr(args, "out", None):
         _write_figures(args.store, args.out)
@@ -334,9 +347,10 @@ def _cmd_study(args: argparse.Namespace) -> int:
 
 def _write_figures(store: str, out: str) -> None:
     from tactile_opt.studies import ResultStore, make_figures
+    from tactile_opt.studies.figures import figures_folder
 
     with ResultStore(store) as db:
-        for path in make_figures(db, out):
+        for path in make_figures(db, figures_folder(out)):
             print(f"wrote {path}")
 
 
@@ -354,22 +368,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     args.name = "all"
     status = _cmd_study(args)
     if args.out:
-        print(f"wrote {_figure8(args.out)}")
+        from tactile_opt.studies.figures import figures_folder, make_figure8
+
+        print(f"wrote {make_figure8(figures_folder(args.out))}")
     return status
-
-
-def _figure8(out: str) -> str:
-    """Figure 8 of the paper: a USD and a Best Cone run in the laboratory junction, side by side
-    (two seeded runs of ``explore``, 2 % tolerance as in Table I)."""
-    from pathlib import Path
-
-    from tactile_opt.environments import lab_tank
-    from tactile_opt.exploration import explore
-    from tactile_opt.plotting import plot_runs
-
-    env = lab_tank()
-    runs = [explore(env, name, seed=1, tolerance=0.02) for name in ("usd", "best-cone")]
-    return str(plot_runs(env, runs, Path(out) / "fig8_usd_vs_best_cone.png", seed=1))
 
 
 def _add_sweep_options(p: argparse.ArgumentParser) -> None:
@@ -386,6 +388,7 @@ def _add_sweep_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", action="store_true", help="skip the cases already done")
     p.add_argument("--store", default=DEFAULT_STORE, help=f"SQLite store (default {DEFAULT_STORE})")
     p.add_argument("--csv", default=None, help="also export the whole store to this CSV file")
+    p.add_argument("--parquet", help="also export the whole store to this Parquet file (pyarrow)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
 
 
@@ -524,6 +527,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     px.add_argument("--json", action="store_true", help="print one JSON object")
     px.add_argument("--figure", help="write a Figure 8-style 3-D picture (PNG) here")
+    add_explore_view_options(px)
     px.set_defaults(func=_cmd_explore)
 
     ps = sub.add_parser("study", help="run a study sweep into the results store")
@@ -540,7 +544,7 @@ def _parser() -> argparse.ArgumentParser:
         "reproduce", help="run all four paper studies, then draw the figures and tables"
     )
     _add_sweep_options(pr)
-    pr.add_argument("--out", default=DEFAULT_FIGURES, help=f"figure folder ({DEFAULT_FIGURES})")
+    pr.add_argument("--out", default=DEFAULT_FIGURES, help=_OUT_HELP)
     pr.add_argument(
         "--with-extensions",
         action="store_true",
@@ -551,8 +555,9 @@ def _parser() -> argparse.ArgumentParser:
 
     pf = sub.add_parser("figures", help="draw the study figures and tables from the store")
     pf.add_argument("--store", default=DEFAULT_STORE, help=f"SQLite store ({DEFAULT_STORE})")
-    pf.add_argument("--out", default=DEFAULT_FIGURES, help=f"output folder ({DEFAULT_FIGURES})")
+    pf.add_argument("--out", default=DEFAULT_FIGURES, help=_OUT_HELP)
     pf.set_defaults(func=_cmd_figures)
+    add_report_command(sub, DEFAULT_STORE)
     pg = sub.add_parser(
         "tune-gains", help="tune the impedance gains by JAX gradients and validate in MuJoCo"
     )

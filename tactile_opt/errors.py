@@ -17,6 +17,7 @@ __all__ = [
     "EnvironmentFileError",
     "EnvironmentWarning",
     "InvalidInputError",
+    "MissingExtraError",
     "NoContactError",
     "OutsideFreeSpaceError",
     "OutsideWorkspaceError",
@@ -101,3 +102,7 @@ class EnvironmentWarning(UserWarning):
     """An environment is valid but probably not what its author meant (e.g. a wall the arm
     barely reaches, which a run can hardly identify); the message names the surface."""
 
+
+class MissingExtraError(TactileOptError, ImportError):
+    """An optional dependency is not installed; the message names the extra that brings it
+    (``pip install 'tactile_opt[html]'``)."""

@@ -424,8 +424,6 @@ def dumps(env: Environment) -> str:
 def save(env: Environment, path: str | Path) -> Path:
     """Write ``env`` to ``path`` as TOML (atomically: a temporary file, then a rename);
     returns the path."""
-    p = Path(path)
-    tmp = p.with_name(f".{p.name}.tmp")
-    tmp.write_text(dumps(env), encoding="utf-8")
-    tmp.replace(p)
-    return p
+    from tactile_opt._io import write_text
+
+    return write_text(path, dumps(env))
