@@ -17,6 +17,7 @@ __all__ = [
     "EnvironmentFileError",
     "InvalidInputError",
     "NoContactError",
+    "OptionError",
     "OutsideFreeSpaceError",
     "OutsideWorkspaceError",
     "SimulationError",
@@ -85,6 +86,16 @@ class EnvironmentFileError(ConfigError):
         self.path = path
         self.where = where
         super().__init__(f"{path}: {where}: {message}")
+
+
+class OptionError(ConfigError):
+    """An option of a strategy or a prober is unknown or out of its range; the message names
+    the strategy (or prober), the option and its valid values."""
+
+    def __init__(self, owner: str, option: str, message: str) -> None:
+        self.owner = owner
+        self.option = option
+        super().__init__(message)
 
 
 class OutsideWorkspaceError(InvalidInputError):

@@ -22,9 +22,10 @@ def test_a_plane_line_reports_its_normal_cone_and_error(capsys: pytest.CaptureFi
     assert main([*ARGV, "--json"]) == 0
     plane = next(p for p in json.loads(capsys.readouterr().out)["primitives"]
                  if p["kind"] == "plane")
+    assert "normal_error_deg" in plane and "normal_cone95_deg" in plane
     assert main(ARGV) == 0
     line = next(s for s in capsys.readouterr().out.splitlines() if " plane " in s)
-    m = re.search(r"normal \(([^)]*)\) ± ([0-9.]+)°  \(true normal ([0-9.]+)° away\)", line)
+    m = re.search(r"normal \(([^)]*)\) ± ([0-9.]+)° \(true normal ([0-9.]+)° away\)", line)
     assert m, line
     normal = np.asarray(plane["params"][3:6])
     printed = np.array([float(c) for c in m.group(1).split(",")])

@@ -21,16 +21,25 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
-from tactile_opt._validation import FloatArray, as_positive
+from tactile_opt._validation import FloatArray
 from tactile_opt.exploration.info_gain import _random_rotation, fibonacci_directions
 from tactile_opt.exploration.motions import Line, Motion
+from tactile_opt.exploration.options import (
+    ANGLE,
+    COUNT,
+    NONNEGATIVE,
+    POSITIVE,
+    StrategyOptions,
+    option,
+)
 from tactile_opt.exploration.strategy import Outcome, Strategy, View
 
-__all__ = ["GpisSearch", "ImplicitSurfaceGP"]
+__all__ = ["GpisOptions", "GpisSearch", "ImplicitSurfaceGP"]
 
 
 class ImplicitSurfaceGP:
@@ -84,6 +93,32 @@ class ImplicitSurfaceGP:
         return mean, np.maximum(var, 0.0)
 
 
+@dataclass(frozen=True)
+class GpisOptions(StrategyOptions):
+    """Options of ``gpis`` (see the module docstring)."""
+
+    strategy: ClassVar[str] = "gpis"
+
+    length_scale: float = option(0.08, POSITIVE, "kernel length scale [m]")
+    free_value: float = option(0.05, POSITIVE, "cap of the free-space values [m]")
+    retract_depth: float = option(
+        0.01, POSITIVE, "depth of the rock-side observation behind each touch [m]"
+    )
+    n_directions: int = option(64, COUNT, "sampled line directions per step")
+    step: float = option(0.02, POSITIVE, "spacing of the query points along each ray [m]")
+    horizon: float = option(0.6, POSITIVE, "longest ray examined [m]")
+    free_spacing: float = option(
+        0.05, POSITIVE, "spacing of the free-space samples along travelled paths [m]"
+    )
+    max_free: int = option(300, COUNT, "most free-space samples kept (the most recent)")
+    allowed_half_angle: float = option(
+        1.3962634015954636,
+        ANGLE,
+        "lines keep within this angle of the reverse approach of the last touch [rad]",
+    )
+    min_travel: float = option(0.02, NONNEGATIVE, "lines need this much room in the workspace [m]")
+
+
 class GpisSearch(Strategy):
     """Touch where the implicit surface is most uncertain (see the module docstring).
 
@@ -91,68 +126,29 @@ class GpisSearch(Strategy):
     ----------
     rng : numpy.random.Generator
         The strategy's random stream.
-    length_scale : float
-        Kernel length scale ``ℓ`` [m].
-    free_value : float
-        Cap of the free-space values [m].
-    retract_depth : float
-        Depth of the rock-side observation behind each touch [m].
-    n_directions : int
-        Sampled line directions per step.
-    step : float
-        Spacing of the query points along each ray [m].
-    horizon : float
-        Longest ray examined [m].
-    free_spacing : float
-        Spacing of the free-space samples along travelled paths [m].
-    max_free : int
-        Most free-space samples kept (the most recent).
-    allowed_half_angle : float
-        Lines keep within this angle [rad] of the reverse approach of the last touch.
-    min_travel : float
-        Lines need this much room in the workspace [m].
+    **options
+        See :class:`GpisOptions`.
     """
 
     name = "gpis"
+    Options = GpisOptions
+    length_scale: float
+    free_value: float
+    retract_depth: float
+    n_directions: int
+    step: float
+    horizon: float
+    free_spacing: float
+    max_free: int
+    allowed_half_angle: float
+    min_travel: float
 
-    def __init__(
-        self,
-        *,
-        rng: np.random.Generator,
-        length_scale: float = 0.08,
-        free_value: float = 0.05,
-        retract_depth: float = 0.01,
-        n_directions: int = 64,
-        step: float = 0.02,
-        horizon: float = 0.6,
-        free_spacing: float = 0.05,
-        max_free: int = 300,
-        allowed_half_angle: float = 1.3962634015954636,
-        min_travel: float = 0.02,
-    ) -> None:
-        super().__init__(rng=rng)
-        self.length_scale = as_positive(length_scale, "length_scale")
-        self.free_value = as_positive(free_value, "free_value")
-        self.retract_depth = as_positive(retract_depth, "retract_depth")
-        self.n_directions = int(n_directions)
-        self.step = as_positive(step, "step")
-        self.horizon = as_positive(horizon, "horizon")
-        self.free_spacing = as_positive(free_spacing, "free_spacing")
-        self.max_free = int(max_free)
-        self.allowed_half_angle = float(allowed_half_angle)
-        self.min_travel = float(min_travel)
+    def __init__(self, *, rng: np.random.Generator, **options: Any) -> None:
+        super().__init__(rng=rng, **options)
         self.touches: list[FloatArray] = []
         self.behind: list[FloatArray] = []
         self.free: list[FloatArray] = []
         self._last_free: FloatArray | None = None
-
-    def describe(self) -> dict[str, Any]:
-        return {
-            "name": self.name,
-            "length_scale": self.length_scale,
-            "free_value": self.free_value,
-            "n_directions": self.n_directions,
-        }
 
     def model(self, sigma: float) -> ImplicitSurfaceGP | None:
         """The current GP (None before the first touch)."""

@@ -97,11 +97,10 @@ from typing import Any
 
 import numpy as np
 
-from tactile_opt._validation import FloatArray, as_nonnegative, as_positive
-from tactile_opt.errors import InvalidInputError
+from tactile_opt._validation import FloatArray
 from tactile_opt.exploration.best_cone import AllowedCone, BestConeSolver
+from tactile_opt.exploration.info_gain_options import InfoGainOptions
 from tactile_opt.exploration.information import (
-    CRITERIA,
     distance_gradients,
     empty_cone_angles,
     first_exits,
@@ -125,8 +124,6 @@ _PATH_STEP = 0.02
 _UNION_SUPPORT = 3
 #: ... and at least this fraction of its touches.
 _UNION_FRACTION = 0.25
-#: Which trims of the predicted walls the completeness test uses (see ``complete_trims``).
-_TRIMS = ("none", "unions", "misses", "all")
 #: Samples along a line at which :meth:`InfoGainSearch.unverified_length` checks the path.
 _FREE_SAMPLES = 25
 
@@ -171,139 +168,42 @@ class InfoGainSearch(Strategy):
     ----------
     rng : numpy.random.Generator
         The strategy's random stream.
-    criterion : {"D", "A"}
-        Optimality criterion of ``I``.
-    weight : float
-        ``λ``: exploration value of a fully novel, fully unexplained direction [nat].
-    touch_cost : float
-        ``ℓ_0``: path length one touch is worth [m].
-    coverage : float
-        Distance from the touches beyond which a predicted contact is novel [m], and within
-        which the completeness test counts a predicted contact as covered.
-    sphere_coverage : float
-        The completeness test's coverage on a sphere, relative to its radius (capped at
-        ``coverage``; 1: a touch covers the 60° arc about it).
-    max_unknown : float
-        Travel cap of a line along which the map predicts no contact [m].
-    n_directions : int
-        Sampled line directions per step.
-    spacing : float
-        USD lattice spacing [m].
-    max_usd_points : int
-        Lattice vertices after which a lattice is abandoned, and supporting points after
-        which an unidentified primitive is given up (:meth:`wanted`).
-    allowed_half_angle : float
-        Lines keep within this angle [rad] of the free-side normal of the wall just touched.
-    min_travel : float
-        Lines need this much room in the workspace [m].
-    min_separation : float
-        A predicted contact nearer than this to a touch carries no information gain [m].
-    novelty_power : float
-        ``p`` of the novelty ``ν`` (> 0).
-    free_coverage : float
-        Distance from the travelled path within which free space counts as verified by the
-        completeness test [m].
-    touch_sides : bool
-        Take the completeness rays' free sides from the touches' approach directions
-        (default) instead of the visited positions.
-    verify_free : bool
-        Value a line the map predicts no contact for by the free space it verifies (default)
-        instead of its room.
-    coverage_mode : bool
-        Once every mapped wall is identified (or given up) and no lattice grows, go straight
-        to the nearest place the completeness test flags instead of scoring lines.
-    miss_radius : float
-        A line aimed at a map primitive that does not touch it there (no contact, or a contact
-        off its surface) is a *miss*: the primitive is no longer predicted within this radius
-        [m] of the contact it predicted (0: never).
-    complete_trims : {"unions", "none", "misses", "all"}
-        Which trims of the predicted walls (see the module docstring) the completeness test
-        uses. Default ``"unions"``: with the misses too, every missed prediction leaves the
-        map predicting no wall there, which the test then asks the tip to verify as free
-        space — 0 of 20 junction runs stopped within 400 touches (``"all"``) against 5 of 5
-        (``"unions"``, seeds 0–4).
-    arc_lead : float
-        Swing angle [rad] of every USD arc replaced by the straight move to its start
-        (:class:`~tactile_opt.exploration.usd.UsdLattice`; 0: the paper's full swing).
-        Default 0.3 (17°): on 160 fresh seeds per environment (300–339 … 600–639, never used
-        for tuning) it shortened the path by 4 % (junction) and 5 % (generic) and took 2 %
-        fewer touches in both; 0.5 and more cost junction touches (the straight move to a
-        start lower on the circle clips the concave bore), see
-        ``benchmarks/results/info_gain.md``.
-    lattice_on_unknown : bool
-        A lattice growing where the map knows no wall takes no vertex on a wall it knows.
-    union_margin : float
-        Two primitives each of whose touches reach more than this [m] into the other's rock
-        side are joined by a union (:meth:`unions`; 0: never).
+    **options
+        See :class:`~tactile_opt.exploration.info_gain_options.InfoGainOptions` (22 options,
+        e.g. ``criterion``, ``weight`` ``λ`` [nat], ``touch_cost`` ``ℓ_0`` [m], ``coverage``
+        [m], ``n_directions``, ``spacing`` [m], ``complete_trims``, ``arc_lead`` [rad]).
     """
 
     name = "info-gain"
+    Options = InfoGainOptions
+    criterion: str
+    weight: float
+    touch_cost: float
+    coverage: float
+    sphere_coverage: float
+    max_unknown: float
+    n_directions: int
+    spacing: float
+    max_usd_points: int
+    allowed_half_angle: float
+    min_travel: float
+    min_separation: float
+    novelty_power: float
+    free_coverage: float
+    touch_sides: bool
+    verify_free: bool
+    coverage_mode: bool
+    miss_radius: float
+    union_margin: float
+    arc_lead: float
+    lattice_on_unknown: bool
+    complete_trims: str
 
-    def __init__(
-        self,
-        *,
-        rng: np.random.Generator,
-        criterion: str = "D",
-        weight: float = 1.0,
-        touch_cost: float = 0.1,
-        coverage: float = 0.25,
-        sphere_coverage: float = 1.0,
-        max_unknown: float = 0.5,
-        n_directions: int = 96,
-        spacing: float = 0.05,
-        max_usd_points: int = 40,
-        allowed_half_angle: float = 1.3962634015954636,
-        min_travel: float = 0.02,
-        min_separation: float = 0.02,
-        novelty_power: float = 3.0,
-        free_coverage: float = 0.05,
-        touch_sides: bool = True,
-        verify_free: bool = True,
-        coverage_mode: bool = False,
-        miss_radius: float = 0.05,
-        union_margin: float = 0.005,
-        arc_lead: float = 0.3,
-        lattice_on_unknown: bool = True,
-        complete_trims: str = "unions",
-    ) -> None:
-        super().__init__(rng=rng)
-        if criterion not in CRITERIA:
-            raise InvalidInputError(
-                f"criterion must be one of {', '.join(CRITERIA)}, got {criterion!r}"
-            )
-        self.criterion = criterion
-        self.weight = as_nonnegative(weight, "weight")
-        self.touch_cost = as_positive(touch_cost, "touch_cost")
-        self.coverage = as_positive(coverage, "coverage")
-        self.sphere_coverage = as_positive(sphere_coverage, "sphere_coverage")
-        self.max_unknown = as_positive(max_unknown, "max_unknown")
-        self.n_directions = int(n_directions)
-        if self.n_directions < 6:
-            raise InvalidInputError(f"n_directions must be >= 6, got {n_directions!r}")
-        self.spacing = as_positive(spacing, "spacing")
-        self.max_usd_points = int(max_usd_points)
-        self.allowed_half_angle = float(allowed_half_angle)
-        self.min_travel = float(min_travel)
-        self.min_separation = float(min_separation)
-        self.novelty_power = as_positive(novelty_power, "novelty_power")
-        self.free_coverage = as_positive(free_coverage, "free_coverage")
-        self.touch_sides = bool(touch_sides)
-        self.verify_free = bool(verify_free)
-        self.coverage_mode = bool(coverage_mode)
+    def __init__(self, *, rng: np.random.Generator, **options: Any) -> None:
+        super().__init__(rng=rng, **options)
         self._holes: tuple[tuple, list[Any]] | None = None
-        self.miss_radius = as_nonnegative(miss_radius, "miss_radius")
         self._aim: tuple[int, FloatArray] | None = None
         self._missed: dict[int, list[FloatArray]] = {}
-        self.arc_lead = float(arc_lead)
-        if not (0.0 <= self.arc_lead < 0.5 * np.pi):
-            raise InvalidInputError(f"arc_lead must be in [0, pi/2), got {arc_lead!r}")
-        self.lattice_on_unknown = bool(lattice_on_unknown)
-        if complete_trims not in _TRIMS:
-            raise InvalidInputError(
-                f"complete_trims must be one of {', '.join(_TRIMS)}, got {complete_trims!r}"
-            )
-        self.complete_trims = complete_trims
-        self.union_margin = as_nonnegative(union_margin, "union_margin")
         self.solver = BestConeSolver()
         self.lattice: UsdLattice | None = None
         self.visited: list[FloatArray] = []
@@ -317,28 +217,6 @@ class InfoGainSearch(Strategy):
         self._tree: tuple[int, Any] | None = None
         self._bumped = False
         self.last_scores: dict[str, Any] = {}
-
-    def describe(self) -> dict[str, Any]:
-        return {
-            "name": self.name,
-            "criterion": self.criterion,
-            "weight": self.weight,
-            "touch_cost": self.touch_cost,
-            "coverage": self.coverage,
-            "sphere_coverage": self.sphere_coverage,
-            "max_unknown": self.max_unknown,
-            "n_directions": self.n_directions,
-            "spacing": self.spacing,
-            "novelty_power": self.novelty_power,
-            "free_coverage": self.free_coverage,
-            "verify_free": self.verify_free,
-            "coverage_mode": self.coverage_mode,
-            "miss_radius": self.miss_radius,
-            "union_margin": self.union_margin,
-            "arc_lead": self.arc_lead,
-            "lattice_on_unknown": self.lattice_on_unknown,
-            "complete_trims": self.complete_trims,
-        }
 
     # -- the objective ---------------------------------------------------------------------------
     def free_sides(self, view: View, *, from_touches: bool = False) -> list[float]:

@@ -19,9 +19,11 @@ from tactile_opt.errors import ConfigError, InvalidInputError
 from tactile_opt.exploration.motions import execute
 from tactile_opt.exploration.record import MappedSummary, RunRecord
 from tactile_opt.exploration.registry import make_strategy
+from tactile_opt.exploration.stop_rules import STOP_RULES
 from tactile_opt.exploration.strategy import Outcome, Strategy, View
 from tactile_opt.probing.motion import MotionTimeModel
 from tactile_opt.probing.protocol import Prober
+from tactile_opt.runs import defaults
 
 if TYPE_CHECKING:
     from tactile_opt.environments import Environment
@@ -30,8 +32,6 @@ __all__ = ["STOP_RULES", "explore"]
 
 logger = logging.getLogger(__name__)
 
-#: How a run decides it is done: the paper's ground-truth rule, or the map's own confidence.
-STOP_RULES = ("oracle", "confidence")
 
 #: Consecutive paths that neither move nor touch before a run is declared stuck.
 _STUCK_AFTER = 25
@@ -39,18 +39,18 @@ _STUCK_AFTER = 25
 
 def explore(
     env: Environment,
-    strategy: str | Strategy = "best-cone",
+    strategy: str | Strategy = defaults.STRATEGY,
     *,
-    seed: int = 0,
-    noise: float = 0.001,
-    tolerance: float = 0.01,
-    stop: str = "oracle",
+    seed: int = defaults.SEED,
+    noise: float = defaults.NOISE,
+    tolerance: float = defaults.TOLERANCE,
+    stop: str = defaults.STOP,
     prober: Prober | None = None,
     strategy_options: Mapping[str, Any] | None = None,
     sigma: float | None = None,
-    max_touches: int = 250,
-    max_path: float = 60.0,
-    max_motions: int = 2000,
+    max_touches: int = defaults.MAX_TOUCHES,
+    max_path: float = defaults.MAX_PATH,
+    max_motions: int = defaults.MAX_MOTIONS,
     timing: MotionTimeModel | None = None,
     callback: Callable[[dict[str, Any]], None] | None = None,
 ) -> RunRecord:
@@ -107,9 +107,11 @@ def explore(
     if prober is None:
         prober = GeometricProbe(env, rng=np.random.default_rng(probe_seed), noise=noise)
     strat = make_strategy(
-        strategy, rng=np.random.default_rng(strategy_seed), **dict(strategy_options or {})
+        strategy, rng=np.random.default_rng(strategy_seed), options=strategy_options
     )
-    world = MapState(sigma=sigma if sigma is not None else max(noise, 1e-4), tolerance=tolerance)
+    world = MapState(
+        sigma=sigma if sigma is not None else max(noise, defaults.MIN_SIGMA), tolerance=tolerance
+    )
     truth = env.ground_truth
 
     cache: dict[str, Any] = {"n": -1, "ids": frozenset()}
@@ -158,12 +160,13 @@ def explore(
             touches.append(hit.touch.point)
             true_points.append(hit.touch.true_point)
             labels.append(hit.touch.label)
-            if done():  # stop?
-                reason = "identified"
-                first_identified = len(touches)
-                break
-        if callback is not None:
+        finished = hit is not None and done()  # stop?
+        if callback is not None:  # after every path, the last one included
             callback({"touches": len(touches), "path_length": length, "motions": motions})
+        if finished:
+            reason = "identified"
+            first_identified = len(touches)
+            break
         if len(touches) >= max_touches:
             reason = "max_touches"
             break

@@ -23,16 +23,18 @@ from __future__ import annotations
 import abc
 from collections import Counter
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
-from tactile_opt._validation import FloatArray, as_positive
+from tactile_opt._validation import FloatArray
 from tactile_opt.exploration.motions import Line, Motion
+from tactile_opt.exploration.options import COUNT, POSITIVE, StrategyOptions, option
 from tactile_opt.exploration.strategy import Outcome, Strategy, View, free_side_normal
 from tactile_opt.exploration.usd import UsdLattice
 
-__all__ = ["DEFAULT_SPACING", "DEFAULT_USD_POINTS", "PhasedStrategy"]
+__all__ = ["DEFAULT_SPACING", "DEFAULT_USD_POINTS", "PhasedOptions", "PhasedStrategy"]
 
 #: USD lattice spacing [m]. Measured (10 seeds, junction, Best Cone, 1 mm noise): 0.06 m took
 #: 126 touches (9/10 identified), 0.08 m 76 touches (10/10), 0.10 m 78 touches (10/10): wider
@@ -43,6 +45,21 @@ DEFAULT_SPACING = 0.08
 DEFAULT_USD_POINTS = 20
 
 
+@dataclass(frozen=True)
+class PhasedOptions(StrategyOptions):
+    """Options of the USD-then-jump strategies (``semi-random``; extended by ``best-cone``)."""
+
+    strategy: ClassVar[str] = "semi-random"
+
+    spacing: float = option(DEFAULT_SPACING, POSITIVE, "USD lattice spacing [m]")
+    max_usd_points: int = option(
+        DEFAULT_USD_POINTS,
+        COUNT,
+        "give up USD on a surface after this many lattice vertices (its primitive may be "
+        "identified later by other touches)",
+    )
+
+
 class PhasedStrategy(Strategy):
     """USD on the current surface, then jumps (see the module docstring).
 
@@ -50,28 +67,19 @@ class PhasedStrategy(Strategy):
     ----------
     rng : numpy.random.Generator
         The strategy's random stream.
-    spacing : float
-        USD lattice spacing [m].
-    max_usd_points : int
-        Give up USD on a surface after this many lattice vertices (its primitive may then be
-        identified later by other touches).
-    jump_after_usd : bool
-        Whether to jump when the current primitive is identified (False: USD alone, which
-        jumps only when the lattice is exhausted).
+    **options
+        See :class:`PhasedOptions` (``spacing`` [m], ``max_usd_points``).
     """
 
-    def __init__(
-        self,
-        *,
-        rng: np.random.Generator,
-        spacing: float = DEFAULT_SPACING,
-        max_usd_points: int = DEFAULT_USD_POINTS,
-        jump_after_usd: bool = True,
-    ) -> None:
-        super().__init__(rng=rng)
-        self.spacing = as_positive(spacing, "spacing")
-        self.max_usd_points = int(max_usd_points)
-        self.jump_after_usd = bool(jump_after_usd)
+    Options: ClassVar[type[StrategyOptions]] = PhasedOptions
+    #: Whether to jump when the current primitive is identified (False: USD alone, which
+    #: jumps only when the lattice is exhausted).
+    jump_after_usd: ClassVar[bool] = True
+    spacing: float
+    max_usd_points: int
+
+    def __init__(self, *, rng: np.random.Generator, **options: Any) -> None:
+        super().__init__(rng=rng, **options)
         self.lattice: UsdLattice | None = None
         self.lattices: list[UsdLattice] = []
         self.phase = "start"  # "start" | "usd" | "jump"
@@ -79,13 +87,6 @@ class PhasedStrategy(Strategy):
         self._last_touch: FloatArray | None = None
         self._idle = 0  # consecutive paths that neither moved nor touched
         self._last_path_kind = "line"
-
-    def describe(self) -> dict[str, Any]:
-        return {
-            "name": self.name,
-            "spacing": self.spacing,
-            "max_usd_points": self.max_usd_points,
-        }
 
     @abc.abstractmethod
     def jump_direction(self, view: View) -> FloatArray:

@@ -15,27 +15,49 @@ Best Cone program).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
 from tactile_opt._validation import FloatArray
 from tactile_opt.exploration.best_cone import AllowedCone, BestConeSolver
 from tactile_opt.exploration.motions import Line, Motion
-from tactile_opt.exploration.phased import DEFAULT_SPACING, DEFAULT_USD_POINTS, PhasedStrategy
+from tactile_opt.exploration.options import ANGLE, COUNT, NONNEGATIVE, NoOptions, option
+from tactile_opt.exploration.phased import PhasedOptions, PhasedStrategy
 from tactile_opt.exploration.strategy import Outcome, Strategy, View
 
-__all__ = ["BestConeSearch", "RandomSearch", "SemiRandomSearch", "UsdSearch"]
+__all__ = [
+    "BestConeOptions",
+    "BestConeSearch",
+    "RandomOptions",
+    "RandomSearch",
+    "SemiRandomSearch",
+    "UsdOptions",
+    "UsdSearch",
+]
+
+#: Best Cone's default jump cone: 80° about the free-side normal [rad].
+_DEFAULT_ALLOWED = 1.3962634015954636
+
+
+@dataclass(frozen=True)
+class RandomOptions(NoOptions):
+    """``random`` takes no options."""
+
+    strategy: ClassVar[str] = "random"
 
 
 class RandomSearch(Strategy):
     """After each touch, move in a random direction until contact (the paper's baseline)."""
 
     name = "random"
+    Options = RandomOptions
 
-    def __init__(self, *, rng: np.random.Generator) -> None:
-        super().__init__(rng=rng)
+    def __init__(self, *, rng: np.random.Generator, **options: Any) -> None:
+        super().__init__(rng=rng, **options)
         self._away: FloatArray | None = None
 
     def next_path(self, view: View) -> Sequence[Motion]:
@@ -46,21 +68,23 @@ class RandomSearch(Strategy):
         self._away = None if hit is None else -np.asarray(hit.touch.approach)
 
 
+@dataclass(frozen=True)
+class UsdOptions(PhasedOptions):
+    """Options of ``usd``: as :class:`PhasedOptions`, with lattices grown to 400 vertices."""
+
+    strategy: ClassVar[str] = "usd"
+
+    max_usd_points: int = option(
+        400, COUNT, "most vertices of one lattice (USD grows a lattice until it is exhausted)"
+    )
+
+
 class UsdSearch(PhasedStrategy):
     """USD alone: the lattice grows until exhausted, then a random jump to fresh ground."""
 
     name = "usd"
-
-    def __init__(
-        self,
-        *,
-        rng: np.random.Generator,
-        spacing: float = DEFAULT_SPACING,
-        max_usd_points: int = 400,
-    ) -> None:
-        super().__init__(
-            rng=rng, spacing=spacing, max_usd_points=max_usd_points, jump_after_usd=False
-        )
+    Options = UsdOptions
+    jump_after_usd = False
 
     def jump_direction(self, view: View) -> FloatArray:
         return self.random_direction(self.away_from_wall(), view=view)
@@ -75,47 +99,58 @@ class SemiRandomSearch(PhasedStrategy):
         return self.random_direction(self.away_from_wall(), view=view)
 
 
+@dataclass(frozen=True)
+class BestConeOptions(PhasedOptions):
+    """Options of ``best-cone``: :class:`PhasedOptions` and the jump's cones.
+
+    ``allowed_half_angle``: jumps are restricted to the cone of this half-angle [rad] around
+    the free-side normal of the wall just touched (default 80°; π, or None, allows every
+    direction). Seen from the end effector a few millimetres off the wall, the rock behind the
+    wall holds no touched point, so the unrestricted widest empty cone often points straight
+    back into the wall that was just touched. The normal is the map's fitted primitive's at the
+    last touch (the reverse approach direction while no primitive explains it).
+
+    ``min_travel``: when the widest empty cone's axis leaves the workspace within this distance
+    [m] (the tip is at the workspace boundary), the cone is re-solved within
+    ``inward_half_angle`` [rad] of the bisector of the direction into the workspace and the
+    wall's free side.
+    """
+
+    strategy: ClassVar[str] = "best-cone"
+
+    allowed_half_angle: float = option(
+        _DEFAULT_ALLOWED,
+        ANGLE,
+        "jumps keep within this half-angle of the free-side normal of the wall just touched "
+        "[rad] (pi: every direction)",
+    )
+    min_travel: float = option(
+        0.02, NONNEGATIVE, "a jump needs this much room in the workspace, else it turns inward [m]"
+    )
+    inward_half_angle: float = option(
+        1.0, ANGLE, "half-angle of the cone of an inward jump at the workspace boundary [rad]"
+    )
+
+    def _normalise(self, name: str, value: Any) -> Any:
+        return math.pi if name == "allowed_half_angle" and value is None else value
+
+
 class BestConeSearch(PhasedStrategy):
     """USD until the current primitive is identified, then Best Cone jumps.
 
-    Parameters
-    ----------
-    allowed_half_angle : float or None
-        Jumps are restricted to the cone of this half-angle [rad] around the free-side normal
-        of the wall just touched (default 80°; None: no restriction). Seen from the end
-        effector a few millimetres off the wall, the rock behind the wall holds no touched
-        point, so the unrestricted widest empty cone often points straight back into the wall
-        that was just touched. The normal is the map's fitted primitive's at the last touch
-        (the reverse approach direction while no primitive explains it).
-    min_travel : float
-        When the widest empty cone's axis leaves the workspace within this distance [m] (the
-        tip is at the workspace boundary), the cone is re-solved within ``inward_half_angle``
-        [rad] of the bisector of the direction into the workspace and the wall's free side.
-    inward_half_angle : float
-        Half-angle of that workspace cap [rad].
+    Options: :class:`BestConeOptions`.
     """
 
     name = "best-cone"
+    Options = BestConeOptions
+    allowed_half_angle: float
+    min_travel: float
+    inward_half_angle: float
 
-    def __init__(
-        self,
-        *,
-        rng: np.random.Generator,
-        spacing: float = DEFAULT_SPACING,
-        max_usd_points: int = DEFAULT_USD_POINTS,
-        allowed_half_angle: float | None = 1.3962634015954636,
-        min_travel: float = 0.02,
-        inward_half_angle: float = 1.0,
-    ) -> None:
-        super().__init__(rng=rng, spacing=spacing, max_usd_points=max_usd_points)
-        self.allowed_half_angle = allowed_half_angle
-        self.min_travel = float(min_travel)
-        self.inward_half_angle = float(inward_half_angle)
+    def __init__(self, *, rng: np.random.Generator, **options: Any) -> None:
+        super().__init__(rng=rng, **options)
         self.solver = BestConeSolver()
         self.last_cone = None
-
-    def describe(self) -> dict[str, Any]:
-        return {**super().describe(), "allowed_half_angle": self.allowed_half_angle}
 
     def jump_direction(self, view: View) -> FloatArray:
         points = view.map.points
@@ -123,7 +158,7 @@ class BestConeSearch(PhasedStrategy):
             return self.random_direction(view=view)
         allowed = None
         away = self.wall_normal(view)
-        if self.allowed_half_angle is not None and away is not None:
+        if self.allowed_half_angle < math.pi and away is not None:
             allowed = AllowedCone(away, self.allowed_half_angle)
         # touched points at the tip itself carry no direction
         far = np.linalg.norm(points - view.position, axis=1) > 1e-6

@@ -17,6 +17,7 @@ import numpy as np
 
 from tactile_opt._validation import FloatArray
 from tactile_opt.exploration.motions import Motion
+from tactile_opt.exploration.options import NoOptions, StrategyOptions
 from tactile_opt.probing.touch import ProbeResult
 from tactile_opt.probing.workspace import Workspace
 
@@ -87,12 +88,22 @@ class Strategy(abc.ABC):
     ----------
     rng : numpy.random.Generator
         The strategy's own random stream.
+    **options
+        The strategy's options (see its :attr:`Options` dataclass); each is also an attribute
+        of the same name.
+
+    Raises
+    ------
+    OptionError
+        For an unknown option or a bad value (the message names the option and its range).
     """
 
     #: Registry name.
     name: ClassVar[str]
+    #: The options dataclass: declares every option once, with its default and range.
+    Options: ClassVar[type[StrategyOptions]] = NoOptions
 
-    def __init__(self, *, rng: np.random.Generator) -> None:
+    def __init__(self, *, rng: np.random.Generator, **options: Any) -> None:
         if not isinstance(rng, np.random.Generator):
             from tactile_opt.errors import InvalidInputError
 
@@ -100,6 +111,8 @@ class Strategy(abc.ABC):
                 f"rng must be a numpy.random.Generator, got {type(rng).__name__}"
             )
         self.rng = rng
+        self.options = self.Options.from_mapping(options)
+        vars(self).update(self.options.to_dict())
 
     @abc.abstractmethod
     def next_path(self, view: View) -> Sequence[Motion]:
@@ -118,8 +131,8 @@ class Strategy(abc.ABC):
         return True
 
     def describe(self) -> dict[str, Any]:
-        """Parameters of the strategy, for run records."""
-        return {"name": self.name}
+        """The strategy's name and every option (from :attr:`Options`), for run records."""
+        return {"name": self.name, **self.options.to_dict()}
 
     # -- helpers shared by strategies ------------------------------------------------------
     def random_direction(

@@ -15,20 +15,21 @@ the field names::
 from __future__ import annotations
 
 import dataclasses
-import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tactile_opt.errors import ConfigError
+from tactile_opt.errors import ConfigError, TactileOptError
+from tactile_opt.runs import defaults
+from tactile_opt.runs.defaults import Range
+from tactile_opt.runs.spec import RunSpec
 
 __all__ = ["StudyConfig", "load_config"]
 
-_STOP_RULES = ("oracle", "confidence")
-#: Probes a case can run on: the geometric probe (exact contacts plus noise) or the MuJoCo arm.
-PROBERS = ("geometric", "arm")
+#: A strategy and one set of its options: one entry of :meth:`StudyConfig.strategy_variants`.
+StrategyVariant = tuple[str, Mapping[str, Any]]
 
 
 def _names(value: Any, field: str) -> tuple[str, ...]:
@@ -46,38 +47,49 @@ def _names(value: Any, field: str) -> tuple[str, ...]:
     return tuple(out)
 
 
-def _levels(value: Any, field: str, lo: float, hi: float, *, closed_hi: bool = False) -> tuple:
+def _levels(value: Any, field: str, valid: Range) -> tuple:
     if isinstance(value, int | float) and not isinstance(value, bool):
         value = [value]
     if not isinstance(value, list | tuple) or not value:
         raise ConfigError(f"StudyConfig.{field} must be a non-empty list of numbers, got {value!r}")
-    out = []
-    for v in value:
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            raise ConfigError(f"StudyConfig.{field} entries must be finite numbers, got {v!r}")
-        above = v > hi if closed_hi else v >= hi
-        if v < lo or above:
-            bound = "]" if closed_hi else ")"
-            raise ConfigError(
-                f"StudyConfig.{field} entries must lie in [{lo}, {hi}{bound}, got {v}"
-            )
-        out.append(float(v))
+    out = [valid.check(v, f"StudyConfig.{field} entries", ConfigError) for v in value]
     if len(set(out)) != len(out):
         raise ConfigError(f"StudyConfig.{field} has duplicates: {out}")
     return tuple(out)
 
 
-def _integer(value: Any, field: str, lo: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < lo:
-        raise ConfigError(f"StudyConfig.{field} must be an integer >= {lo}, got {value!r}")
-    return int(value)
+def _option_sets(value: Any, strategies: tuple[str, ...]) -> dict[str, tuple[dict, ...]]:
+    """``strategy_options`` checked: per strategy a tuple of option sets (a single mapping is
+    one set), each checked by the strategy's options dataclass."""
+    from tactile_opt.runs.spec import StrategySpec
 
-
-def _positive(value: Any, field: str) -> float:
-    ok = isinstance(value, int | float) and not isinstance(value, bool)
-    if not ok or not math.isfinite(value) or value <= 0:
-        raise ConfigError(f"StudyConfig.{field} must be a finite number > 0, got {value!r}")
-    return float(value)
+    if not isinstance(value, Mapping):
+        raise ConfigError(
+            "StudyConfig.strategy_options must map strategy names to option tables (or lists "
+            f"of them), got {type(value).__name__} {value!r}"
+        )
+    out = {}
+    for name, sets in value.items():
+        if name not in strategies:
+            raise ConfigError(
+                f"StudyConfig.strategy_options names {name!r}, which is not in strategies "
+                f"({', '.join(strategies)})"
+            )
+        sets = [sets] if isinstance(sets, Mapping) else sets
+        if not isinstance(sets, list | tuple) or not sets:
+            raise ConfigError(
+                f"StudyConfig.strategy_options[{name!r}] must be an option table or a "
+                f"non-empty list of them, got {sets!r}"
+            )
+        try:
+            specs = [StrategySpec(name, options) for options in sets]
+        except TactileOptError as exc:
+            raise ConfigError(f"StudyConfig.strategy_options[{name!r}]: {exc}") from None
+        canonical = tuple(dict(spec.options) for spec in specs)
+        if len({tuple(sorted(c.items())) for c in canonical}) != len(canonical):
+            raise ConfigError(f"StudyConfig.strategy_options[{name!r}] has duplicates: {sets}")
+        out[name] = canonical
+    return out
 
 
 @dataclass(frozen=True)
@@ -118,9 +130,19 @@ class StudyConfig:
         environment has one, else its first wall, e.g. the generic shape's ``body``). A run on an
         elliptic wall is judged against the circular cylinder of the ellipse's mean radius.
     prober : {"geometric", "arm"}
-        What touches the walls: the geometric probe (default; fast) or the MuJoCo arm
-        (:class:`~tactile_opt.sim.MujocoProber`: encoder-only touches of the ball tip's centre,
-        judged against the walls eroded by the tip radius; much slower).
+        What touches the walls (:data:`~tactile_opt.runs.PROBERS`): the geometric probe
+        (default; fast) or the MuJoCo arm (:class:`~tactile_opt.sim.MujocoProber`:
+        encoder-only touches of the ball tip's centre, judged against the walls eroded by the
+        tip radius; much slower).
+    strategy_options : mapping of str to mapping or list of mappings
+        Options swept per strategy: ``{"best-cone": [{"spacing": 0.06}, {"spacing": 0.1}]}``
+        runs every other combination once with each option set (one set: a mapping). A
+        strategy not named runs with its defaults. Options appear in the case ids
+        (``best-cone[spacing=0.06]``).
+    prober_options : mapping
+        Options of the prober (the arm: ``medium``), the same for every case.
+    max_motions : int
+        Paths after which a run that has not converged ends.
     description : str
         What the study reproduces.
     """
@@ -128,40 +150,94 @@ class StudyConfig:
     name: str
     environments: tuple[str, ...]
     strategies: tuple[str, ...]
-    noises: tuple[float, ...] = (0.001,)
+    noises: tuple[float, ...] = (defaults.NOISE,)
     irregularities: tuple[float, ...] = (0.0,)
     eccentricities: tuple[float, ...] = (0.0,)
     trials: int = 20
-    seed: int = 0
-    tolerance: float = 0.01
-    stop: str = "oracle"
-    max_touches: int = 250
-    max_path: float = 60.0
-    correlation_length: float = 0.05
-    elliptic_wall: str = "auto"
-    prober: str = "geometric"
+    seed: int = defaults.SEED
+    tolerance: float = defaults.TOLERANCE
+    stop: str = defaults.STOP
+    max_touches: int = defaults.MAX_TOUCHES
+    max_path: float = defaults.MAX_PATH
+    correlation_length: float = defaults.CORRELATION_LENGTH
+    elliptic_wall: str = defaults.ELLIPTIC_WALL
+    prober: str = defaults.PROBER
     description: str = ""
+    strategy_options: Mapping[str, Any] = field(default_factory=dict)
+    prober_options: Mapping[str, Any] = field(default_factory=dict)
+    max_motions: int = defaults.MAX_MOTIONS
 
     def __post_init__(self) -> None:
-        from tactile_opt.environments import ENVIRONMENTS
-        from tactile_opt.exploration.registry import STRATEGIES
-
         name = self.name
         if not isinstance(name, str) or not name or not all(c.isalnum() or c in "-_" for c in name):
             raise ConfigError(
                 f"StudyConfig.name must be a non-empty name of letters, digits, '-' and '_', "
                 f"got {name!r}"
             )
+        set_ = object.__setattr__
+        set_(self, "environments", self._environments())
+        set_(self, "strategies", self._strategies())
+        set_(self, "noises", _levels(self.noises, "noises", defaults.NOISE_RANGE))
+        set_(
+            self,
+            "irregularities",
+            _levels(self.irregularities, "irregularities", defaults.IRREGULARITY_RANGE),
+        )
+        set_(
+            self,
+            "eccentricities",
+            _levels(self.eccentricities, "eccentricities", defaults.ECCENTRICITY_RANGE),
+        )
+        for key, valid in (
+            ("trials", defaults.COUNT_RANGE),
+            ("seed", defaults.SEED_RANGE),
+            ("tolerance", defaults.TOLERANCE_RANGE),
+            ("max_touches", defaults.COUNT_RANGE),
+            ("max_motions", defaults.COUNT_RANGE),
+            ("max_path", defaults.LENGTH_RANGE),
+            ("correlation_length", defaults.CORRELATION_LENGTH_RANGE),
+        ):
+            set_(self, key, valid.check(getattr(self, key), f"StudyConfig.{key}", ConfigError))
+        set_(self, "strategy_options", _option_sets(self.strategy_options, self.strategies))
+        self._check_run_settings()
+
+    def _check_run_settings(self) -> None:
+        from tactile_opt.exploration.stop_rules import STOP_RULES
+        from tactile_opt.runs.build import PROBERS
+
+        if self.stop not in STOP_RULES:
+            raise ConfigError(
+                f"StudyConfig.stop: unknown stop rule {self.stop!r}; valid: {', '.join(STOP_RULES)}"
+            )
+        if self.prober not in PROBERS:
+            raise ConfigError(
+                f"StudyConfig.prober: unknown prober {self.prober!r}; valid: {', '.join(PROBERS)}"
+            )
+        if not isinstance(self.elliptic_wall, str) or not self.elliptic_wall:
+            raise ConfigError(
+                f"StudyConfig.elliptic_wall must be a wall label or 'auto', "
+                f"got {self.elliptic_wall!r}"
+            )
+        if not isinstance(self.description, str):
+            raise ConfigError("StudyConfig.description must be a string")
+        try:  # the prober's options, and the rest, checked as a run's spec
+            spec = self.spec(self.environments[0], (self.strategies[0], {}), self.noises[0], 0, 0)
+        except TactileOptError as exc:
+            raise ConfigError(f"StudyConfig.prober_options: {exc}") from None
+        object.__setattr__(self, "prober_options", dict(spec.prober.options))
+
+    def _environments(self) -> tuple[str, ...]:
+        from tactile_opt.runs.spec import EnvironmentSpec
+
         envs = _names(self.environments, "environments")
-        for env in envs:
-            if env.endswith(".toml"):
-                if not Path(env).is_file():
-                    raise ConfigError(f"StudyConfig.environments: no such file {env!r}")
-            elif env.replace("-", "_") not in ENVIRONMENTS:
-                raise ConfigError(
-                    f"StudyConfig.environments: unknown environment {env!r}; valid: "
-                    f"{', '.join(sorted(ENVIRONMENTS))}, FILE.toml"
-                )
+        try:
+            return tuple(EnvironmentSpec(env).name for env in envs)
+        except TactileOptError as exc:
+            raise ConfigError(f"StudyConfig.environments: {exc}") from None
+
+    def _strategies(self) -> tuple[str, ...]:
+        from tactile_opt.exploration.registry import STRATEGIES
+
         strategies = _names(self.strategies, "strategies")
         for s in strategies:
             if s not in STRATEGIES:
@@ -169,43 +245,46 @@ class StudyConfig:
                     f"StudyConfig.strategies: unknown strategy {s!r}; valid: "
                     f"{', '.join(sorted(STRATEGIES))}"
                 )
-        set_ = object.__setattr__
-        set_(self, "environments", envs)
-        set_(self, "strategies", strategies)
-        set_(self, "noises", _levels(self.noises, "noises", 0.0, 0.05, closed_hi=True))
-        set_(self, "irregularities", _levels(self.irregularities, "irregularities", 0.0, 0.5))
-        set_(self, "eccentricities", _levels(self.eccentricities, "eccentricities", 0.0, 1.0))
-        set_(self, "trials", _integer(self.trials, "trials", 1))
-        set_(self, "seed", _integer(self.seed, "seed", 0))
-        set_(self, "tolerance", _positive(self.tolerance, "tolerance"))
-        if self.tolerance >= 1:
-            raise ConfigError(f"StudyConfig.tolerance must be < 1, got {self.tolerance}")
-        if self.stop not in _STOP_RULES:
-            raise ConfigError(
-                f"StudyConfig.stop: unknown stop rule {self.stop!r}; "
-                f"valid: {', '.join(_STOP_RULES)}"
-            )
-        set_(self, "max_touches", _integer(self.max_touches, "max_touches", 1))
-        set_(self, "max_path", _positive(self.max_path, "max_path"))
-        set_(self, "correlation_length", _positive(self.correlation_length, "correlation_length"))
-        if not isinstance(self.elliptic_wall, str) or not self.elliptic_wall:
-            raise ConfigError(
-                f"StudyConfig.elliptic_wall must be a wall label or 'auto', "
-                f"got {self.elliptic_wall!r}"
-            )
-        if self.prober not in PROBERS:
-            raise ConfigError(
-                f"StudyConfig.prober: unknown prober {self.prober!r}; valid: {', '.join(PROBERS)}"
-            )
-        if not isinstance(self.description, str):
-            raise ConfigError("StudyConfig.description must be a string")
+        return strategies
+
+    def strategy_variants(self) -> list[StrategyVariant]:
+        """``(strategy, options)`` for every strategy and each of its option sets, in order
+        (a strategy without ``strategy_options`` once, with ``{}``)."""
+        return [
+            (name, options)
+            for name in self.strategies
+            for options in self.strategy_options.get(name, ({},))
+        ]
+
+    def spec(
+        self,
+        env: str,
+        strategy: StrategyVariant,
+        noise: float,
+        irregularity: float,
+        eccentricity: float,
+    ) -> RunSpec:
+        """The run spec of one parameter combination of the study."""
+        from tactile_opt.runs.spec import EnvironmentSpec, Limits, ProberSpec, StrategySpec
+
+        return RunSpec(
+            environment=EnvironmentSpec(
+                env, irregularity, self.correlation_length, eccentricity, self.elliptic_wall
+            ),
+            strategy=StrategySpec(strategy[0], strategy[1]),
+            prober=ProberSpec(self.prober, self.prober_options),
+            noise=noise,
+            tolerance=self.tolerance,
+            stop=self.stop,
+            limits=Limits(self.max_touches, self.max_path, self.max_motions),
+        )
 
     @property
     def n_cases(self) -> int:
         """Number of cases of the full product."""
         return (
             len(self.environments)
-            * len(self.strategies)
+            * len(self.strategy_variants())
             * len(self.noises)
             * len(self.irregularities)
             * len(self.eccentricities)
@@ -217,11 +296,22 @@ class StudyConfig:
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON/TOML-ready form (lists for tuples)."""
-        return {
+        """JSON/TOML-ready form (lists for tuples; option tables and ``max_motions`` only when
+        they differ from their defaults)."""
+        out = {
             f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v
             for f in dataclasses.fields(self)
         }
+        out["strategy_options"] = {k: list(v) for k, v in self.strategy_options.items()}
+        out["prober_options"] = dict(self.prober_options)
+        for key, default in (
+            ("strategy_options", {}),
+            ("prober_options", {}),
+            ("max_motions", defaults.MAX_MOTIONS),
+        ):
+            if out[key] == default:
+                del out[key]
+        return out
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], *, source: str = "study config") -> StudyConfig:

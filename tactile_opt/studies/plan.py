@@ -18,72 +18,104 @@ from typing import Any
 import numpy as np
 
 from tactile_opt.errors import ConfigError, TactileOptError
+from tactile_opt.runs import defaults
+from tactile_opt.runs.build import build_environment
+from tactile_opt.runs.spec import FLAT_KEYS, RunSpec
 from tactile_opt.studies.config import StudyConfig
 
 __all__ = ["Case", "plan"]
 
 
+#: Keys of the flat case config left out while at their defaults, so the stored configs of
+#: sweeps that predate them still match on resume.
+_OMIT_AT_DEFAULT = {
+    "strategy_options": {},
+    "prober": "geometric",
+    "prober_options": {},
+    "max_motions": defaults.MAX_MOTIONS,
+}
+
+
 @dataclass(frozen=True)
 class Case:
-    """One run of a study: everything :func:`~tactile_opt.studies.run_case` needs.
+    """One run of a study: a :class:`~tactile_opt.runs.RunSpec` plus its study, trial and seed.
 
     Parameters
     ----------
     study : str
         Name of the study it belongs to.
-    env, strategy : str
-        Environment and strategy names.
-    noise : float
-        Touch noise standard deviation [m].
-    irregularity : float
-        Wall irregularity, fraction of the radius (0 = ideal walls).
-    eccentricity : float
-        Eccentricity of the elliptic wall (0 = circular).
     trial : int
         Repetition index (from 0).
     seed : int
-        The case's own seed (seeds the run; the irregular walls use a stream spawned from it).
-    tolerance, stop, max_touches, max_path, correlation_length, elliptic_wall, prober
-        Run settings copied from the :class:`StudyConfig`.
+        The case's own seed (seeds the run; the irregular walls and the arm use streams spawned
+        from it, see :mod:`tactile_opt.runs.build`).
+    spec : RunSpec
+        The run.
+
+    The spec's settings read as attributes of the case (``case.env``, ``case.strategy``,
+    ``case.noise``, ``case.irregularity``, ``case.eccentricity``, ``case.prober`` ..., the keys
+    of :meth:`RunSpec.to_flat`).
     """
 
     study: str
-    env: str
-    strategy: str
-    noise: float
-    irregularity: float
-    eccentricity: float
     trial: int
     seed: int
-    tolerance: float = 0.01
-    stop: str = "oracle"
-    max_touches: int = 250
-    max_path: float = 60.0
-    correlation_length: float = 0.05
-    elliptic_wall: str = "auto"
-    prober: str = "geometric"
+    spec: RunSpec
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.spec, RunSpec):
+            raise ConfigError(f"Case.spec must be a RunSpec, got {type(self.spec).__name__}")
+        for key in ("trial", "seed"):
+            value = defaults.SEED_RANGE.check(getattr(self, key), f"Case.{key}", ConfigError)
+            object.__setattr__(self, key, value)
+
+    def __getattr__(self, name: str) -> Any:
+        if name in FLAT_KEYS:
+            return self.spec.to_flat()[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     @property
     def id(self) -> str:
-        """Readable, unique id of the case within a store."""
+        """Readable, unique id of the case within a store (a strategy's options, if any, in
+        brackets after its name)."""
+        flat = self.spec.to_flat()
+        options = ",".join(f"{k}={_fmt(v)}" for k, v in flat["strategy_options"].items())
+        strategy = f"{flat['strategy']}[{options}]" if options else flat["strategy"]
         return (
-            f"{self.study}/{self.env}/{self.strategy}/noise={self.noise:g}/"
-            f"irr={self.irregularity:g}/ecc={self.eccentricity:g}/trial={self.trial:02d}"
+            f"{self.study}/{flat['env']}/{strategy}/noise={flat['noise']:g}/"
+            f"irr={flat['irregularity']:g}/ecc={flat['eccentricity']:g}/trial={self.trial:02d}"
         )
 
+    def replace(self, **flat: Any) -> Case:
+        """A copy with settings of the flat form changed (e.g. ``prober="geometric"``)."""
+        return dataclasses.replace(self, spec=self.spec.replace(**flat))
+
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form (the case's full config). ``prober`` is left out when it is the
-        default ``"geometric"``, so the stored configs of geometric sweeps, which predate the
-        field, still match on resume."""
-        out = dataclasses.asdict(self)
-        if out["prober"] == "geometric":
-            del out["prober"]
+        """JSON-ready flat form: study, trial, seed and the spec's :meth:`RunSpec.to_flat`
+        (the case's full config). Settings newer than the store's first sweeps (strategy and
+        prober options, the prober, ``max_motions``) are left out at their defaults."""
+        out: dict[str, Any] = {"study": self.study, "trial": self.trial, "seed": self.seed}
+        for key, value in self.spec.to_flat().items():
+            if key not in _OMIT_AT_DEFAULT or value != _OMIT_AT_DEFAULT[key]:
+                out[key] = value
         return out
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Case:
         """Inverse of :meth:`to_dict`."""
-        return cls(**dict(data))
+        flat = dict(data)
+        try:
+            study, trial, seed = flat.pop("study"), flat.pop("trial"), flat.pop("seed")
+        except KeyError as exc:
+            raise ConfigError(f"case config: missing field {exc.args[0]!r}") from None
+        return cls(study, trial, seed, RunSpec.from_flat(flat, source="case config"))
+
+
+def _fmt(value: Any) -> str:
+    """An option value in a case id (``0.06``, ``true``, ``D``)."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def plan(config: StudyConfig, *, check: bool = True) -> tuple[Case, ...]:
@@ -108,7 +140,7 @@ def plan(config: StudyConfig, *, check: bool = True) -> tuple[Case, ...]:
     combos = list(
         itertools.product(
             config.environments,
-            config.strategies,
+            config.strategy_variants(),
             config.noises,
             config.irregularities,
             config.eccentricities,
@@ -120,20 +152,9 @@ def plan(config: StudyConfig, *, check: bool = True) -> tuple[Case, ...]:
     cases = tuple(
         Case(
             study=config.name,
-            env=env,
-            strategy=strategy,
-            noise=noise,
-            irregularity=irr,
-            eccentricity=ecc,
             trial=trial,
             seed=int(ss.generate_state(1)[0]),
-            tolerance=config.tolerance,
-            stop=config.stop,
-            max_touches=config.max_touches,
-            max_path=config.max_path,
-            correlation_length=config.correlation_length,
-            elliptic_wall=config.elliptic_wall,
-            prober=config.prober,
+            spec=config.spec(env, strategy, noise, irr, ecc),
         )
         for (env, strategy, noise, irr, ecc), stream in zip(combos, streams, strict=True)
         for trial, ss in enumerate(stream.spawn(config.trials))
@@ -148,25 +169,24 @@ def plan(config: StudyConfig, *, check: bool = True) -> tuple[Case, ...]:
 
 
 def _check_variants(cases: tuple[Case, ...]) -> None:
-    from tactile_opt.studies.cases import build_environment
-
     seen: set[tuple[str, float, float]] = set()
     for case in cases:
-        key = (case.env, case.irregularity, case.eccentricity)
+        env = case.spec.environment
+        key = (env.name, env.irregularity, env.eccentricity)
         if key in seen:
             continue
         seen.add(key)
         try:
-            build_environment(case)
+            build_environment(env, case.seed)
         except TactileOptError as exc:
             field = (
                 "eccentricities/elliptic_wall"
-                if case.eccentricity
+                if env.eccentricity
                 else "irregularities"
-                if case.irregularity
+                if env.irregularity
                 else "environments"
             )
             raise ConfigError(
-                f"StudyConfig.{field}: cannot build {case.env!r} with irregularity "
-                f"{case.irregularity:g} and eccentricity {case.eccentricity:g}: {exc}"
+                f"StudyConfig.{field}: cannot build {env.name!r} with irregularity "
+                f"{env.irregularity:g} and eccentricity {env.eccentricity:g}: {exc}"
             ) from None

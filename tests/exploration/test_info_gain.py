@@ -128,8 +128,8 @@ def test_info_gain_runs_are_deterministic_and_touch_the_wall() -> None:
     ("kwargs", "error", "message"),
     [
         ({"criterion": "E"}, InvalidInputError, "criterion must be one of D, A, got 'E'"),
-        ({"weight": -1.0}, InvalidInputError, "weight must be finite and >= 0"),
-        ({"n_directions": 3}, InvalidInputError, "n_directions must be >= 6"),
+        ({"weight": -1.0}, InvalidInputError, "option weight must be a number >= 0, got -1.0"),
+        ({"n_directions": 3}, InvalidInputError, "n_directions must be an integer >= 6, got 3"),
         ({"novelty_power": 0.0}, InvalidInputError, "novelty_power"),
         ({"free_coverage": -0.1}, InvalidInputError, "free_coverage"),
     ],

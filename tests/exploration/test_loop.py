@@ -59,7 +59,7 @@ def test_confidence_stop_uses_no_ground_truth() -> None:
         ({"stop": "never"}, ConfigError, "unknown stop rule 'never'; valid: oracle, confidence"),
         ({"tolerance": 0.0}, InvalidInputError, "tolerance must be finite and > 0"),
         ({"max_touches": 0}, InvalidInputError, "max_touches and max_motions must be >= 1"),
-        ({"strategy_options": {"colour": 1}}, InvalidInputError, "strategy 'best-cone': "),
+        ({"strategy_options": {"colour": 1}}, InvalidInputError, "has no option 'colour'"),
     ],
 )
 def test_bad_arguments(kwargs, error, message) -> None:

@@ -3,7 +3,6 @@ by the tip radius (the map is of the ball tip's centres)."""
 
 from __future__ import annotations
 
-import dataclasses
 import json
 
 import numpy as np
@@ -52,5 +51,5 @@ def test_a_tiny_arm_case_runs_through_run_case() -> None:
     sd = env.signed_distance(pts)
     np.testing.assert_allclose(sd, -TIP, atol=5e-4)
     # and the same case on the geometric probe differs (another prober, another run)
-    geo = run_case(dataclasses.replace(case, prober="geometric"))
+    geo = run_case(case.replace(prober="geometric"))
     assert "arm_time" not in geo["metrics"]

@@ -51,3 +51,23 @@ def test_bad_plans_fail_up_front(changes: dict, message: str) -> None:
 def test_plan_needs_a_config() -> None:
     with pytest.raises(ConfigError, match="plan needs a StudyConfig"):
         plan({"name": "x"})  # type: ignore[arg-type]
+
+
+def test_strategy_options_are_swept_and_named_in_the_case_ids() -> None:
+    from studies_helpers import tiny_config
+
+    base = tiny_config(trials=1)
+    swept = base.replace(strategy_options={"usd": [{"spacing": 0.06}, {"spacing": 0.1}]})
+    cases = plan(swept, check=False)
+    ids = [c.id for c in cases]
+    assert ids == [
+        "tiny/lab_tank/best-cone/noise=0.001/irr=0/ecc=0/trial=00",
+        "tiny/lab_tank/usd[spacing=0.06]/noise=0.001/irr=0/ecc=0/trial=00",
+        "tiny/lab_tank/usd[spacing=0.1]/noise=0.001/irr=0/ecc=0/trial=00",
+    ]
+    assert swept.n_cases == 3 and cases[1].strategy_options == {"spacing": 0.06}
+    assert cases[1].to_dict()["strategy_options"] == {"spacing": 0.06}
+    assert "strategy_options" not in cases[0].to_dict()
+    assert Case.from_dict(cases[2].to_dict()) == cases[2]
+    # a study without options plans exactly what it planned before options existed
+    assert [c.seed for c in plan(base, check=False)][0] == cases[0].seed

@@ -45,8 +45,8 @@ def test_study_resume_csv_and_figures(tmp_path: Path, capsys: pytest.CaptureFixt
     ("argv", "message"),
     [
         (["study", "fig6"], "unknown study 'fig6'"),
-        (["study", "fig5", "--trials", "0"], r"StudyConfig\.trials"),
-        (["study", "fig5", "--workers", "0", "--trials", "1"], "workers must be"),
+        (["study", "fig5", "--trials", "0"], "argument --trials: must be an integer >= 1, got 0"),
+        (["study", "fig5", "--workers", "0", "--trials", "1"], "argument --workers: must be"),
     ],
 )
 def test_bad_study_arguments(
