@@ -153,40 +153,35 @@ def _writable_dir(path: Path) -> bool:
     return path.is_dir() and os.access(path, os.W_OK | os.X_OK)
 
 
-def check_output(flag: str, value: str, kind: str, default: str | None) -> None:
-    """Check that ``value`` (given to ``flag``) can be written.
+def _nearest_existing(path: Path) -> Path:
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
 
-    ``kind`` ``"file"``: not a directory, writable if it exists, in an existing writable
-    directory (the built-in ``default`` may lie in folders still to be created);
-    ``"dir"``: not a file, writable if it exists, else its parent an existing writable
-    directory.
+
+def check_output(flag: str, value: str, kind: str) -> None:
+    """Check that ``value`` (given to ``flag``) can be written (nothing is created here).
+
+    ``kind`` ``"file"``: not a directory, writable if it exists, its folder writable;
+    ``"dir"``: not a file, writable. Missing folders are fine when the nearest existing one is
+    a writable directory: the toolkit's writers create them.
 
     Raises
     ------
     OutputError
-        In one line naming the flag and the path.
+        In one line naming the flag and the path, before anything is computed.
     """
     p = Path(value)
-    if kind == "dir":
-        if p.exists() and not _writable_dir(p):
-            raise OutputError(f"{flag} {value}: not a writable directory")
-        if not p.exists() and not _writable_dir(p.parent if str(p.parent) else Path(".")):
-            raise OutputError(f"{flag} {value}: its parent directory is missing or not writable")
-        return
-    if p.is_dir():
+    folder = p if kind == "dir" else (p.parent if str(p.parent) else Path("."))
+    if kind == "file" and p.is_dir():
         raise OutputError(f"{flag} {value}: is a directory, not a file")
-    if p.exists() and not os.access(p, os.W_OK):
+    if kind == "file" and p.exists() and not os.access(p, os.W_OK):
         raise OutputError(f"{flag} {value}: file is not writable")
-    parent = p.parent if str(p.parent) else Path(".")
-    if value == default:  # our own default: its folders are created
-        while not parent.exists() and parent != parent.parent:
-            parent = parent.parent
-    if not parent.exists():
-        raise OutputError(f"{flag} {value}: directory {parent} does not exist")
-    if not parent.is_dir():
-        raise OutputError(f"{flag} {value}: {parent} is not a directory")
-    if not _writable_dir(parent):
-        raise OutputError(f"{flag} {value}: directory {parent} is not writable")
+    existing = _nearest_existing(folder)
+    if not existing.is_dir():
+        raise OutputError(f"{flag} {value}: {existing} is not a directory")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise OutputError(f"{flag} {value}: directory {existing} is not writable")
 
 
 def check_outputs(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
@@ -200,7 +195,7 @@ def check_outputs(parser: argparse.ArgumentParser, args: argparse.Namespace) -> 
     for a in parser._actions:
         value = getattr(args, a.dest, None)
         if a.dest in outputs and value is not None and a.option_strings:
-            check_output(a.option_strings[-1], str(value), outputs[a.dest], a.default)
+            check_output(a.option_strings[-1], str(value), outputs[a.dest])
 
 
 def progress_bar(total: int, desc: str, *, enabled: bool) -> Any:

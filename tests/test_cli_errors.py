@@ -71,20 +71,19 @@ def _unwritable(tmp_path: Path) -> Path:
 
 
 OUTPUTS = [
-    (["explore", "--figure", "{missing}/run.png"], "--figure {missing}/run.png: directory"),
-    (["explore", "--figure", "{tmp}"], "is a directory, not a file"),
-    (["explore", "--figure", "{file}/run.png"], "{file} is not a directory"),
-    (["explore", "--save-spec", "{missing}/s.toml"], "does not exist"),
-    (["probe", "--figure", "{missing}/p.png"], "does not exist"),
-    (["env", "export", "junction", "-o", "{missing}/j.toml"], "--output {missing}/j.toml: dir"),
+    (["explore", "--figure", "{tmp}"], "--figure {tmp}: is a directory, not a file"),
+    (["explore", "--figure", "{file}/run.png"], "--figure {file}/run.png: {file} is not a dir"),
+    (["explore", "--save-spec", "{file}/a/s.toml"], "{file} is not a directory"),
+    (["probe", "--figure", "{file}/p.png"], "{file} is not a directory"),
+    (["env", "export", "junction", "-o", "{file}/j.toml"], "--output {file}/j.toml: {file} is"),
     (["study", "fig5", "--store", "{tmp}"], "--store {tmp}: is a directory"),
-    (["study", "fig5", "--csv", "{missing}/s.csv"], "does not exist"),
-    (["reproduce", "--out", "{missing}/a/figs"], "its parent directory is missing"),
-    (["figures", "--out", "{file}"], "not a writable directory"),
-    (["explore", "--figure", "{locked}/run.png"], "is not writable"),
-    (["probe", "--figure", "{locked}/p.png"], "is not writable"),
+    (["study", "fig5", "--csv", "{file}/s.csv"], "is not a directory"),
+    (["reproduce", "--out", "{file}/figs"], "--out {file}/figs: {file} is not a directory"),
+    (["figures", "--out", "{file}"], "--out {file}: {file} is not a directory"),
+    (["explore", "--figure", "{locked}/run.png"], "directory {locked} is not writable"),
+    (["explore", "--figure", "{locked}/new/run.png"], "directory {locked} is not writable"),
     (["study", "fig5", "--store", "{locked}/s.sqlite"], "--store {locked}/s.sqlite"),
-    (["reproduce", "--out", "{locked}/figs"], "its parent directory is missing or not writable"),
+    (["reproduce", "--out", "{locked}/figs"], "directory {locked} is not writable"),
 ]
 
 
@@ -106,6 +105,13 @@ def test_an_unwritable_output_fails_before_the_run(
     argv = [a.format(**paths) for a in argv]
     assert main(argv) == 2
     assert message.format(**paths) in _one_error_line(capsys)
+
+
+def test_missing_folders_of_an_output_are_created(tmp_path: Path) -> None:
+    target = tmp_path / "new" / "deeper" / "run.toml"
+    argv = ["explore", "--env", "lab_tank", "--max-touches", "1", "-q", "--save-spec", str(target)]
+    assert main(argv) == 0
+    assert "[environment]" in target.read_text(encoding="utf-8")
 
 
 def _must_not_run(*args: object, **kwargs: object) -> int:

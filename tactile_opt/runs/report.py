@@ -52,8 +52,8 @@ def report_lines(outcome: RunOutcome) -> list[str]:
             subsequent_indent="    ",
         ),
         f"  touches {record.n_touches} (cap {spec.limits.max_touches}), "
-        f"path {record.path_length:.3f} m, "
-        f"motion time {record.motion_time:.1f} s (modelled), wall time {outcome.wall_time:.1f} s, "
+        f"path {record.path_length:.3f} m, motion time {record.motion_time:.1f} s (modelled)",
+        f"  wall time {outcome.wall_time:.1f} s, "
         f"median compute {1e3 * float(np.median(record.compute_times)):.1f} ms per step",
     ]
     arm = outcome.prober_metrics

@@ -128,8 +128,10 @@ def load_spec(path: str | Path) -> RunSpec:
 
 
 def save_spec(spec: RunSpec, path: str | Path) -> Path:
-    """Write ``spec`` to ``path`` (JSON for ``.json``, else TOML), atomically."""
+    """Write ``spec`` to ``path`` (JSON for ``.json``, else TOML), atomically; missing folders
+    are created."""
     p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
     text = dumps_json(spec) + "\n" if p.suffix == ".json" else dumps_toml(spec)
     tmp = p.with_name(f".{p.name}.tmp")
     tmp.write_text(text, encoding="utf-8")
