@@ -166,15 +166,30 @@ def add_environment_args(p: argparse.ArgumentParser) -> None:
 
 
 def add_explore(sub: Any) -> None:
-    from tactile_opt.exploration.registry import STRATEGIES
-    from tactile_opt.exploration.stop_rules import STOP_RULES
-    from tactile_opt.runs.build import PROBERS
-    from tactile_opt.sim.medium import MEDIA
-
+    """The ``explore`` subcommand's parser (its epilog lists the registries)."""
     px = sub.add_parser(
         "explore", help="map an environment by touch with a strategy", epilog=registry_help()
     )
     add_environment_args(px)
+    _add_strategy_args(px)
+    px.add_argument("--seed", type=in_range(d.SEED_RANGE), default=d.SEED, help="seed of the run")
+    _add_run_args(px)
+    px.add_argument("--spec", help="read the whole run (a RunSpec) from this TOML or JSON file")
+    px.add_argument(
+        "--save-spec",
+        metavar="FILE",
+        help="write this run's RunSpec to FILE (.json: JSON, else TOML)",
+    )
+    px.add_argument("--json", action="store_true", help="print one JSON object")
+    px.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    px.add_argument("--figure", help="write a Figure 8-style 3-D picture (PNG) here")
+    px.set_defaults(func=cmd_explore, _outputs={"figure": "file", "save_spec": "file"})
+
+
+def _add_strategy_args(px: argparse.ArgumentParser) -> None:
+    """``--strategy``, ``--option``, ``--list-options``, ``--spacing``."""
+    from tactile_opt.exploration.registry import STRATEGIES
+
     px.add_argument(
         "--strategy",
         default=d.STRATEGY,
@@ -200,7 +215,14 @@ def add_explore(sub: Any) -> None:
         default=None,
         help="USD lattice spacing [m] (the option spacing; default: the strategy's)",
     )
-    px.add_argument("--seed", type=in_range(d.SEED_RANGE), default=d.SEED, help="seed of the run")
+
+
+def _add_run_args(px: argparse.ArgumentParser) -> None:
+    """Noise, tolerance, stop rule, prober, medium, elliptic wall and limits."""
+    from tactile_opt.exploration.stop_rules import STOP_RULES
+    from tactile_opt.runs.build import PROBERS
+    from tactile_opt.sim.medium import MEDIA
+
     px.add_argument(
         "--noise",
         type=in_range(d.NOISE_RANGE),
@@ -252,13 +274,3 @@ def add_explore(sub: Any) -> None:
         default=d.MAX_MOTIONS,
         help="paths after which a run that has not converged ends",
     )
-    px.add_argument("--spec", help="read the whole run (a RunSpec) from this TOML or JSON file")
-    px.add_argument(
-        "--save-spec",
-        metavar="FILE",
-        help="write this run's RunSpec to FILE (.json: JSON, else TOML)",
-    )
-    px.add_argument("--json", action="store_true", help="print one JSON object")
-    px.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    px.add_argument("--figure", help="write a Figure 8-style 3-D picture (PNG) here")
-    px.set_defaults(func=cmd_explore, _outputs={"figure": "file", "save_spec": "file"})

@@ -35,7 +35,7 @@ def test_explore_on_the_arm_is_judged_against_the_tip_centre_walls(
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--prober", "arm", "--medium", "honey"], "unknown medium 'honey'; valid: air, sucrose"),
+        (["--prober", "arm", "--medium", "honey"], "argument --medium: invalid choice: 'honey'"),
         (["--medium", "water"], "--medium water needs --prober arm"),
     ],
 )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from tactile_opt.cli import _study_configs
+from tactile_opt._cli_study import _study_configs
 from tactile_opt.studies.catalogue import ARM_STUDIES
 
 
