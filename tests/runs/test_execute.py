@@ -38,3 +38,11 @@ def test_the_outcome_judges_every_wall() -> None:
     assert set(metrics["walls"]) == set(lab_tank().ground_truth)
     assert metrics["touches"] == outcome.record.n_touches and outcome.wall_time > 0
     assert set(outcome.result()) == {"metrics", "record", "timing"}
+
+
+def test_progress_reaches_the_last_touch() -> None:
+    seen: list[int] = []
+    spec = SPEC.replace(max_touches=60)  # seed 0 identifies the tank in 21 touches
+    outcome = execute(spec, 0, callback=lambda info: seen.append(info["touches"]))
+    assert outcome.record.identified  # the identifying path is reported too (no off-by-one)
+    assert seen[-1] == outcome.record.n_touches and len(seen) == outcome.record.extra["motions"]
