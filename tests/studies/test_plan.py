@@ -70,4 +70,4 @@ def test_strategy_options_are_swept_and_named_in_the_case_ids() -> None:
     assert "strategy_options" not in cases[0].to_dict()
     assert Case.from_dict(cases[2].to_dict()) == cases[2]
     # a study without options plans exactly what it planned before options existed
-    assert [c.seed for c in plan(base, check=False)][0] == cases[0].seed
+    assert plan(base, check=False)[0].seed == cases[0].seed
