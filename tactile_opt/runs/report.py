@@ -67,9 +67,12 @@ def report_lines(outcome: RunOutcome) -> list[str]:
     lines += textwrap.wrap(INTERVALS, 96, initial_indent="  ", subsequent_indent="    ")
     truth = outcome.truth
     for p in record.primitives:
-        true = truth.get(p.matched_label) if p.matched_label is not None else None
+        # a wall it identifies (within tolerance), else "~wall" for the closest one, whose true
+        # dimensions the errors are then measured against
+        wall = p.matched_label or p.closest_label
+        true = truth.get(wall) if wall is not None else None
         text = _plane_text(p, true) if p.kind == "plane" else _dimension_text(p, true)
-        label = p.matched_label or "-"
+        label = p.matched_label or (f"~{p.closest_label}" if p.closest_label else "-")
         lines.append(f"  #{p.id:<3d} {p.kind:9s} {p.n_points:3d} pts  -> {label:13s} {text}")
     return lines
 
@@ -118,7 +121,8 @@ def _plane_text(p: MappedSummary, true: Primitive | None) -> str:
 
 def primitive_json(p: MappedSummary, true: Primitive | None) -> dict[str, Any]:
     """One fitted primitive, JSON-ready, with labelled intervals and, where the truth is known,
-    ``error_pct`` per dimension (a plane: ``normal_error_deg``)."""
+    ``error_pct`` per dimension (a plane: ``normal_error_deg``). ``true`` is the matched wall,
+    else the closest one (``closest_label``, ``closest_error``)."""
     out: dict[str, Any] = {
         "id": p.id,
         "kind": p.kind,
@@ -131,7 +135,10 @@ def primitive_json(p: MappedSummary, true: Primitive | None) -> dict[str, Any]:
         },
         "n_points": p.n_points,
         "matched_label": p.matched_label,
+        "closest_label": p.closest_label,
+        "closest_error": p.closest_error,
         "relations": list(p.relations),
+        "point_indices": [int(i) for i in p.point_indices],
     }
     if p.kind == "plane":
         out["normal_cone95_deg"] = float(np.degrees(plane_cone(p)))
@@ -163,11 +170,14 @@ def report_json(outcome: RunOutcome) -> dict[str, Any]:
             "stop_rule": outcome.spec.stop,
             "stop_rule_meaning": STOP_RULES[outcome.spec.stop],
             "intervals": "std_1sigma: one standard deviation; ci95: 95 % confidence interval "
-            "[lo, hi] (± 1.96 σ); error_pct: (fitted - true) / true in %",
+            "[lo, hi] (± 1.96 σ); error_pct: (fitted - true) / true in % against the matched wall, "
+            "else the closest one",
             "primitives": [
-                primitive_json(p, truth.get(p.matched_label) if p.matched_label else None)
+                primitive_json(p, truth.get(p.matched_label or p.closest_label or ""))
                 for p in record.primitives
             ],
+            # the true wall of each touch, in order (None: no wall within the casting tolerance)
+            "touch_labels": list(record.touch_labels),
             "spec": outcome.spec.to_dict(),
             "metrics": result["metrics"],
             "record": result["record"],
