@@ -105,16 +105,7 @@ def segment(
     for p in pts:
         if m._duplicate_of(p) is None:
             m._append(p)
-    stored = m._pts[: m.n_points]
-    k = m.seed_size
-    if m.n_points >= k:
-        dist = np.linalg.norm(stored[:, None, :] - stored[None, :, :], axis=2)
-        radius = np.sort(dist, axis=1)[:, k - 1]
-        order = np.argsort(radius, kind="stable")
-        for i in order:
-            if m._assign[i] < 0:
-                m._seed_around(int(i))
-        m._consolidate(full=True)
+    m._segment_stored()
     return snapshot(m)
 
 

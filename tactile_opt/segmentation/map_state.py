@@ -137,6 +137,12 @@ DUPLICATE_ANGLE = np.deg2rad(10.0)
 #: Cylinder regions with fewer than this many seed sizes of points are re-chosen with the
 #: simpler kinds (see ``MapState._rechoose_duplicates``).
 SMALL_REGION = 2
+#: The incremental map is re-segmented as a batch (see ``MapState._resegment``) when its
+#: points reach ``SMALL_REGION·seed_size`` and every time they have grown by this factor since.
+RESEGMENT_GROWTH = 2.0
+#: ... and the batch replaces it when it has fewer primitives and its description length is
+#: lower by more than this (χ² units: 10 is "very strong" evidence on the BIC scale).
+RESEGMENT_EVIDENCE = 10.0
 
 
 @dataclass(frozen=True)
@@ -299,8 +305,10 @@ class MapState:
         self._rejected: set[tuple[int, ...]] = set()  # seed groups that failed
         self._tried: set[tuple] = set()  # merges and simplifications that failed
         self._dropped: set[tuple[int, ...]] = set()  # point sets of dropped small cylinders
+        self._seed = int(seed)
         self._rng = np.random.default_rng(seed)
         self._consensus_at = 0  # unexplained points at the last failed consensus search
+        self._resegment_at = SMALL_REGION * self.seed_size  # points of the next batch check
 
     # -- read access ---------------------------------------------------------------------------
     @property
@@ -425,6 +433,9 @@ class MapState:
                 new = self._seed_around(idx) is not None
             if new or self._n % CONSOLIDATE_EVERY == 0:
                 self._consolidate()
+            if self._n >= self._resegment_at:
+                self._resegment_at = int(np.ceil(RESEGMENT_GROWTH * self._n))
+                self._resegment()
         except TactileOptError as exc:  # never crash a sweep: leave the point unexplained
             _log.warning("map update for point %d failed: %s", idx, exc)
         out = int(self._assign[idx])
@@ -436,6 +447,94 @@ class MapState:
         if arr.ndim != 2 or arr.shape[1:] != (3,):
             raise InvalidInputError(f"points must have shape (N, 3), got {arr.shape}")
         return [self.add(p) for p in arr]
+
+    def _segment_stored(self) -> None:
+        """Batch fit and grow of the stored points (all unexplained): seeds in order of
+        compactness (each point's ``seed_size``-nearest radius), then a full consolidation."""
+        k = self.seed_size
+        if self._n < k:
+            return
+        stored = self._pts[: self._n]
+        dist = np.linalg.norm(stored[:, None, :] - stored[None, :, :], axis=2)
+        radius = np.sort(dist, axis=1)[:, k - 1]
+        for i in np.argsort(radius, kind="stable"):
+            if self._assign[i] < 0:
+                self._seed_around(int(i))
+        self._consolidate(full=True)
+
+    def _description_length(self) -> float:
+        """BIC of the segmentation in χ² units: ``Σ_regions (Σ d²/σ² + dof·ln N)`` plus
+        ``gate²`` per unexplained point (the cost of a point released by a merge)."""
+        n = max(self._n, 2)
+        total = self.gate**2 * self._unexplained().size
+        for r in self._regions.values():
+            d = r.fit.primitive.signed_distance(self._pts[r.indices])
+            total += float(d @ d) / self.sigma**2 + r.fit.dof * np.log(n)
+        return total
+
+    def _resegment(self) -> bool:
+        """Replace the map by a batch segmentation of its points when that is the better and
+        more economical description.
+
+        The incremental map seeds on the touches it has: while they are few, a seed's nearest
+        neighbours span the walls that meet (a bore, its cap, its top plate) and five
+        cylinder parameters bend through 8 touches of two or three walls within the noise (3
+        residual degrees of freedom: the χ² test has no power). Such a chance region stays
+        consistent as it grows, so no pass of the consolidation undoes it, and the true walls'
+        touches end up divided among several. The batch seeds on all the touches at once, the
+        most compact neighbourhoods first (single walls once touches are dense). Its result
+        replaces the map when it has fewer primitives and a description length
+        (:meth:`_description_length`) lower by ``RESEGMENT_EVIDENCE``; a replaced region keeps
+        the id of the old region it shares the most points with.
+        """
+        if len(self._regions) < 2:
+            return False
+        seed = int(np.random.SeedSequence([self._seed, self._n]).generate_state(1)[0])
+        other = MapState(self.sigma, kinds=self.kinds, tolerance=self.tolerance, gate=self.gate,
+                         seed_size=self.seed_size, reach=self._reach,
+                         min_support=self.min_support,
+                         duplicate_distance=self.duplicate_distance, seed=seed)
+        for p in self._pts[: self._n]:
+            other._append(p)
+        other._segment_stored()
+        if len(other._regions) >= len(self._regions):
+            return False
+        if other._description_length() >= self._description_length() - RESEGMENT_EVIDENCE:
+            return False
+        _log.debug("re-segmented %d points: %d primitives -> %d", self._n,
+                   len(self._regions), len(other._regions))
+        self._adopt(other)
+        return True
+
+    def _adopt(self, other: MapState) -> None:
+        """Take the regions of ``other`` (the same points), each under the id of the old region
+        it shares the most points with (fresh ids for the rest)."""
+        pairs = sorted(
+            ((len(set(r.indices) & set(o.indices)), o.id, r.id)
+             for r in other._regions.values() for o in self._regions.values()),
+            reverse=True,
+        )
+        ids: dict[int, int] = {}
+        for shared, old, new in pairs:
+            if shared and new not in ids and old not in ids.values():
+                ids[new] = old
+        version = 1 + max(r.version for r in self._regions.values())
+        regions: dict[int, _Region] = {}
+        assign = np.full(self._assign.shape, -1, dtype=np.int64)
+        for r in sorted(other._regions.values(), key=lambda r: r.id):
+            if r.id not in ids:
+                ids[r.id] = self._next_id
+                self._next_id += 1
+            rid = ids[r.id]
+            regions[rid] = _Region(rid, r.fit, list(r.indices), r.selected_at, version,
+                                   [*r.history, f"resegmented@{self._n}"])
+            assign[r.indices] = rid
+        self._regions, self._assign = regions, assign
+        self._mapped.clear()
+        self._joint.clear()
+        self._tried.clear()
+        self._dropped |= other._dropped
+        self._consensus_at = other._consensus_at
 
     # -- internals: storage --------------------------------------------------------------------
     def _append(self, p: FloatArray) -> int:

@@ -81,17 +81,14 @@ SEEDS = st.integers(0, 2**32 - 1)
 def test_dense_touches_give_one_primitive_per_wall(env: Environment, seed: int) -> None:
     """Batch segmentation, fixed examples in the default suite (reproducible CI); the random
     search over many examples is the ``slow`` property below. The incremental map is checked on
-    the regression sets; on dense generic sets it is known to fragment (the xfail below)."""
+    the regression sets and by :func:`test_dense_generic_sets_give_one_primitive_per_wall`."""
     check_batch_one_per_wall(env, *dense_touches(env, seed))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect: a dense generic set (seed 0: 20–40 touches per wall) added one touch "
-    "at a time ends with four primitives (spheres of 38 and 10, cylinders of 11 and 8); batch "
-    "segmentation finds the three walls",
-)
-def test_dense_generic_set_known_incremental_fragmentation() -> None:
+def test_dense_generic_set_seed_0_is_not_fragmented_incrementally() -> None:
+    """Seed 0 of the dense generic sets (20–40 touches per wall), one touch at a time: four
+    primitives before the map was re-segmented at its support milestones (spheres of 38 and
+    10, cylinders of 11 and 8, chance seeds mixing the body with the cap or the top plate)."""
     check_one_per_wall(GENERIC, *dense_touches(GENERIC, 0))
 
 
