@@ -17,6 +17,9 @@ and the A-optimal gain, the relative decrease of the trace, is
 
 Both hold for a rank-deficient Σ (an over-parameterised ``to_params()`` vector: the update
 acts on its range, which is the minimal parameters' covariance seen through their Jacobian).
+The map's covariances are in natural parameters (a constrained joint fit keeps no other), so
+``g`` is :func:`~tactile_opt.fitting.prediction.natural_distance_gradients`, re-exported here
+as :func:`distance_gradients`.
 """
 
 from __future__ import annotations
@@ -27,8 +30,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tactile_opt._validation import FloatArray, as_points, as_positive
-from tactile_opt.errors import TactileOptError, UnknownNameError
+from tactile_opt._validation import FloatArray, as_positive
+from tactile_opt.errors import UnknownNameError
+from tactile_opt.fitting.prediction import natural_distance_gradients as distance_gradients
 from tactile_opt.geometry import Primitive
 
 __all__ = [
@@ -41,41 +45,6 @@ __all__ = [
 
 #: Optimality criteria of :func:`information_gain`.
 CRITERIA = ("D", "A")
-
-
-def distance_gradients(primitive: Primitive, points: ArrayLike) -> FloatArray:
-    """``∂d/∂params`` of the signed distance of ``points`` to ``primitive``, by central
-    differences on ``primitive.to_params()``.
-
-    Parameters
-    ----------
-    primitive : Primitive
-        The surface.
-    points : (M, 3) array_like
-        Where the distance is differentiated [m].
-
-    Returns
-    -------
-    (M, n_params) ndarray
-        Rows ``g_i`` [m per parameter unit]; a column whose perturbed primitive cannot be
-        built is 0.
-    """
-    pts = as_points(points, "points")
-    theta = primitive.to_params()
-    out = np.zeros((pts.shape[0], theta.size))
-    for j in range(theta.size):
-        h = 1e-6 * max(1.0, abs(float(theta[j])))
-        up, dn = theta.copy(), theta.copy()
-        up[j] += h
-        dn[j] -= h
-        try:
-            out[:, j] = (
-                type(primitive).from_params(up).signed_distance(pts)
-                - type(primitive).from_params(dn).signed_distance(pts)
-            ) / (2.0 * h)
-        except TactileOptError:
-            out[:, j] = 0.0
-    return out
 
 
 def information_gain(

@@ -2,6 +2,14 @@
 
 ``MapState`` is the map of one run (``add`` a touch, read ``primitives``); ``segment`` is the
 batch version; ``truth_free_status`` and ``oracle_status`` say whether the map is identified.
+
+The map's modules, by concern: ``settings`` (:class:`MapSettings`: settings and named
+constants), ``regions`` (stored points, the gate, growth of one region, seeds), ``merging``,
+``trial_joins`` (far touches), ``consolidation`` (the ordered passes and the batch growth),
+``sphere_cylinder`` (the passes written for tangent spheres and cylinders), ``resegmentation``
+(the incremental map checked against a batch of its touches) and ``map_state`` (the public
+:class:`MapState`, its snapshots and relations); the pieces they use are ``seeds``,
+``sampling``, ``tangency``, ``relations`` and ``mapped``.
 """
 
 from tactile_opt.segmentation.evaluation import random_touch_set, structure_correct
@@ -20,10 +28,12 @@ from tactile_opt.segmentation.identification import (
 from tactile_opt.segmentation.map_state import MapState, MapUpdate
 from tactile_opt.segmentation.mapped import MappedPrimitive
 from tactile_opt.segmentation.relations import RELATIONS, Relation
+from tactile_opt.segmentation.settings import MapSettings
 
 __all__ = [
     "CONFIDENCE",
     "RELATIONS",
+    "MapSettings",
     "MapState",
     "MapUpdate",
     "MappedPrimitive",

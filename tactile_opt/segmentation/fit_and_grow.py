@@ -89,7 +89,8 @@ def segment(
         Primitive kinds to consider.
     **settings
         ``gate``, ``seed_size``, ``reach``, ``min_support``, ``tolerance``,
-        ``duplicate_distance``, ``seed`` as for :class:`~tactile_opt.segmentation.MapState`.
+        ``duplicate_distance``, ``seed`` as for :class:`~tactile_opt.segmentation.MapState`
+        (:meth:`~tactile_opt.segmentation.MapState.segment_batch` does the work).
 
     Returns
     -------
@@ -102,10 +103,7 @@ def segment(
     """
     pts = as_points(points)
     m = MapState(sigma, kinds=kinds, **settings)  # type: ignore[arg-type]
-    for p in pts:
-        if m._duplicate_of(p) is None:
-            m._append(p)
-    m._segment_stored()
+    m.segment_batch(pts)
     return snapshot(m)
 
 

@@ -147,38 +147,14 @@ def sample_consensus(
     use = sorted((k for k in kinds if kind_spec(k).dof <= MAX_DOF), key=lambda k: kind_spec(k).dof)
     if n < max(need_c, sample_size) or not use:
         return None
-    lim = gate * sigma
+    score = _Score(points, cand, gate * sigma, need_c, min_inliers, most)
     sub = points[pool]
     dist = np.linalg.norm(sub[:, None, :] - sub[None, :, :], axis=2)
     near = np.argsort(dist, axis=1, kind="stable")[:, : max(sample_size, neighbourhood)]
-
-    def score(prim: Primitive) -> tuple[int, int, np.ndarray]:
-        inl = np.abs(prim.signed_distance(points)) <= lim
-        nc = int(np.count_nonzero(inl & cand))
-        total = int(np.count_nonzero(inl))
-        ok = nc >= need_c and total >= min_inliers and total - nc <= most
-        return (total if ok else -1), nc, inl
-
-    best: tuple[int, Primitive] | None = None
-    draws, needed = 0, max_draws
-    while draws < min(needed, max_draws):
-        draws += 1
-        anchor = int(rng.integers(n))
-        others = near[anchor][near[anchor] != anchor]
-        pick = rng.choice(others, size=sample_size - 1, replace=False)
-        prim = _hypothesis(sub[np.concatenate([[anchor], pick])], use, sigma)
-        if prim is None:
-            continue
-        count, nc, _ = score(prim)
-        if count > 0 and (best is None or count > best[0]):
-            best = (count, prim)
-            w = nc / n
-            if w >= 1.0:
-                break
-            needed = int(np.ceil(np.log(1.0 - CONFIDENCE) / np.log(1.0 - w**sample_size)))
+    best = _search(sub, near, use, sigma, rng, score, max_draws, sample_size)
     if best is None:
         return None
-    prim = best[1]
+    prim = best
     count, _, inl = score(prim)
     try:
         res = fit(points[inl], prim.kind, sigma=sigma, initial=prim)
@@ -188,3 +164,57 @@ def sample_consensus(
     except TactileOptError:
         pass
     return Consensus(prim.kind, prim, np.flatnonzero(inl))
+
+
+@dataclass(frozen=True, eq=False)
+class _Score:
+    """The consensus of a hypothesis: ``(count, candidates, inlier mask)``, ``count = -1``
+    when it breaks a limit (fewer than ``need_c`` candidates or ``min_inliers`` points, more
+    than ``most`` non-candidates)."""
+
+    points: FloatArray
+    cand: np.ndarray
+    lim: float
+    need_c: int
+    min_inliers: int
+    most: int
+
+    def __call__(self, prim: Primitive) -> tuple[int, int, np.ndarray]:
+        inl = np.abs(prim.signed_distance(self.points)) <= self.lim
+        nc = int(np.count_nonzero(inl & self.cand))
+        total = int(np.count_nonzero(inl))
+        ok = nc >= self.need_c and total >= self.min_inliers and total - nc <= self.most
+        return (total if ok else -1), nc, inl
+
+
+def _search(
+    sub: FloatArray,
+    near: np.ndarray,
+    kinds: Sequence[str],
+    sigma: float,
+    rng: np.random.Generator,
+    score: _Score,
+    max_draws: int,
+    sample_size: int,
+) -> Primitive | None:
+    """The adaptive RANSAC draws among the candidates ``sub`` (``near``: each one's nearest
+    candidates): the hypothesis with the largest valid consensus, or None."""
+    n = sub.shape[0]
+    best: tuple[int, Primitive] | None = None
+    draws, needed = 0, max_draws
+    while draws < min(needed, max_draws):
+        draws += 1
+        anchor = int(rng.integers(n))
+        others = near[anchor][near[anchor] != anchor]
+        pick = rng.choice(others, size=sample_size - 1, replace=False)
+        prim = _hypothesis(sub[np.concatenate([[anchor], pick])], kinds, sigma)
+        if prim is None:
+            continue
+        count, nc, _ = score(prim)
+        if count > 0 and (best is None or count > best[0]):
+            best = (count, prim)
+            w = nc / n
+            if w >= 1.0:
+                break
+            needed = int(np.ceil(np.log(1.0 - CONFIDENCE) / np.log(1.0 - w**sample_size)))
+    return None if best is None else best[1]

@@ -118,36 +118,69 @@ def tangent_split(
     te = (ext - p0) @ a
     t = (pts - p0) @ a
     total = float(np.sum(cylinder.signed_distance(pts) ** 2)) / sigma**2
-    # the sphere may take few of the cylinder's points when unexplained cap touches make up
-    # the rest of its ``min_points``
-    first = 1 if ext.shape[0] else min_points
-    ks = sorted({int(k) for k in np.geomspace(first, max(n // 2, min_points), 10)})
     best: TangentSplit | None = None
     for side in (1, -1):
         order = np.argsort(-side * t, kind="stable")  # the outermost points first
-        for k in ks:
+        for k in _counts(n, min_points, bool(ext.shape[0])):
             if k >= n:
                 break
             lo, hi = t[order[k - 1]], t[order[k]]
             beyond = (side * (t - hi) > 0) & cand  # the k outermost (those it may take)
-            if not beyond.any() or np.count_nonzero(beyond) + np.count_nonzero(
-                side * (te - lo) > 0
-            ) < min_points:
+            takeable = np.count_nonzero(beyond) + np.count_nonzero(side * (te - lo) > 0)
+            if not beyond.any() or takeable < min_points:
                 continue
             cyl = cylinder if refit is None else refit(~beyond)
-            ca = cyl.axis
             stay = float(np.sum(cyl.signed_distance(pts[~beyond]) ** 2)) / sigma**2
-            for t0 in np.linspace(lo, hi, T0_STEPS):  # the circle lies in the gap
-                center = cyl.point + float((p0 + t0 * a - cyl.point) @ ca) * ca
-                ds = np.linalg.norm(pts[beyond] - center, axis=1) - cyl.radius
-                if np.any(np.abs(ds) > gate * sigma):
-                    continue
-                dse = np.linalg.norm(ext - center, axis=1) - cyl.radius
-                took = (side * (te - t0) > 0) & (np.abs(dse) <= gate * sigma)
-                if np.count_nonzero(beyond) + np.count_nonzero(took) < min_points:
-                    continue
-                gain = total - stay - float(np.sum(ds * ds)) / sigma**2
-                gain += float(np.count_nonzero(took) * gate**2 - np.sum(dse[took] ** 2) / sigma**2)
-                if gain >= min_gain and (best is None or gain > best.gain):
-                    best = TangentSplit(Sphere(center, cyl.radius), beyond, took, gain, side)
+            found = _circle_in_gap(
+                pts, ext, cylinder, cyl, beyond, side, (lo, hi), total - stay,
+                sigma=sigma, min_points=min_points, min_gain=min_gain, gate=gate,
+            )
+            if found is not None and (best is None or found.gain > best.gain):
+                best = found
+    return best
+
+
+def _counts(n: int, min_points: int, with_extra: bool) -> list[int]:
+    """Counts of outermost points the sphere may take: a coarse geometric grid up to half the
+    support, from 1 when unexplained cap touches may make up the rest of ``min_points``."""
+    first = 1 if with_extra else min_points
+    return sorted({int(k) for k in np.geomspace(first, max(n // 2, min_points), 10)})
+
+
+def _circle_in_gap(
+    pts: FloatArray,
+    ext: FloatArray,
+    cylinder: Cylinder,
+    cyl: Cylinder,
+    beyond: np.ndarray,
+    side: int,
+    gap: tuple[float, float],
+    base_gain: float,
+    *,
+    sigma: float,
+    min_points: int,
+    min_gain: float,
+    gate: float,
+) -> TangentSplit | None:
+    """The best tangency circle at ``T0_STEPS`` positions in the gap ``(lo, hi)`` of axial
+    coordinates (along ``cylinder``, the original fit) for the sphere taking ``beyond``;
+    ``cyl`` is the cylinder refitted on the rest and ``base_gain`` the decrease of
+    ``Σ d²/σ²`` from the original to the refit before the sphere's own cost."""
+    a, p0 = cylinder.axis, cylinder.point
+    ca = cyl.axis
+    te = (ext - p0) @ a
+    best: TangentSplit | None = None
+    for t0 in np.linspace(gap[0], gap[1], T0_STEPS):  # the circle lies in the gap
+        center = cyl.point + float((p0 + t0 * a - cyl.point) @ ca) * ca
+        ds = np.linalg.norm(pts[beyond] - center, axis=1) - cyl.radius
+        if np.any(np.abs(ds) > gate * sigma):
+            continue
+        dse = np.linalg.norm(ext - center, axis=1) - cyl.radius
+        took = (side * (te - t0) > 0) & (np.abs(dse) <= gate * sigma)
+        if np.count_nonzero(beyond) + np.count_nonzero(took) < min_points:
+            continue
+        gain = base_gain - float(np.sum(ds * ds)) / sigma**2
+        gain += float(np.count_nonzero(took) * gate**2 - np.sum(dse[took] ** 2) / sigma**2)
+        if gain >= min_gain and (best is None or gain > best.gain):
+            best = TangentSplit(Sphere(center, cyl.radius), beyond, took, gain, side)
     return best
