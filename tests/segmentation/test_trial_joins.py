@@ -1,4 +1,4 @@
-"""Trial-refit joins of far touches (``MapState._trial_region`` and ``_trial_group``).
+"""Trial-refit joins of far touches (``trial_joins.trial_region`` and ``trial_group``).
 
 A bore touched on one stretch and then again farther along: the gate leaves the far touch
 unexplained (beyond ``reach``, the extrapolation a few σ uncertain), the trial refit joins it.
