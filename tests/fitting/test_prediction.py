@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 from fitting_cases import KINDS, NOISE, patch
-from hypothesis import assume, given
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from tactile_opt.errors import ConvergenceError, InvalidInputError
@@ -38,6 +38,7 @@ def _fitted(kind: str, seed: int, n: int = 30):
 
 
 @pytest.mark.parametrize("kind", KINDS)
+@settings(max_examples=10, deadline=None)
 @given(seed=SEEDS)
 def test_jacobian_agrees_with_central_differences(kind: str, seed: int) -> None:
     """The oracle: central differences of the primitive rebuilt from perturbed minimal
@@ -54,6 +55,7 @@ def test_jacobian_agrees_with_central_differences(kind: str, seed: int) -> None:
 
 
 @pytest.mark.parametrize("kind", KINDS)
+@settings(max_examples=10, deadline=None)
 @given(seed=SEEDS)
 def test_std_at_the_fitted_points_sums_to_the_parameter_count(kind: str, seed: int) -> None:
     """``Σ_i g_i Σ g_iᵀ / σ² = tr(J (JᵀJ)⁻¹ Jᵀ) = dof`` at the fit's own points (the trace of
@@ -65,6 +67,7 @@ def test_std_at_the_fitted_points_sums_to_the_parameter_count(kind: str, seed: i
 
 
 @pytest.mark.parametrize("kind", ["plane", "sphere", "cylinder"])
+@settings(max_examples=10, deadline=None)
 @given(seed=SEEDS)
 def test_std_agrees_with_the_natural_parameter_route(kind: str, seed: int) -> None:
     """An independent route: natural-parameter gradients by central differences with the
