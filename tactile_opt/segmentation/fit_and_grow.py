@@ -89,7 +89,8 @@ def segment(
         Primitive kinds to consider.
     **settings
         ``gate``, ``seed_size``, ``reach``, ``min_support``, ``tolerance``,
-        ``duplicate_distance``, ``seed`` as for :class:`~tactile_opt.segmentation.MapState`.
+        ``duplicate_distance``, ``seed`` as for :class:`~tactile_opt.segmentation.MapState`
+        (:meth:`~tactile_opt.segmentation.MapState.segment_batch` does the work).
 
     Returns
     -------
@@ -102,19 +103,7 @@ def segment(
     """
     pts = as_points(points)
     m = MapState(sigma, kinds=kinds, **settings)  # type: ignore[arg-type]
-    for p in pts:
-        if m._duplicate_of(p) is None:
-            m._append(p)
-    stored = m._pts[: m.n_points]
-    k = m.seed_size
-    if m.n_points >= k:
-        dist = np.linalg.norm(stored[:, None, :] - stored[None, :, :], axis=2)
-        radius = np.sort(dist, axis=1)[:, k - 1]
-        order = np.argsort(radius, kind="stable")
-        for i in order:
-            if m._assign[i] < 0:
-                m._seed_around(int(i))
-        m._consolidate(full=True)
+    m.segment_batch(pts)
     return snapshot(m)
 
 
