@@ -131,7 +131,8 @@ LENGTH_RANGE = Range(0.0, MAX_COORDINATE, lo_open=True)
 def _show(value: Any) -> str:
     text = repr(value)
     text = text if len(text) <= 60 else text[:57] + "..."
-    return f"{text} ({type(value).__name__})" if not isinstance(value, float) else text
+    number = isinstance(value, numbers.Number) and not isinstance(value, bool | np.bool_)
+    return text if number else f"{text} ({type(value).__name__})"
 
 
 def _real(value: Any) -> float | None:
@@ -181,7 +182,12 @@ def as_nonnegative(value: Any, name: str) -> float:
 
 def as_length(value: Any, name: str) -> float:
     """Check a positive length [m] of at most :data:`MAX_COORDINATE`."""
-    return LENGTH_RANGE.check(value, f"{name} [m]")
+    x = as_positive(value, name)
+    if x > MAX_COORDINATE:
+        raise InvalidInputError(
+            f"{name} must be at most {MAX_COORDINATE:g} m (a units mistake?), got {x}"
+        )
+    return x
 
 
 def as_count(value: Any, name: str, lo: int = 1) -> int:

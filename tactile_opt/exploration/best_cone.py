@@ -138,11 +138,9 @@ class ConeResult:
 
 def _unit_directions(origin: ArrayLike, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
     pee = as_vector3(origin, "origin")
-    if isinstance(points, np.ndarray) and points.size == 0:
-        return pee, np.empty((0, 3))
-    if not isinstance(points, np.ndarray) and len(points) == 0:  # type: ignore[arg-type]
-        return pee, np.empty((0, 3))
-    p = as_points(points, "points")
+    p = as_points(points, "points", allow_empty=True)
+    if len(p) == 0:
+        return pee, p
     diff = p - pee
     dist = np.linalg.norm(diff, axis=1)
     scale = max(1.0, float(np.abs(pee).max()))

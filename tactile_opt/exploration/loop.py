@@ -8,13 +8,22 @@ geometric probe without touching the strategies.
 from __future__ import annotations
 
 import logging
-import math
 import time
 from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from tactile_opt._validation import (
+    as_callable,
+    as_count,
+    as_instance,
+    as_length,
+    as_noise,
+    as_options,
+    as_seed,
+    as_tolerance,
+)
 from tactile_opt.errors import ConfigError, InvalidInputError
 from tactile_opt.exploration.motions import execute
 from tactile_opt.exploration.record import MappedSummary, RunRecord
@@ -65,11 +74,13 @@ def explore(
         ``"usd"``, ``"random"``, ``"semi-random"``, ``"best-cone"`` (see
         :data:`~tactile_opt.exploration.registry.STRATEGIES`), or an instance.
     seed : int
-        Seeds the probe noise and the strategy (independent streams spawned from it).
+        Seeds the probe noise and the strategy (independent streams spawned from it); an
+        integer >= 0 (``None`` is refused: every run is reproducible from its record).
     noise : float
-        Standard deviation of the touch error [m] (for the default geometric probe).
+        Standard deviation of the touch error [m] (for the default geometric probe), in
+        ``[0, 0.05]`` (:data:`~tactile_opt._validation.NOISE_RANGE`).
     tolerance : float
-        Relative tolerance of identification (0.01: every dimension within 1 %).
+        Relative tolerance of identification (0.01: every dimension within 1 %), in ``(0, 1)``.
     stop : {"oracle", "confidence"}
         ``"oracle"``: every ground-truth wall matched within ``tolerance`` (the paper's rule);
         ``"confidence"``: every mapped primitive's simultaneous 95 % intervals within
@@ -91,24 +102,24 @@ def explore(
     Returns
     -------
     RunRecord
+
+    Raises
+    ------
+    InvalidInputError, ConfigError, UnknownNameError
+        Before any work: an argument of the wrong type (strings and booleans are never taken
+        for numbers), out of its range, NaN or infinite; an unknown stop rule or strategy.
     """
     from tactile_opt.probing.probe import GeometricProbe
     from tactile_opt.segmentation import MapState, oracle_status, truth_free_status
 
-    if stop not in STOP_RULES:
-        raise ConfigError(f"unknown stop rule {stop!r}; valid: {', '.join(STOP_RULES)}")
-    for name, value in (("tolerance", tolerance), ("max_path", max_path)):
-        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-            raise InvalidInputError(f"{name} must be finite and > 0, got {value!r}")
-    if max_touches < 1 or max_motions < 1:
-        raise InvalidInputError("max_touches and max_motions must be >= 1")
+    seed, noise, tolerance, sigma = _check_run(env, strategy, stop, seed, noise, tolerance, sigma)
+    max_touches, max_path, max_motions = _check_limits(max_touches, max_path, max_motions)
+    options = _check_hooks(prober, timing, callback, strategy_options)
     timing = timing or MotionTimeModel()
     probe_seed, strategy_seed = np.random.SeedSequence(seed).spawn(2)
     if prober is None:
         prober = GeometricProbe(env, rng=np.random.default_rng(probe_seed), noise=noise)
-    strat = make_strategy(
-        strategy, rng=np.random.default_rng(strategy_seed), **dict(strategy_options or {})
-    )
+    strat = make_strategy(strategy, rng=np.random.default_rng(strategy_seed), **options)
     world = MapState(sigma=sigma if sigma is not None else max(noise, 1e-4), tolerance=tolerance)
     truth = env.ground_truth
 
@@ -218,3 +229,37 @@ def explore(
         touches_to_identify=first_identified,
         extra={"motions": motions},
     )
+
+
+def _check_run(
+    env: Any, strategy: Any, stop: Any, seed: Any, noise: Any, tolerance: Any, sigma: Any
+) -> tuple[int, float, float, float | None]:
+    """The run's settings, checked before any work (typed errors; nothing is coerced)."""
+    from tactile_opt.environments import Environment
+
+    as_instance(env, Environment, "env", optional=False)
+    if not isinstance(strategy, str | Strategy):
+        raise InvalidInputError(
+            f"strategy must be a strategy name or a Strategy, got {type(strategy).__name__}"
+        )
+    if not isinstance(stop, str) or stop not in STOP_RULES:
+        raise ConfigError(f"unknown stop rule {stop!r}; valid: {', '.join(STOP_RULES)}")
+    sigma = None if sigma is None else as_length(sigma, "sigma")
+    return int(as_seed(seed)), as_noise(noise), as_tolerance(tolerance), sigma
+
+
+def _check_limits(max_touches: Any, max_path: Any, max_motions: Any) -> tuple[int, float, int]:
+    """The limits that end a run: positive integer counts and a positive length."""
+    return (
+        as_count(max_touches, "max_touches"),
+        as_length(max_path, "max_path"),
+        as_count(max_motions, "max_motions"),
+    )
+
+
+def _check_hooks(prober: Any, timing: Any, callback: Any, options: Any) -> dict[str, Any]:
+    """The probe, timing model, callback and strategy options (returned as a dict)."""
+    as_instance(prober, Prober, "prober")
+    as_instance(timing, MotionTimeModel, "timing")
+    as_callable(callback, "callback")
+    return as_options(options, "strategy_options")

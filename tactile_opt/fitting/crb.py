@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tactile_opt._validation import FloatArray, as_positive, frozen
+from tactile_opt._validation import FloatArray, as_instance, as_length, frozen
 from tactile_opt.errors import DegenerateError
 from tactile_opt.fitting.nls import minimal_covariance, prepare_points
 from tactile_opt.fitting.parameterisations import kind_spec, minimal_from_primitive
@@ -83,9 +83,10 @@ def crb(
     DegenerateError
         The points do not determine the primitive (singular Fisher information).
     """
+    as_instance(primitive, Primitive, "crb primitive", optional=False)
     kind = primitive.kind
     spec = kind_spec(kind)
-    sigma = as_positive(sigma, "sigma")
+    sigma = as_length(sigma, "sigma")
     on_surface = primitive.project(points)
     prep = prepare_points(on_surface, kind, weights)
     theta, r0 = minimal_from_primitive(primitive, prep.frame)

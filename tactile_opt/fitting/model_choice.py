@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tactile_opt._validation import as_points, as_positive
+from tactile_opt._validation import as_instance, as_length, as_names, as_points
 from tactile_opt.errors import ConvergenceError, DegenerateError, TooFewPointsError
 from tactile_opt.fitting.nls import fit
 from tactile_opt.fitting.parameterisations import kind_spec
@@ -108,12 +108,13 @@ def fit_best(
     """
     pts = as_points(points)
     if sigma is not None:
-        sigma = as_positive(sigma, "sigma")
-    if not kinds:
+        sigma = as_length(sigma, "sigma")
+    if isinstance(kinds, list | tuple) and not kinds:
         raise TooFewPointsError("fit_best needs at least one candidate kind, got none")
+    kinds = as_names(kinds, "fit_best kinds")
     for k in kinds:
         kind_spec(k)
-    initial = initial or {}
+    initial = dict(as_instance(initial, Mapping, "fit_best initial") or {})
     ranked: list[tuple[bool, float, RankedFit]] = []
     skipped: dict[str, str] = {}
     for k in kinds:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tactile_opt._validation import FloatArray, as_points, as_positive
+from tactile_opt._validation import FloatArray, as_flag, as_length, as_points, as_weights
 from tactile_opt.errors import (
     ConvergenceError,
     DegenerateError,
@@ -62,17 +62,7 @@ class PreparedPoints:
 
 
 def _weights(weights: ArrayLike | None, n: int) -> FloatArray:
-    if weights is None:
-        return np.ones(n)
-    try:
-        w = np.array(weights, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"weights must be numeric, got {weights!r}") from exc
-    if w.shape != (n,):
-        raise InvalidInputError(f"weights must have shape ({n},) to match points, got {w.shape}")
-    if not np.all(np.isfinite(w)) or np.any(w < 0):
-        raise InvalidInputError("weights must be finite and >= 0")
-    return w
+    return as_weights(weights, n)
 
 
 def prepare_points(
@@ -261,7 +251,8 @@ def fit(
     t_start = time.perf_counter()
     prep = prepare_points(points, kind, weights)
     if sigma is not None:
-        sigma = as_positive(sigma, "sigma")
+        sigma = as_length(sigma, "sigma")
+    strict = as_flag(strict, "strict")
     cf = _compiled(kind, prep, method)
     notes: list[str] = []
     cands: list[_Candidate] = []
