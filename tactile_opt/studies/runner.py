@@ -1,8 +1,12 @@
 """The runner: execute the pending cases of a study and store each result as it arrives.
 
-Workers only compute; the calling process is the store's single writer and commits one row per
-finished case, so killing the sweep loses at most the cases in flight. A case whose function
-raises is stored as ``'failed'`` with its traceback and the sweep goes on. Executors:
+Workers only compute; the calling process writes the store and commits one row per finished
+case, so killing the sweep loses at most the cases in flight. A case whose function raises is
+stored as ``'failed'`` with its traceback and the sweep goes on. Several runners may work on one
+store at once (e.g. two ``tactile-opt study … --resume``): each claims a case in the store before
+it runs it (:mod:`~tactile_opt.studies.claims`), so they split the pending cases and no case is
+computed twice; a runner that is killed leaves claims that the others take over once their lease
+runs out. Executors:
 
 ``"process"`` (default)
     A local :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` processes (spawned,
@@ -17,6 +21,7 @@ raises is stored as ``'failed'`` with its traceback and the sweep goes on. Execu
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import datetime as dt
 import functools
 import importlib.metadata
@@ -34,8 +39,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from tactile_opt._validation import as_positive
 from tactile_opt.errors import ConfigError
 from tactile_opt.studies.cases import run_case
+from tactile_opt.studies.claims import Claimer, Heartbeat, new_owner
 from tactile_opt.studies.config import StudyConfig
 from tactile_opt.studies.plan import Case, plan
 from tactile_opt.studies.store import ResultStore
@@ -66,11 +73,14 @@ class SweepSummary:
     skipped : int
         Cases already done in the store (``resume``).
     done, failed : int
-        Cases run now that finished / failed.
+        Cases run and stored by this runner that finished / failed.
     wall_s : float
         Wall time of the sweep [s].
     failures : tuple of (str, str)
         Id and last error line of every failed case.
+    others : int
+        Pending cases stored by other runners on the same store during this sweep
+        (``total == skipped + done + failed + others``).
     """
 
     study: str
@@ -80,6 +90,7 @@ class SweepSummary:
     failed: int
     wall_s: float
     failures: tuple[tuple[str, str], ...] = ()
+    others: int = 0
 
     @property
     def ok(self) -> bool:
@@ -88,9 +99,10 @@ class SweepSummary:
 
     def describe(self) -> str:
         """One line for the terminal."""
+        others = f", {self.others} by other runners" if self.others else ""
         return (
             f"{self.study}: {self.total} cases, {self.skipped} already done, {self.done} run, "
-            f"{self.failed} failed, {self.wall_s:.1f} s"
+            f"{self.failed} failed{others}, {self.wall_s:.1f} s"
         )
 
 
@@ -163,32 +175,33 @@ def _crashed(exc: BaseException) -> dict[str, Any]:
     return {"status": "failed", "error": f"worker lost: {text}", "metrics": {}, "record": None}
 
 
-# -- executors ------------------------------------------------------------------------------
-def _serial(case_fn: CaseFunction, cases: Sequence[Case], **_: Any) -> Iterator[tuple]:
-    for case in cases:
-        yield case, execute_case(case_fn, case)
+# -- executors: context managers giving (submit(case) -> future, slots) ------------------------
+@contextlib.contextmanager
+def _serial(case_fn: CaseFunction, **_: Any) -> Iterator[tuple[Callable, int]]:
+    def submit(case: Case) -> cf.Future:
+        fut: cf.Future = cf.Future()
+        fut.set_result(execute_case(case_fn, case))
+        return fut
+
+    yield submit, 1
 
 
-def _process(case_fn: CaseFunction, cases: Sequence[Case], *, workers: int, **_: Any) -> Iterator:
+@contextlib.contextmanager
+def _process(case_fn: CaseFunction, *, workers: int, **_: Any) -> Iterator[tuple[Callable, int]]:
     ctx = multiprocessing.get_context("spawn")
     pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
     try:
-        futures = {pool.submit(execute_case, case_fn, c): c for c in cases}
-        for fut in cf.as_completed(futures):
-            try:
-                outcome = fut.result()
-            except Exception as exc:  # a worker died (BrokenProcessPool) or pickling failed
-                outcome = _crashed(exc)
-            yield futures[fut], outcome
+        yield functools.partial(pool.submit, execute_case, case_fn), workers
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
+@contextlib.contextmanager
 def _dask(
-    case_fn: CaseFunction, cases: Sequence[Case], *, workers: int, scheduler: Any, **_: Any
-) -> Iterator[tuple]:
+    case_fn: CaseFunction, *, workers: int, scheduler: Any, **_: Any
+) -> Iterator[tuple[Callable, int]]:
     try:
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, LocalCluster
     except ImportError as exc:  # pragma: no cover - dask is a dependency
         raise ConfigError(f"executor 'dask' needs dask[distributed]: {exc}") from None
     cluster = None
@@ -200,15 +213,12 @@ def _dask(
     else:
         client = Client(scheduler)
     try:
-        futures = [client.submit(execute_case, case_fn, c, pure=False) for c in cases]
-        index = {f.key: c for f, c in zip(futures, cases, strict=True)}
-        for fut in as_completed(futures):
-            try:
-                outcome = fut.result()
-            except Exception as exc:  # the worker died or the task could not be run
-                outcome = _crashed(exc)
-            yield index[fut.key], outcome
-            fut.release()
+        slots = max(1, sum(client.nthreads().values()))
+
+        def submit(case: Case) -> Any:
+            return client.submit(execute_case, case_fn, case, pure=False)
+
+        yield submit, slots
     finally:
         if client is not scheduler:
             client.close()
@@ -219,7 +229,41 @@ def _dask(
 _EXECUTORS = {"process": _process, "dask": _dask, "serial": _serial}
 
 
-def _check_resume(store: ResultStore, cases: Sequence[Case], resume: bool) -> dict[str, str]:
+def _outcome(fut: Any) -> dict[str, Any]:
+    try:
+        out = fut.result()
+    except Exception as exc:  # a worker died (BrokenProcessPool), pickling failed, ...
+        out = _crashed(exc)
+    if hasattr(fut, "release"):  # a Dask future: free its result on the cluster
+        fut.release()
+    return out
+
+
+def _drive(
+    submit: Callable[[Case], Any], slots: int, claimer: Claimer, poll_s: float
+) -> Iterator[tuple[Case, dict[str, Any]]]:
+    """Keep ``slots`` claimed cases running; yield each as it finishes, until no pending case
+    is left (waiting, polling every ``poll_s`` seconds, for cases other runners hold)."""
+    inflight: list[tuple[Any, Case]] = []
+    while True:
+        while len(inflight) < slots and (case := claimer.take()) is not None:
+            inflight.append((submit(case), case))
+        if not inflight:
+            if not claimer.held_elsewhere:
+                return
+            time.sleep(poll_s)
+            continue
+        deadline = time.monotonic() + poll_s
+        ready = [item for item in inflight if item[0].done()]
+        while not ready and time.monotonic() < deadline:
+            time.sleep(0.02)
+            ready = [item for item in inflight if item[0].done()]
+        for item in ready:
+            inflight.remove(item)
+            yield item[1], _outcome(item[0])
+
+
+def _check_resume(store: ResultStore, cases: Sequence[Case], resume: bool) -> None:
     ids = [c.id for c in cases]
     stored = store.stored_configs(ids)
     if stored and not resume:
@@ -235,7 +279,6 @@ def _check_resume(store: ResultStore, cases: Sequence[Case], resume: bool) -> di
                 f"store {store.path}: case {c.id} was stored with different settings "
                 f"({', '.join(diff)}); use another store for a changed study"
             )
-    return store.statuses(cases[0].study) if stored else {}
 
 
 def run_study(
@@ -249,6 +292,7 @@ def run_study(
     retry_failed: bool = True,
     case_fn: CaseFunction = run_case,
     progress: bool = False,
+    lease: float = 60.0,
 ) -> SweepSummary:
     """Run a study's pending cases and store every result.
 
@@ -273,6 +317,10 @@ def run_study(
         (picklable) for the process and Dask executors. Default :func:`run_case`.
     progress : bool
         Show a tqdm progress bar with ETA on stderr.
+    lease : float
+        How long a claim on a case binds without renewal [s] (renewed every ``lease / 3``
+        while the case runs). Another runner takes over a killed runner's cases when their
+        lease runs out (at once on the same host, where the dead process is detected).
 
     Returns
     -------
@@ -290,6 +338,7 @@ def run_study(
         raise ConfigError(f"workers must be an integer >= 1, got {workers!r}")
     if scheduler is not None and executor != "dask":
         raise ConfigError("scheduler is only used by executor 'dask'")
+    lease = as_positive(lease, "lease")
     if isinstance(study, StudyConfig):
         config: Mapping[str, Any] | None = study.to_dict()
         cases: Sequence[Case] = plan(study)
@@ -307,6 +356,7 @@ def run_study(
         return _sweep(
             name, config, cases, db, executor=executor, workers=workers, scheduler=scheduler,
             resume=resume, retry_failed=retry_failed, case_fn=case_fn, progress=progress,
+            lease=lease,
         )  # fmt: skip
     finally:
         if owned:
@@ -326,56 +376,77 @@ def _sweep(
     retry_failed: bool,
     case_fn: CaseFunction,
     progress: bool,
+    lease: float,
 ) -> SweepSummary:
-    statuses = _check_resume(db, cases, resume)
+    _check_resume(db, cases, resume)
+    marks = db.marks([c.id for c in cases])  # one consistent read: status is a mark's first entry
     finished = {"done"} if retry_failed else {"done", "failed"}
-    pending = [c for c in cases if statuses.get(c.id) not in finished]
+    pending = [c for c in cases if (marks[c.id] or (None,))[0] not in finished]
     skipped = len(cases) - len(pending)
-    prov = provenance()
     if config is not None:
         db.put_study(name, config, _now())
     logger.info("%s: %d cases, %d pending (%s)", name, len(cases), len(pending), executor)
     tic = time.perf_counter()
-    done = failed = 0
-    failures: list[tuple[str, str]] = []
+    owner = new_owner()
+    claimer = Claimer(db, pending, marks, owner, lease)
     bar = _progress_bar(len(pending), name, enabled=progress and bool(pending))
+    tally = _Tally(db, claimer, bar)
     try:
         if pending:
-            run = _EXECUTORS[executor]
-            for case, out in run(case_fn, pending, workers=workers, scheduler=scheduler):
-                db.put(
-                    case,
-                    status=out["status"],
-                    metrics=out.get("metrics"),
-                    record=out.get("record"),
-                    error=out.get("error"),
-                    started_at=out.get("started_at"),
-                    finished_at=out.get("finished_at"),
-                    wall_s=out.get("wall_s"),
-                    timing=out.get("timing"),
-                    host=out.get("host"),
-                    pid=out.get("pid"),
-                    versions=prov["versions"],
-                    git_commit=prov["git_commit"],
-                )
-                if out["status"] == "done":
-                    done += 1
-                else:
-                    failed += 1
-                    last = (out.get("error") or "").strip().splitlines() or ["?"]
-                    failures.append((case.id, last[-1]))
-                    logger.warning("case %s failed: %s", case.id, last[-1])
-                if bar is not None:
-                    bar.set_postfix(failed=failed, refresh=False)
-                    bar.update()
+            with (
+                Heartbeat(db.path, owner, lease),
+                _EXECUTORS[executor](case_fn, workers=workers, scheduler=scheduler) as pool,
+            ):
+                for case, out in _drive(*pool, claimer, min(1.0, lease / 4.0)):
+                    tally.store(case, out)
     finally:
-        if bar is not None:
-            bar.close()
+        db.release(owner)
+        tally.close()
     summary = SweepSummary(
-        name, len(cases), skipped, done, failed, time.perf_counter() - tic, tuple(failures)
-    )
+        name, len(cases), skipped, tally.done, tally.failed, time.perf_counter() - tic,
+        tuple(tally.failures), claimer.others,
+    )  # fmt: skip
     logger.info("%s", summary.describe())
     return summary
+
+
+class _Tally:
+    """Stores each outcome under this runner's claim and counts what it stored."""
+
+    def __init__(self, db: ResultStore, claimer: Claimer, bar: Any) -> None:
+        self.db, self.claimer, self.bar = db, claimer, bar
+        self.prov = provenance()
+        self.done = self.failed = 0
+        self.failures: list[tuple[str, str]] = []
+
+    def store(self, case: Case, out: Mapping[str, Any]) -> None:
+        fields = ("metrics", "record", "error", "started_at", "finished_at", "wall_s", "timing")
+        stored = self.db.put(
+            case,
+            status=out["status"],
+            **{k: out.get(k) for k in fields},
+            host=out.get("host"),
+            pid=out.get("pid"),
+            versions=self.prov["versions"],
+            git_commit=self.prov["git_commit"],
+            claim=self.claimer.claim_of(case),
+        )
+        if not stored:
+            self.claimer.lost(case)
+        elif out["status"] == "done":
+            self.done += 1
+        else:
+            self.failed += 1
+            last = (out.get("error") or "").strip().splitlines() or ["?"]
+            self.failures.append((case.id, last[-1]))
+            logger.warning("case %s failed: %s", case.id, last[-1])
+        if self.bar is not None:
+            self.bar.set_postfix(failed=self.failed, refresh=False)
+            self.bar.update()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def _progress_bar(total: int, name: str, *, enabled: bool) -> Any:

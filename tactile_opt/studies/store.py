@@ -6,14 +6,27 @@ the git commit that produced it. Every write is one transaction keyed by the cas
 killed at any moment leaves only whole rows and never two rows for one case. A ``manifest`` table
 records the schema version; a ``studies`` table the config of every study run into the store.
 Figures and reports read the store only.
+
+Several runners may share a store. Before a case runs, its runner **claims** it: a row of the
+``claims`` table with the runner's id (owner, host, pid) and a lease end, written in a
+transaction that first checks that no other live runner holds the case and that its result row
+is still the one the runner saw when its sweep began. The runner renews its leases while its
+cases run and drops a claim in the transaction that stores the case's result. A claim whose
+lease has run out — or, on the same host, whose owner process is gone — may be taken over.
+
+Schema versions: ``1`` (no ``claims`` table) is migrated to ``2`` in place when opened; the
+rows are untouched.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import os
+import socket
 import sqlite3
-from collections.abc import Iterator, Mapping
+import time
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,10 +34,13 @@ from typing import Any
 from tactile_opt.errors import ConfigError
 from tactile_opt.studies.plan import Case
 
-__all__ = ["SCHEMA_VERSION", "ResultStore", "StoredCase"]
+__all__ = ["SCHEMA_VERSION", "Claim", "ResultStore", "StoredCase"]
 
-#: Version of the table layout (stored in the manifest; a store of another version is refused).
-SCHEMA_VERSION = "1"
+#: Version of the table layout (stored in the manifest; a store of another version is refused,
+#: except version 1, which is migrated).
+SCHEMA_VERSION = "2"
+#: Older versions migrated in place on opening (adding tables only).
+_MIGRATABLE = ("1",)
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS manifest (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -56,7 +72,22 @@ CREATE TABLE IF NOT EXISTS cases (
     git_commit TEXT
 );
 CREATE INDEX IF NOT EXISTS cases_study ON cases (study, status);
+CREATE TABLE IF NOT EXISTS claims (
+    id TEXT PRIMARY KEY,
+    study TEXT NOT NULL,
+    owner TEXT NOT NULL,
+    host TEXT NOT NULL,
+    pid INTEGER NOT NULL,
+    lease_until REAL NOT NULL,
+    claimed_at REAL NOT NULL
+);
+CREATE INDEX IF NOT EXISTS claims_owner ON claims (owner);
 """
+
+#: What identifies the stored row of a case (``None``: no row): a row written by any other
+#: runner differs from it in at least one of these.
+RowMark = tuple[Any, ...] | None
+_MARK_COLUMNS = "status, started_at, finished_at, host, pid"
 
 #: Columns exported to CSV (metrics are flattened into ``metric.<name>`` columns).
 _CSV_COLUMNS = (
@@ -76,6 +107,26 @@ _CSV_COLUMNS = (
     "wall_s",
     "git_commit",
 )
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A runner's claim on a case.
+
+    Parameters
+    ----------
+    case_id : str
+        The claimed case.
+    owner : str
+        The runner holding it (unique per sweep).
+    replaces : tuple or None
+        The mark of the case's stored row when the runner's sweep began (``None``: no row); the
+        runner stores its result only if the row is still this one.
+    """
+
+    case_id: str
+    owner: str
+    replaces: RowMark
 
 
 @dataclass(frozen=True)
@@ -161,6 +212,12 @@ class ResultStore:
                 self._conn.execute(
                     "INSERT OR IGNORE INTO manifest VALUES ('format', 'tactile_opt results store')"
                 )
+        elif version[0] in _MIGRATABLE:  # the claims table was added above; rows untouched
+            with self._transaction():
+                self._conn.execute(
+                    "UPDATE manifest SET value = ? WHERE key = 'schema_version'",
+                    (SCHEMA_VERSION,),
+                )
         elif version[0] != SCHEMA_VERSION:
             raise ConfigError(
                 f"store {self.path}: schema version {version[0]}, this toolkit writes "
@@ -212,8 +269,19 @@ class ResultStore:
         pid: int | None = None,
         versions: Mapping[str, Any] | None = None,
         git_commit: str | None = None,
-    ) -> None:
-        """Write the row of ``case`` in one transaction (replacing an earlier row of that id)."""
+        claim: Claim | None = None,
+    ) -> bool:
+        """Write the row of ``case`` in one transaction (replacing an earlier row of that id).
+
+        With ``claim``, the row is written only if the stored row is still the one the claim
+        replaces (no other runner stored this case meanwhile), and the claim is dropped in the
+        same transaction.
+
+        Returns
+        -------
+        bool
+            Whether the row was written (always True without ``claim``).
+        """
         if status not in ("done", "failed"):
             raise ConfigError(f"store: status must be 'done' or 'failed', got {status!r}")
         row = (
@@ -242,7 +310,85 @@ class ResultStore:
         )
         marks = ", ".join("?" * len(row))
         with self._transaction():
+            if claim is not None:
+                if self._mark(case.id) != claim.replaces:
+                    self._conn.execute(
+                        "DELETE FROM claims WHERE id = ? AND owner = ?", (case.id, claim.owner)
+                    )
+                    return False
+                self._conn.execute(
+                    "DELETE FROM claims WHERE id = ? AND owner = ?", (case.id, claim.owner)
+                )
             self._conn.execute(f"INSERT OR REPLACE INTO cases VALUES ({marks})", row)
+        return True
+
+    # -- claims ---------------------------------------------------------------------------
+    def _mark(self, case_id: str) -> RowMark:
+        row = self._conn.execute(
+            f"SELECT {_MARK_COLUMNS} FROM cases WHERE id = ?", (case_id,)
+        ).fetchone()
+        return None if row is None else tuple(row)
+
+    def marks(self, ids: list[str]) -> dict[str, RowMark]:
+        """The row mark of each of ``ids`` (``None`` for a case without a row)."""
+        out: dict[str, RowMark] = dict.fromkeys(ids)
+        for i in range(0, len(ids), 500):
+            chunk = ids[i : i + 500]
+            marks = ", ".join("?" * len(chunk))
+            rows = self._conn.execute(
+                f"SELECT id, {_MARK_COLUMNS} FROM cases WHERE id IN ({marks})", chunk
+            ).fetchall()
+            out.update({r[0]: tuple(r[1:]) for r in rows})
+        return out
+
+    def claim(self, case: Case, claim: Claim, *, lease_s: float) -> str:
+        """Try to claim ``case`` for ``claim.owner`` for ``lease_s`` seconds, in one transaction.
+
+        Returns
+        -------
+        str
+            ``"claimed"``; ``"held"`` (another runner holds a live claim on it); or
+            ``"resolved"`` (its stored row is no longer the one ``claim`` replaces: another
+            runner has stored it).
+        """
+        now = time.time()
+        with self._transaction():
+            if self._mark(case.id) != claim.replaces:
+                return "resolved"
+            held = self._conn.execute(
+                "SELECT owner, host, pid, lease_until FROM claims WHERE id = ?", (case.id,)
+            ).fetchone()
+            if held is not None and held[0] != claim.owner and _alive(*held[1:]):
+                return "held"
+            self._conn.execute(
+                "INSERT OR REPLACE INTO claims VALUES (?, ?, ?, ?, ?, ?, ?)",
+                (case.id, case.study, claim.owner, _HOST, os.getpid(), now + lease_s, now),
+            )
+        return "claimed"
+
+    def renew(self, owner: str, lease_s: float) -> int:
+        """Extend every lease of ``owner`` to ``lease_s`` seconds from now; the number renewed."""
+        with self._transaction():
+            cur = self._conn.execute(
+                "UPDATE claims SET lease_until = ? WHERE owner = ?", (time.time() + lease_s, owner)
+            )
+        return int(cur.rowcount)
+
+    def release(self, owner: str, ids: Iterable[str] | None = None) -> None:
+        """Drop the claims of ``owner`` (all of them, or those on ``ids``)."""
+        with self._transaction():
+            if ids is None:
+                self._conn.execute("DELETE FROM claims WHERE owner = ?", (owner,))
+            else:
+                self._conn.executemany(
+                    "DELETE FROM claims WHERE id = ? AND owner = ?", [(i, owner) for i in ids]
+                )
+
+    def claims(self, study: str | None = None) -> dict[str, tuple[str, float]]:
+        """Owner and lease end (Unix time [s]) by case id, of every claim (of a study)."""
+        sql, args = ("", []) if study is None else (" WHERE study = ?", [study])
+        rows = self._conn.execute(f"SELECT id, owner, lease_until FROM claims{sql}", args)
+        return {r[0]: (r[1], r[2]) for r in rows.fetchall()}
 
     # -- reading --------------------------------------------------------------------------
     def study_config(self, name: str) -> dict[str, Any] | None:
@@ -374,3 +520,23 @@ class _Transaction:
 
     def __exit__(self, exc_type: object, *rest: object) -> None:
         self.conn.execute("ROLLBACK" if exc_type is not None else "COMMIT")
+
+
+_HOST = socket.gethostname()
+
+
+def _alive(host: str, pid: int, lease_until: float) -> bool:
+    """Whether a claim still binds: its lease has not run out and, on this host, its owner
+    process still exists (a killed runner's claims are taken over at once here, elsewhere when
+    the lease ends)."""
+    if time.time() >= lease_until:
+        return False
+    if host != _HOST or pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # exists, owned by another user
+        return True
+    return True
