@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import time
 from typing import Any
 
@@ -40,3 +41,17 @@ def slow_run_case(case: Case) -> dict[str, Any]:
     out = run_case(case)
     time.sleep(0.4)
     return out
+
+
+#: Environment variables read by :func:`logged_case` (inherited by spawned workers).
+CASE_LOG, CASE_SLEEP = "TACTILE_TEST_CASE_LOG", "TACTILE_TEST_CASE_SLEEP"
+
+
+def logged_case(case: Case) -> dict[str, Any]:
+    """:func:`fake_case` that appends ``"<id>\\t<pid>\\t<parent pid>"`` to the file named by
+    ``$CASE_LOG`` when it finishes, after sleeping ``$CASE_SLEEP`` seconds (so runs overlap and
+    every execution is counted; a pool worker's parent is its runner)."""
+    time.sleep(float(os.environ.get(CASE_SLEEP, "0")))
+    with open(os.environ[CASE_LOG], "a", encoding="utf-8") as fh:
+        fh.write(f"{case.id}\t{os.getpid()}\t{os.getppid()}\n")
+    return fake_case(case)
