@@ -160,3 +160,29 @@ def test_dask_local_cluster_gives_the_process_pool_records(tmp_path: Path) -> No
     assert summary.ok and summary.done == 4
     assert _results(dask) == _results(pool)
     assert all(status == "done" for status, _, _ in _results(pool).values())
+
+
+_HASHED = """
+import json, sys
+from studies_helpers import tiny_config
+from tactile_opt.studies import ResultStore, plan, run_study
+run_study(plan(tiny_config())[:2], sys.argv[1], executor="serial")
+with ResultStore(sys.argv[1]) as db:
+    print(json.dumps([(r.id, r.metrics, r.record) for r in db.iter_rows(with_record=True)]))
+"""
+
+
+def test_results_do_not_depend_on_the_hash_seed(tmp_path: Path) -> None:
+    outs = []
+    for hash_seed in ("0", "12345"):
+        env = dict(
+            os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(HERE)]),
+            PYTHONHASHSEED=hash_seed,
+        )  # fmt: skip
+        store = tmp_path / f"h{hash_seed}.sqlite"
+        done = subprocess.run(
+            [sys.executable, "-c", _HASHED, str(store)], env=env, cwd=ROOT, capture_output=True,
+            text=True, timeout=600, check=True,
+        )  # fmt: skip
+        outs.append(done.stdout)
+    assert outs[0] == outs[1] and len(outs[0]) > 100
