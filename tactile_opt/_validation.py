@@ -144,7 +144,7 @@ def _real(value: Any) -> float | None:
     try:
         return float(value)
     except OverflowError:  # an int beyond float range
-        return math.copysign(math.inf, value)
+        return math.inf if value > 0 else -math.inf
 
 
 def _integer(value: Any) -> int | None:

@@ -219,7 +219,7 @@ class BestConeSolver:
         method: str = "auto",
     ) -> ConeResult:
         """The widest empty cone at ``origin``; see :func:`best_cone`."""
-        if method not in SOLVE_METHODS:
+        if not isinstance(method, str) or method not in SOLVE_METHODS:
             raise UnknownNameError("best-cone method", method, SOLVE_METHODS)
         if allowed is not None and not isinstance(allowed, AllowedCone):
             raise InvalidInputError(

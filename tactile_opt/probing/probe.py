@@ -19,7 +19,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tactile_opt._validation import FloatArray, as_positive, as_unit_vector3, as_vector3
+from tactile_opt._validation import (
+    FloatArray,
+    as_nonnegative,
+    as_positive,
+    as_unit_vector3,
+    as_vector3,
+)
 from tactile_opt.errors import (
     DegenerateError,
     InvalidInputError,
@@ -90,13 +96,10 @@ class GeometricProbe:
             raise InvalidInputError(
                 f"rng must be a numpy.random.Generator, got {type(rng).__name__}"
             )
-        noise = float(noise)
-        if not math.isfinite(noise) or noise < 0:
-            raise InvalidInputError(f"noise must be finite and >= 0, got {noise}")
         self.env = env
         self.rng = rng
-        self.noise = noise
-        self.tip_radius = float(tip_radius)
+        self.noise = as_nonnegative(noise, "noise")
+        self.tip_radius = as_nonnegative(tip_radius, "tip_radius")
         self.retract = as_positive(retract, "retract")
         self._free = env.eroded(self.tip_radius)
         self._position = np.array(env.start if start is None else as_vector3(start, "start"))
