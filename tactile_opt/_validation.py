@@ -297,13 +297,11 @@ def _as_float(value: ArrayLike, name: str) -> FloatArray:
     if kind == "c":
         raise InvalidInputError(f"{name} must be real numbers, got a complex array")
     if kind == "O":
-        flat = arr.reshape(-1)
-        bad = next((v for v in flat if _real(v) is None), None) if flat.size else None
-        if bad is not None or arr.ndim == 0:
-            raise InvalidInputError(
-                f"{name} must be numeric, got an entry {_show(bad if arr.ndim else value)}"
-            )
-        return np.array([_real(v) for v in flat], dtype=np.float64).reshape(arr.shape)
+        flat = [_real(x) for x in arr.reshape(-1)]
+        if arr.ndim == 0 or None in flat:
+            bad = value if arr.ndim == 0 else arr.reshape(-1)[flat.index(None)]
+            raise InvalidInputError(f"{name} must be numeric, got an entry {_show(bad)}")
+        return np.array(flat, dtype=np.float64).reshape(arr.shape)
     if kind not in "iuf":
         raise InvalidInputError(f"{name} must be numeric, got dtype {arr.dtype}")
     with np.errstate(over="ignore"):  # a long double beyond float64 becomes inf, caught later

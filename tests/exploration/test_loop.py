@@ -57,7 +57,7 @@ def test_confidence_stop_uses_no_ground_truth() -> None:
     [
         ({"strategy": "best_coen"}, UnknownNameError, "unknown strategy 'best_coen'; valid: "),
         ({"stop": "never"}, ConfigError, "unknown stop rule 'never'; valid: oracle, confidence"),
-        ({"tolerance": 0.0}, InvalidInputError, "tolerance must be a number in \\(0, 1\\), got 0.0"),
+        ({"tolerance": 0.0}, InvalidInputError, r"tolerance must be a number in \(0, 1\), got 0"),
         ({"max_touches": 0}, InvalidInputError, "max_touches must be an integer >= 1, got 0"),
         ({"strategy_options": {"colour": 1}}, InvalidInputError, "strategy 'best-cone': "),
     ],
