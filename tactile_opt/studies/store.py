@@ -332,14 +332,17 @@ class ResultStore:
     def marks(self, ids: list[str]) -> dict[str, RowMark]:
         """The row mark of each of ``ids`` (``None`` for a case without a row)."""
         out: dict[str, RowMark] = dict.fromkeys(ids)
+        out.update({r[0]: tuple(r[1:]) for r in self._select(_MARK_COLUMNS, ids)})
+        return out
+
+    def _select(self, columns: str, ids: list[str]) -> Iterator[tuple[Any, ...]]:
+        """Rows ``(id, *columns)`` of the cases among ``ids`` (queried 500 ids at a time)."""
         for i in range(0, len(ids), 500):
             chunk = ids[i : i + 500]
             marks = ", ".join("?" * len(chunk))
-            rows = self._conn.execute(
-                f"SELECT id, {_MARK_COLUMNS} FROM cases WHERE id IN ({marks})", chunk
+            yield from self._conn.execute(
+                f"SELECT id, {columns} FROM cases WHERE id IN ({marks})", chunk
             ).fetchall()
-            out.update({r[0]: tuple(r[1:]) for r in rows})
-        return out
 
     def claim(self, case: Case, claim: Claim, *, lease_s: float) -> str:
         """Try to claim ``case`` for ``claim.owner`` for ``lease_s`` seconds, in one transaction.
@@ -414,15 +417,7 @@ class ResultStore:
 
     def stored_configs(self, ids: list[str]) -> dict[str, dict[str, Any]]:
         """Stored case config by id, for those of ``ids`` present."""
-        out: dict[str, dict[str, Any]] = {}
-        for i in range(0, len(ids), 500):
-            chunk = ids[i : i + 500]
-            marks = ", ".join("?" * len(chunk))
-            rows = self._conn.execute(
-                f"SELECT id, config FROM cases WHERE id IN ({marks})", chunk
-            ).fetchall()
-            out.update({k: json.loads(v) for k, v in rows})
-        return out
+        return {k: json.loads(v) for k, v in self._select("config", ids)}
 
     def rows(
         self, study: str | None = None, status: str | None = None, *, with_record: bool = False
