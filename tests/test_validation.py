@@ -99,7 +99,7 @@ def test_empty_points_where_allowed() -> None:
 
 @given(
     st.tuples(*[st.floats(-1.0, 1.0)] * 3).filter(lambda t: max(map(abs, t)) > 1e-3),
-    st.sampled_from([1e-11, 1e-3, 1.0, 1e9, 1e200, 1e300, 1.7e308]),
+    st.sampled_from([1e-8, 1e-3, 1.0, 1e9, 1e200, 1e300, 1.7e308]),  # peak >= 1e-11 > MIN_NORM
 )
 def test_directions_of_any_size_normalise_without_overflow(direction, scale) -> None:
     raw = np.array(direction) * scale

@@ -61,6 +61,7 @@ def guarded(
     limit: float = 60.0,
     skip: frozenset[str] = frozenset(),
     tolerate: tuple[type[Exception], ...] = (),
+    tolerate_warnings: tuple[type[Warning], ...] = (),
     **kwargs: Any,
 ) -> Any:
     """``fn(*args, **kwargs)``: its result, or the :class:`TactileOptError` it raised.
@@ -68,8 +69,9 @@ def guarded(
     Any other exception propagates (the fuzz test fails on it); a call that runs longer than
     ``limit`` seconds, emits a RuntimeWarning / ComplexWarning or returns a non-finite number
     (outside the fields named in ``skip``, which the caller checks itself) fails with an
-    AssertionError. Exceptions of the types in ``tolerate`` are returned like typed errors:
-    only for known defects in another area's code, each pinned as a strict xfail.
+    AssertionError. Exceptions of the types in ``tolerate`` are returned like typed errors,
+    and warnings of the categories in ``tolerate_warnings`` pass: only for known defects in
+    another area's code, each pinned as a strict xfail.
     """
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -83,7 +85,11 @@ def guarded(
                     return exc
         except _Hang:
             raise AssertionError(f"{fn.__name__} gave no answer within {limit} s") from None
-    bad = [w for w in caught if issubclass(w.category, _BAD_WARNINGS)]
+    bad = [
+        w
+        for w in caught
+        if issubclass(w.category, _BAD_WARNINGS) and not issubclass(w.category, tolerate_warnings)
+    ]
     assert not bad, f"{fn.__name__} warned: {bad[0].category.__name__}: {bad[0].message}"
     if not isinstance(out, TactileOptError):
         assert_finite(out, skip=skip)
@@ -96,6 +102,8 @@ def guarded(
 ENVIRONMENTS_KNOWN: tuple[type[Exception], ...] = (
     TypeError, ValueError, OverflowError, AttributeError, RecursionError,
 )  # fmt: skip
+#: Warnings they still emit (a NumPy complex scalar cast to float).
+ENVIRONMENTS_KNOWN_WARNINGS: tuple[type[Warning], ...] = (np.exceptions.ComplexWarning,)
 
 
 def assert_finite(

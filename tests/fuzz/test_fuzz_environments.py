@@ -8,6 +8,7 @@ import functools
 import numpy as np
 from fuzz_cases import (
     ENVIRONMENTS_KNOWN,
+    ENVIRONMENTS_KNOWN_WARNINGS,
     budget,
     guarded,
     point_sets,
@@ -93,7 +94,7 @@ def test_environment_variants(env, fraction, correlation, seed, eccentricity, ti
             tolerate=known,
         ),
         guarded(base.with_elliptic_bore, base.walls[0].label, eccentricity, tolerate=known),
-        guarded(base.eroded, tip, tolerate=known),
+        guarded(base.eroded, tip, tolerate=known, tolerate_warnings=ENVIRONMENTS_KNOWN_WARNINGS),
     ):  # fmt: skip
         if isinstance(variant, Environment):
             guarded(variant.contains, points)
@@ -108,7 +109,10 @@ def test_environment_variants(env, fraction, correlation, seed, eccentricity, ti
     reference=st.one_of(st.none(), scalars(st.floats(0.01, 1.0))),
 )
 def test_irregular_wall(fraction, correlation, seed, reference) -> None:
-    guarded(IrregularWall, fraction, correlation, seed, reference, tolerate=ENVIRONMENTS_KNOWN)
+    guarded(
+        IrregularWall, fraction, correlation, seed, reference, tolerate=ENVIRONMENTS_KNOWN,
+        tolerate_warnings=ENVIRONMENTS_KNOWN_WARNINGS,
+    )  # fmt: skip
 
 
 @settings(max_examples=budget(30))

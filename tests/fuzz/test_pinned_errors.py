@@ -8,6 +8,7 @@ xfails naming the area: each turns into a failure (XPASS) once fixed, so its mar
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -168,6 +169,15 @@ def test_huge_but_valid_values_give_finite_results() -> None:
 
 
 # -- defects found by the fuzzers in other areas' code (strict xfails naming the area) ------
+def _no_warning(fn, *args):
+    """``fn(*args)`` with warnings turned into errors (a ComplexWarning is no typed error)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            return fn(*args)
+        except Warning as exc:
+            raise AssertionError(f"warned: {exc}") from None
+
 ENVIRONMENTS = "environments area (issue 18.3): raw exception or bool taken for a number"
 SEGMENTATION = "segmentation area (issue 18.1): MapState settings not validated"
 OPTIONS = "front door / strategy options (issue 18.1): option not validated"
@@ -188,6 +198,7 @@ FITS = "fits area: sigma estimated from zero residual degrees of freedom is NaN"
         pytest.param(lambda: ENV.with_irregular_walls(0.01, seed=math.nan), id="irregular-nan"),
         pytest.param(lambda: ENV.eroded("abc"), id="eroded-str"),
         pytest.param(lambda: ENV.eroded(10**400), id="eroded-huge-int"),
+        pytest.param(lambda: _no_warning(ENV.eroded, np.complex128(0.001)), id="eroded-complex"),
         pytest.param(
             lambda: Environment("x", [math.nan], "a", ENV.workspace, ENV.start), id="surfaces"
         ),
@@ -215,6 +226,14 @@ def test_environments_defects(call) -> None:
 def test_segmentation_defects(kwargs) -> None:
     with pytest.raises(InvalidInputError):
         MapState(0.001, **kwargs)
+
+
+@pytest.mark.xfail(strict=True, reason=SEGMENTATION + " (sigma whose square underflows)")
+def test_segmentation_tiny_sigma_defect() -> None:
+    world = MapState(1e-300)
+    with pytest.raises(InvalidInputError):
+        for p in Cylinder([0, 0, 0], [0, 0, 1], 0.1).sample(np.random.default_rng(0), 12):
+            world.add(p)
 
 
 @pytest.mark.parametrize(
