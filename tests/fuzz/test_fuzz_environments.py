@@ -91,7 +91,7 @@ def test_environment_variants(env, fraction, correlation, seed, eccentricity, ti
     for variant in (
         guarded(
             base.with_irregular_walls, fraction, correlation_length=correlation, seed=seed,
-            tolerate=known,
+            tolerate=known, tolerate_warnings=ENVIRONMENTS_KNOWN_WARNINGS,
         ),
         guarded(base.with_elliptic_bore, base.walls[0].label, eccentricity, tolerate=known),
         guarded(base.eroded, tip, tolerate=known, tolerate_warnings=ENVIRONMENTS_KNOWN_WARNINGS),

@@ -18,6 +18,9 @@ _WALL = Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.1)
 SEGMENTATION_KNOWN: tuple[type[Exception], ...] = (
     TypeError, ValueError, OverflowError, ZeroDivisionError,
 )  # fmt: skip
+#: Raw exceptions StudyConfig still raises: an integer beyond float range in a list of levels
+#: (front door: StudyConfig's ranges; pinned in ``test_pinned_errors.py``).
+STUDY_CONFIG_KNOWN: tuple[type[Exception], ...] = (OverflowError,)
 #: Fields that may be infinite by design (a singular information matrix, reported in status).
 _MAP_FIELDS = frozenset({"std", "covariance", "minimal_covariance", "sigma"})
 
@@ -118,7 +121,7 @@ FIELDS = {
 @given(st.fixed_dictionaries({}, optional=FIELDS))
 def test_study_config(fields) -> None:
     fields = {"name": "fuzz", "environments": ("lab_tank",), "strategies": ("usd",), **fields}
-    out = guarded(StudyConfig, **fields)
+    out = guarded(StudyConfig, **fields, tolerate=STUDY_CONFIG_KNOWN)
     if isinstance(out, StudyConfig):
         assert out.n_cases >= 1 and 0 < out.tolerance < 1
         assert StudyConfig.from_mapping(out.to_dict()) == out

@@ -21,6 +21,7 @@ from tactile_opt.fitting import crb, fit, fit_best
 from tactile_opt.geometry import Cylinder, Sphere
 from tactile_opt.probing import GeometricProbe
 from tactile_opt.segmentation import MapState, segment
+from tactile_opt.studies import StudyConfig
 
 ENV = lab_tank()
 SPHERE = Sphere([0.1, -0.2, 0.3], 0.1)
@@ -181,6 +182,7 @@ def _no_warning(fn, *args):
 ENVIRONMENTS = "environments area (issue 18.3): raw exception or bool taken for a number"
 SEGMENTATION = "segmentation area (issue 18.1): MapState settings not validated"
 OPTIONS = "front door / strategy options (issue 18.1): option not validated"
+STUDY_CONFIG = "front door / StudyConfig ranges: an int beyond float range raises OverflowError"
 FITS = "fits area: sigma estimated from zero residual degrees of freedom is NaN"
 
 
@@ -198,6 +200,10 @@ FITS = "fits area: sigma estimated from zero residual degrees of freedom is NaN"
         pytest.param(lambda: ENV.with_irregular_walls(0.01, seed=math.nan), id="irregular-nan"),
         pytest.param(lambda: ENV.eroded("abc"), id="eroded-str"),
         pytest.param(lambda: ENV.eroded(10**400), id="eroded-huge-int"),
+        pytest.param(
+            lambda: _no_warning(ENV.with_irregular_walls, np.complex128(0.01)),
+            id="irregular-walls-complex",
+        ),
         pytest.param(lambda: _no_warning(ENV.eroded, np.complex128(0.001)), id="eroded-complex"),
         pytest.param(
             lambda: Environment("x", [math.nan], "a", ENV.workspace, ENV.start), id="surfaces"
@@ -245,6 +251,17 @@ def test_segmentation_tiny_sigma_defect() -> None:
 def test_strategy_option_defects(strategy, options) -> None:
     with pytest.raises(InvalidInputError):
         explore(ENV, strategy, strategy_options=options, max_touches=2)
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [{"noises": [10**400]}, {"irregularities": [-(10**400)]}, {"max_path": 10**400},
+     {"tolerance": 10**400}],
+)  # fmt: skip
+@pytest.mark.xfail(strict=True, reason=STUDY_CONFIG)
+def test_study_config_defects(fields) -> None:
+    with pytest.raises(InvalidInputError):
+        StudyConfig(name="x", environments=("lab_tank",), strategies=("usd",), **fields)
 
 
 @pytest.mark.parametrize(
