@@ -44,6 +44,8 @@ __all__ = ["GeometricProbe"]
 
 #: Angular step [rad] of the polyline drawn for an arc, and of the workspace-exit search.
 _ARC_DRAW_STEP = math.radians(2.0)
+#: Most samples of the workspace test of one arc (5 mm chords up to an arc of 500 m).
+_ARC_SAMPLES = 100_000
 #: A motion stopped by the workspace ends this far inside it [m], so the next one can start.
 _WORKSPACE_MARGIN = 1e-6
 
@@ -260,8 +262,9 @@ class GeometricProbe:
 
     def _arc_workspace_limit(self, at, rho: float, max_angle: float) -> tuple[float, ProbeStatus]:
         """First angle at which the arc leaves the workspace (sampled at chords of at most
-        5 mm, then bisected to 1e-12 rad), or ``max_angle``."""
-        step = min(_ARC_DRAW_STEP, 0.005 / rho)
+        5 mm — at most ``_ARC_SAMPLES`` samples, so an arc about a far centre stays cheap —
+        then bisected to 1e-12 rad), or ``max_angle``."""
+        step = max(min(_ARC_DRAW_STEP, 0.005 / rho), max_angle / _ARC_SAMPLES)
         n = math.ceil(max_angle / step) + 1
         thetas = np.linspace(0.0, max_angle, n)
         inside = self.workspace.contains(at(thetas))

@@ -12,6 +12,7 @@ import warnings
 
 import numpy as np
 import pytest
+from fuzz_cases import guarded
 
 from tactile_opt.environments import Environment, IrregularWall, junction, lab_tank
 from tactile_opt.errors import InvalidInputError, TactileOptError, UnknownNameError
@@ -158,6 +159,15 @@ def test_complex_arrays_are_refused(call) -> None:
 def test_overflow_is_a_typed_error(call, message) -> None:
     with pytest.raises(InvalidInputError, match=message):
         call()
+
+
+def test_an_arc_about_a_far_centre_answers_at_once() -> None:
+    probe = GeometricProbe(junction(), rng=np.random.default_rng(0))
+    # sampling 5 mm chords of these arcs once took minutes (1e6 m), or 2 TiB (1e9 m)
+    out = guarded(probe.move_arc, [1e6, 1e6, 1e6], [0.0, 0.0, 1.0], max_angle=1.0, limit=30)
+    assert out.status in ("workspace", "contact") and np.isfinite(out.end).all()
+    out = guarded(probe.move_arc, [1e9, 1e9, 1e9], [0.0, 0.0, 1.0], max_angle=1.0, limit=30)
+    assert isinstance(out, InvalidInputError) and "must lie within" in str(out)  # leaves ±1e9
 
 
 def test_huge_but_valid_values_give_finite_results() -> None:
