@@ -11,8 +11,8 @@ valid range. The rules are the same everywhere:
 - **Finite.** NaN and ±inf are rejected, in scalars and in arrays.
 - **Bounded.** Coordinates and lengths lie within ±:data:`MAX_COORDINATE` metres, so squares and
   products of a few of them stay finite (no ``OverflowError`` or overflow ``RuntimeWarning``
-  downstream); directions may be any finite size and are normalised overflow-safely
-  (:func:`safe_norm`).
+  downstream), and lengths such as noise levels are at least :data:`MIN_LENGTH`; directions may
+  be any finite size and are normalised overflow-safely (:func:`safe_norm`).
 - **Real arrays.** Complex arrays are rejected (never silently cast, dropping the imaginary
   part), as are string, boolean and object arrays whose entries are not all real numbers.
 
@@ -51,6 +51,9 @@ MIN_NORM = 1e-12
 #: Largest magnitude of a coordinate, position or length [m] (a million km: beyond it a value is
 #: a units mistake, and squares of sums of such values could overflow float64).
 MAX_COORDINATE = 1e9
+#: Smallest positive length or noise level [m] (a picometre, far below any touch sensor; its
+#: square and the squares of residuals divided by it stay within float64).
+MIN_LENGTH = 1e-12
 
 
 # -- ranges -------------------------------------------------------------------------------------
@@ -125,7 +128,7 @@ COUNT_RANGE = Range(1, None, integer=True)
 #: Seeds of ``numpy.random.SeedSequence``.
 SEED_RANGE = Range(0, None, integer=True)
 #: Lengths that must be positive [m] (path limits, noise levels a fit assumes, radii).
-LENGTH_RANGE = Range(0.0, MAX_COORDINATE, lo_open=True)
+LENGTH_RANGE = Range(MIN_LENGTH, MAX_COORDINATE)
 
 
 def _show(value: Any) -> str:
@@ -181,12 +184,14 @@ def as_nonnegative(value: Any, name: str) -> float:
 
 
 def as_length(value: Any, name: str) -> float:
-    """Check a positive length [m] of at most :data:`MAX_COORDINATE`."""
+    """Check a positive length [m] in ``[MIN_LENGTH, MAX_COORDINATE]``."""
     x = as_positive(value, name)
     if x > MAX_COORDINATE:
         raise InvalidInputError(
             f"{name} must be at most {MAX_COORDINATE:g} m (a units mistake?), got {x}"
         )
+    if x < MIN_LENGTH:
+        raise InvalidInputError(f"{name} must be at least {MIN_LENGTH:g} m, got {x}")
     return x
 
 

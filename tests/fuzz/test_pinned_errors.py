@@ -151,6 +151,8 @@ def test_complex_arrays_are_refused(call) -> None:
         (lambda: fit(np.full((20, 3), 10**400), "sphere"), "points must be finite"),
         (lambda: fit(np.full((5, 3), np.longdouble("1e400")), "plane"), "points must be finite"),
         (lambda: crb(SPHERE, POINTS, 1e300), r"sigma must be at most 1e\+09 m"),
+        (lambda: fit_best(POINTS, ["plane"], sigma=1e-300), r"sigma must be at least 1e-12 m"),
+        (lambda: explore(ENV, sigma=5e-324), r"sigma must be at least 1e-12 m"),
         (lambda: best_cone([0, 0, 1e300], POINTS), r"origin must lie within ±1e\+09"),
         (lambda: explore(ENV, max_path=1e300), r"max_path must be at most 1e\+09 m"),
         (lambda: Sphere([0, 0, 0], 10**400), "Sphere radius must be finite and > 0, got inf"),
