@@ -138,11 +138,9 @@ class ConeResult:
 
 def _unit_directions(origin: ArrayLike, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
     pee = as_vector3(origin, "origin")
-    if isinstance(points, np.ndarray) and points.size == 0:
-        return pee, np.empty((0, 3))
-    if not isinstance(points, np.ndarray) and len(points) == 0:  # type: ignore[arg-type]
-        return pee, np.empty((0, 3))
-    p = as_points(points, "points")
+    p = as_points(points, "points", allow_empty=True)
+    if len(p) == 0:
+        return pee, p
     diff = p - pee
     dist = np.linalg.norm(diff, axis=1)
     scale = max(1.0, float(np.abs(pee).max()))
@@ -221,7 +219,7 @@ class BestConeSolver:
         method: str = "auto",
     ) -> ConeResult:
         """The widest empty cone at ``origin``; see :func:`best_cone`."""
-        if method not in SOLVE_METHODS:
+        if not isinstance(method, str) or method not in SOLVE_METHODS:
             raise UnknownNameError("best-cone method", method, SOLVE_METHODS)
         if allowed is not None and not isinstance(allowed, AllowedCone):
             raise InvalidInputError(
