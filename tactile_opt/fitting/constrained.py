@@ -117,7 +117,7 @@ class ConstrainedFitResult:
 def _centre(kind: str, theta: Any, r0: Any) -> tuple[Any, Any]:
     """Centre ``(ρ + 1/κ) n`` and frame (3 × 3) of a sphere / cylinder minimal vector."""
     rot = frame_columns(kind, theta, r0)
-    kappa = theta[3] if kind == "sphere" else theta[4]
+    kappa = theta[kind_spec(kind).curvature_index]
     return (theta[0] + 1.0 / kappa) * rot[:, 0], rot
 
 

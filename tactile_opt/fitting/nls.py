@@ -4,9 +4,12 @@ The fit minimises the weighted sum of squared orthogonal distances
 
 .. math:: \min_θ \; \sum_i w_i\, d(p_i; θ)^2
 
-over the minimal parameters θ of :mod:`~tactile_opt.fitting.parameterisations`, with a cached
-CasADi solver (:mod:`~tactile_opt.fitting.solvers`) started from automatic initial guesses
-(:mod:`~tactile_opt.fitting.initialisation`) or from a previous fit.
+over the minimal parameters θ of the kind (:mod:`tactile_opt.kinds`), with a cached CasADi
+solver (:mod:`~tactile_opt.fitting.solvers`) started from a previous fit or from the kind's
+automatic starts: when a kind proposes more starts than it refines, all of them are first
+screened together (:mod:`~tactile_opt.fitting.screening`) and the best
+:attr:`~tactile_opt.kinds.PrimitiveKind.refined` go to the solver. What ``converged`` means
+is in :mod:`~tactile_opt.fitting.convergence`.
 """
 
 from __future__ import annotations
@@ -23,32 +26,26 @@ from tactile_opt.errors import (
     ConvergenceError,
     DegenerateError,
     InvalidInputError,
+    TactileOptError,
     TooFewPointsError,
 )
-from tactile_opt.fitting import initialisation as init
-from tactile_opt.fitting.parameterisations import (
-    LocalFrame,
-    cayley,
-    full_omega,
-    kind_spec,
-    local_frame,
-    minimal_from_primitive,
-    primitive_from_minimal,
-)
+from tactile_opt.fitting.convergence import GRADIENT_TOL, chi2_bound, relative_offset
+from tactile_opt.fitting.initialisation import FitContext
+from tactile_opt.fitting.parameterisations import kind_spec, minimal_from_primitive
 from tactile_opt.fitting.result import FitResult
+from tactile_opt.fitting.screening import screen
 from tactile_opt.fitting.solvers import CompiledFit, SolveOutput, bucket_size, compiled_fit
 from tactile_opt.geometry import Primitive
+from tactile_opt.kinds import LocalFrame, PrimitiveKind, Start, local_frame
 
-__all__ = ["PreparedPoints", "fit", "prepare_points"]
+__all__ = ["DEGENERACY_RTOL", "PreparedPoints", "fit", "minimal_covariance", "prepare_points"]
 
 _log = logging.getLogger(__name__)
 
-#: Relative singular-value threshold below which a point set is called collinear / coplanar.
+#: Relative singular-value threshold of the degeneracy checks (see :func:`prepare_points`).
 DEGENERACY_RTOL = 1e-9
-#: Cylinder axis-search starts refined after ranking by initial cost.
-CYLINDER_REFINED = 4
-#: Torus starts refined after ranking by initial cost.
-TORUS_REFINED = 4
+#: Rounding allowance of the degeneracy checks, in units of ``eps · max |x|``.
+ROUNDING_FACTOR = 1e3
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,13 +72,49 @@ def _weights(weights: ArrayLike | None, n: int) -> FloatArray:
     return w
 
 
+def spread(points: FloatArray, weights: FloatArray) -> tuple[FloatArray, float]:
+    """RMS spreads along the principal directions (3,), descending [m], and the rounding
+    floor ``ROUNDING_FACTOR · eps · max |x|`` below which a spread is rounding noise [m].
+
+    The spreads are the singular values of the weighted, centred points (never the square
+    roots of covariance eigenvalues: those turn rounding noise of ~1e-16 into ~1e-8)."""
+    w = weights / np.sum(weights)
+    centred = (points - w @ points) * np.sqrt(w)[:, None]
+    sv = np.linalg.svd(centred, compute_uv=False)
+    sv = np.concatenate([sv, np.zeros(3 - sv.size)])
+    return sv, float(ROUNDING_FACTOR * np.finfo(float).eps * np.max(np.abs(points)))
+
+
+def _check_degenerate(kind: PrimitiveKind, points: FloatArray, weights: FloatArray) -> None:
+    s, floor = spread(points, weights)
+    if s[0] <= floor:
+        raise DegenerateError(f"points are coincident; a {kind.name} is undetermined")
+    if s[1] <= DEGENERACY_RTOL * s[0] + floor:
+        raise DegenerateError(f"points are collinear; a {kind.name} is undetermined")
+    if kind.name != "plane" and s[2] <= DEGENERACY_RTOL * s[0] + floor:
+        raise DegenerateError(
+            f"points are coplanar; a {kind.name} is undetermined (fit a plane instead)"
+        )
+
+
 def prepare_points(
     points: ArrayLike, kind: str, weights: ArrayLike | None = None
 ) -> PreparedPoints:
     """Validate the input of a ``kind`` fit and build its local frame.
 
+    The degeneracy checks do not depend on orientation, position or scale: with ``s1 >= s2
+    >= s3`` the RMS spreads of the (positively weighted) points along their principal
+    directions (:func:`spread`), a set is *coincident* if ``s1 <= f``, *collinear* if
+    ``s2 <= 1e-9 s1 + f`` and *coplanar* if ``s3 <= 1e-9 s1 + f``, where
+    ``f = 1e3 · eps · max|x|`` covers the rounding of the coordinates themselves (and of the
+    SVD, whose error is ``O(√N eps s1)``). Rounding leaves ratios ``s_k / s1`` near 1e-16 (up
+    to ``f / s1`` for points far from the origin), while a real touch set has ``s3 / s1`` of
+    the noise over the patch size (1e-2 for 1 mm on 10 cm): 1e-9 sits far from both.
+
     Raises
     ------
+    UnknownNameError
+        Unknown kind.
     InvalidInputError
         Wrong shape, non-finite values, mismatched or negative weights.
     TooFewPointsError
@@ -97,28 +130,9 @@ def prepare_points(
         raise TooFewPointsError(
             f"a {kind} fit needs at least {spec.dof} points with positive weight, got {live}"
         )
-    _, sd, _ = init.pca(pts[w > 0], w[w > 0])
-    span = float(np.max(np.abs(pts))) + 1.0
-    if sd[0] <= 1e-12 * span:
-        raise DegenerateError(f"points are coincident; a {kind} is undetermined")
-    if sd[1] <= DEGENERACY_RTOL * sd[0]:
-        raise DegenerateError(f"points are collinear; a {kind} is undetermined")
-    if kind != "plane" and sd[2] <= DEGENERACY_RTOL * sd[0]:
-        raise DegenerateError(
-            f"points are coplanar; a {kind} is undetermined (fit a plane instead)"
-        )
+    _check_degenerate(spec, pts[w > 0], w[w > 0])
     frame = local_frame(pts, w)
     return PreparedPoints(pts, w, frame, frame.to_local(pts))
-
-
-def _recentre(kind: str, theta: FloatArray, r0: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Move the reference rotation to the solution so that ``ω = 0``."""
-    spec = kind_spec(kind)
-    new_r0 = r0 @ cayley(full_omega(spec, theta))
-    out = theta.copy()
-    start = 3 if kind == "torus" else 1
-    out[start : start + sum(spec.omega_mask)] = 0.0
-    return out, new_r0
 
 
 @dataclass(frozen=True)
@@ -129,9 +143,8 @@ class _Candidate:
     note: str
 
 
-def _solve_starts(
-    cf: CompiledFit, prep: PreparedPoints, starts: list[tuple[FloatArray, FloatArray]]
-) -> list[_Candidate]:
+def _solve_starts(cf: CompiledFit, prep: PreparedPoints, starts: list[Start]) -> list[_Candidate]:
+    spec = kind_spec(cf.kind)
     cands = []
     for theta0, r0 in starts:
         p = cf.pack(prep.local, prep.weights, r0, cf.bucket)
@@ -139,7 +152,7 @@ def _solve_starts(
         prim, note = None, ""
         if np.isfinite(out.cost):
             try:
-                prim = primitive_from_minimal(cf.kind, out.theta, r0, prep.frame)
+                prim = spec.from_minimal(out.theta, spec.rotation(out.theta, r0), prep.frame)
             except InvalidInputError as exc:  # e.g. a torus with r >= R
                 note = f"invalid {cf.kind}: {exc}"
         cands.append(_Candidate(out, r0, prim, note))
@@ -154,49 +167,55 @@ def _best(cands: list[_Candidate]) -> _Candidate | None:
     return min(valid, key=lambda c: (not c.out.success, c.out.cost))
 
 
-def _rank_by_cost(
-    cf: CompiledFit, prep: PreparedPoints, starts: list[tuple[FloatArray, FloatArray]], keep: int
-) -> list[tuple[FloatArray, FloatArray]]:
-    costs = []
-    n = prep.local.shape[0]
-    for theta0, r0 in starts:
-        r = cf.residuals(theta0, cf.pack(prep.local, prep.weights, r0, cf.bucket), n)
-        costs.append(float(prep.weights @ (r * r)))
-    order = np.argsort(np.where(np.isfinite(costs), costs, np.inf))
-    return [starts[i] for i in order[:keep]]
+def _valid(spec: PrimitiveKind, theta: FloatArray, r0: FloatArray, frame: LocalFrame) -> bool:
+    try:
+        spec.from_minimal(theta, spec.rotation(theta, r0), frame)
+    except (InvalidInputError, FloatingPointError):
+        return False
+    return True
 
 
-def _auto_starts(
-    kind: str, prep: PreparedPoints, method: str
-) -> list[tuple[FloatArray, FloatArray]]:
-    loc, w = prep.local, prep.weights
-    if kind == "plane":
-        return init.plane_starts(loc, w)
-    if kind == "sphere":
-        return init.sphere_starts(loc, w)
-    cyl_fit = _compiled("cylinder", prep, method)
-    cyl_starts = _rank_by_cost(cyl_fit, prep, init.cylinder_starts(loc, w), CYLINDER_REFINED)
-    if kind == "cylinder":
-        return cyl_starts
-    cyl = _best(_solve_starts(cyl_fit, prep, cyl_starts))
-    if cyl is None:  # pragma: no cover - the cylinder always yields a primitive
-        raise ConvergenceError(f"{kind} initialisation: the cylinder pre-fit failed")
-    theta_c, r0_c = _recentre("cylinder", cyl.out.theta, cyl.r0)
-    if kind == "cone":
-        return init.cone_starts(theta_c, r0_c)
-    c = cyl.primitive
-    foot = prep.frame.to_local(c.point[None, :])[0]  # type: ignore[union-attr]
-    starts = init.torus_starts(foot, c.axis, c.radius / prep.frame.scale)  # type: ignore[union-attr]
-    return _rank_by_cost(_compiled("torus", prep, method), prep, starts, TORUS_REFINED)
+def _shortlist(
+    spec: PrimitiveKind, cf: CompiledFit, prep: PreparedPoints, starts: list[Start]
+) -> list[Start]:
+    """The kind's ``refined`` most promising starts: screened by batched Gauss–Newton steps
+    (or, for kinds that screen with 0 steps, by initial cost), valid primitives first."""
+    if len(starts) <= spec.refined:
+        return starts
+    ranked = screen(cf, prep.local, prep.weights, starts, spec.screen_iterations)
+    valid, invalid = [], []
+    for s in ranked:
+        if len(valid) >= spec.refined:
+            break
+        (valid if _valid(spec, s.theta, s.r0, prep.frame) else invalid).append(s)
+    keep = (valid + invalid)[: spec.refined]
+    return [(s.theta, s.r0) for s in keep]
+
+
+def _prefit(kind: str, prep: PreparedPoints, method: str) -> Primitive | None:
+    """The automatic fit of ``kind`` to prepared points (for another kind's starts)."""
+    try:
+        cf = _compiled(kind, prep, method)
+        best = _best(_solve_starts(cf, prep, _auto_starts(kind, prep, method)))
+    except TactileOptError:
+        return None
+    return None if best is None else best.primitive
+
+
+def _auto_starts(kind: str, prep: PreparedPoints, method: str) -> list[Start]:
+    spec = kind_spec(kind)
+    ctx = FitContext(prep.local, prep.weights, prep.frame, lambda k: _prefit(k, prep, method))
+    starts = spec.starts(ctx)
+    if not starts:
+        raise ConvergenceError(f"{kind} initialisation produced no start")
+    return _shortlist(spec, _compiled(kind, prep, method), prep, starts)
 
 
 def _compiled(kind: str, prep: PreparedPoints, method: str) -> CompiledFit:
     return compiled_fit(kind, bucket_size(prep.local.shape[0]), method)
 
 
-def _initial_start(
-    kind: str, initial: FitResult | Primitive, frame: LocalFrame
-) -> tuple[FloatArray, FloatArray]:
+def _initial_start(kind: str, initial: FitResult | Primitive, frame: LocalFrame) -> Start:
     prim = initial.primitive if isinstance(initial, FitResult) else initial
     if not isinstance(prim, Primitive):
         raise InvalidInputError(
@@ -223,16 +242,18 @@ def fit(
     ----------
     points : (N, 3) array_like
         Touch points, world frame [m].
-    kind : {"plane", "sphere", "cylinder", "cone", "torus"}
-        Primitive kind.
+    kind : str
+        A registered kind (:data:`tactile_opt.kinds.KINDS`): "plane", "sphere",
+        "cylinder", "cone", "torus", "elliptic_cylinder".
     sigma : float, optional
         Noise standard deviation of a unit-weight point [m]; estimated from the residuals if
-        omitted. Scales the covariance.
+        omitted. Scales the covariance and enables the χ² test of ``converged``.
     weights : (N,) array_like, optional
         Non-negative weights (relative inverse variances; zero drops a point).
     initial : FitResult or Primitive, optional
-        Warm start (same kind; a cylinder may start a cone). If its solve fails, the automatic
-        initialisation is tried too (noted in ``status``).
+        Warm start (same kind, or one in the kind's ``warm_from``: a cylinder may start a
+        cone). If its solve fails, the automatic initialisation is tried too (noted in
+        ``status``).
     strict : bool
         Raise :class:`~tactile_opt.errors.ConvergenceError` instead of returning an
         unconverged result.
@@ -242,13 +263,15 @@ def fit(
     Returns
     -------
     FitResult
+        ``converged`` is the verdict of :mod:`~tactile_opt.fitting.convergence`;
+        ``solver_success`` the solver's own.
 
     Raises
     ------
     UnknownNameError, InvalidInputError, TooFewPointsError, DegenerateError
         Bad input (see :func:`prepare_points`).
     ConvergenceError
-        ``strict`` and the solver failed, or no start produced a valid primitive.
+        ``strict`` and the fit did not converge, or no start produced a valid primitive.
 
     Examples
     --------
@@ -264,7 +287,6 @@ def fit(
         sigma = as_positive(sigma, "sigma")
     cf = _compiled(kind, prep, method)
     notes: list[str] = []
-    cands: list[_Candidate] = []
     if initial is not None:
         cands = _solve_starts(cf, prep, [_initial_start(kind, initial, prep.frame)])
         if not cands[0].out.success or cands[0].primitive is None:
@@ -278,7 +300,7 @@ def fit(
         raise ConvergenceError(
             f"{kind} fit found no valid {kind} from {len(cands)} starts: {reasons}"
         )
-    result = _make_result(kind, cf, prep, best, sigma, notes, len(cands), t_start)
+    result = _make_result(cf, prep, best, sigma, notes, len(cands), t_start)
     if strict and not result.converged:
         raise ConvergenceError(f"{kind} fit did not converge: {result.status}")
     if not result.converged:
@@ -302,8 +324,34 @@ def minimal_covariance(
         return np.full(info.shape, np.inf), False
 
 
+def _verdict(
+    spec: PrimitiveKind,
+    jac: FloatArray,
+    res_local: FloatArray,
+    weights: FloatArray,
+    sigma: float | None,
+    scale: float,
+) -> tuple[float, bool | None, list[str]]:
+    """Relative offset, χ² consistency (None without a given σ) and notes of a solution."""
+    cost = float(weights @ (res_local * res_local))
+    live = int(np.count_nonzero(weights > 0))
+    notes: list[str] = []
+    if sigma is None:
+        ref = np.sqrt(cost / (live - spec.dof)) if live > spec.dof else 0.0
+        consistent = None
+    else:
+        ref = sigma / scale
+        consistent = bool(cost / ref**2 <= chi2_bound(live - spec.dof))
+        if not consistent:
+            rms = np.sqrt(cost / np.sum(weights)) / ref
+            notes.append(f"χ² test failed: RMS {rms:.3g} σ (not consistent with the noise)")
+    offset = relative_offset(jac, weights, res_local, float(ref))
+    if not offset <= GRADIENT_TOL:
+        notes.append(f"gradient not small: relative offset {offset:.3g} > {GRADIENT_TOL:g}")
+    return offset, consistent, notes
+
+
 def _make_result(
-    kind: str,
     cf: CompiledFit,
     prep: PreparedPoints,
     best: _Candidate,
@@ -312,30 +360,27 @@ def _make_result(
     n_starts: int,
     t_start: float,
 ) -> FitResult:
-    spec = kind_spec(kind)
-    theta, r0 = _recentre(kind, best.out.theta, best.r0)
+    spec = kind_spec(cf.kind)
+    theta, r0 = spec.recentred(best.out.theta, best.r0)
     p = cf.pack(prep.local, prep.weights, r0, cf.bucket)
     n = prep.local.shape[0]
     scale = prep.frame.scale
-    res = cf.residuals(theta, p, n) * scale
+    res_local = cf.residuals(theta, p, n)
+    jac = cf.jac(theta, p, n)
     w = prep.weights
+    res = res_local * scale
     cost = float(w @ (res * res))
     live = int(np.count_nonzero(w > 0))
+    offset, consistent, checks = _verdict(spec, jac, res_local, w, sigma, scale)
     estimated = sigma is None
-    if estimated:
+    if sigma is None:
         sigma = float(np.sqrt(cost / (live - spec.dof))) if live > spec.dof else float("nan")
-    assert sigma is not None
-    cov, ok = minimal_covariance(cf.jac(theta, p, n), w, sigma / scale)
+    cov, ok = minimal_covariance(jac, w, sigma / scale)
     if not ok:
         notes.append("singular information matrix (covariance is inf)")
-    kappa_idx = {"sphere": 3, "cylinder": 4, "cone": 4}.get(kind)
-    if kappa_idx is not None and abs(theta[kappa_idx]) < 1e-9:
-        notes.append("curvature ~ 0: the surface is flat (radius clamped)")
-    if kind == "cone" and abs(theta[5]) < 1e-9:
-        notes.append("half-angle ~ 0: the cone is a cylinder (apex clamped)")
-    status = "; ".join([best.out.status, *notes])
+    notes += spec.notes(theta) + checks
     return FitResult(
-        kind=kind,
+        kind=cf.kind,
         primitive=best.primitive,  # type: ignore[arg-type]
         residuals=res,
         rms=float(np.sqrt(cost / np.sum(w))),
@@ -344,11 +389,14 @@ def _make_result(
         sigma_estimated=estimated,
         minimal_params=theta,
         minimal_covariance=cov,
-        converged=best.out.success and ok,
-        status=status,
+        converged=bool(best.out.success and ok and not checks),
+        status="; ".join([best.out.status, *notes]),
         iterations=best.out.iterations,
         solve_time=time.perf_counter() - t_start,
         n_starts=n_starts,
         frame=prep.frame,
         reference=r0,
+        solver_success=best.out.success,
+        relative_offset=offset,
+        consistent=consistent,
     )

@@ -68,7 +68,9 @@ class FitResult:
     minimal_covariance : (dof, dof) ndarray
         ``σ² (JᵀWJ)⁻¹`` of the minimal parameters (local units).
     converged : bool
-        Whether the solver reported success.
+        Whether the fit is a minimum consistent with the noise: the solver succeeded, the
+        gradient is small, the covariance is finite and, with a given σ, the residuals pass
+        the χ² test (:mod:`~tactile_opt.fitting.convergence`).
     status : str
         Solver status plus notes (re-initialisation, clamped curvature, ...).
     iterations : int
@@ -81,6 +83,13 @@ class FitResult:
         The fit's local frame.
     reference : (3, 3) ndarray
         The reference rotation of ``minimal_params``.
+    solver_success : bool
+        The solver's own status (``converged`` also asks for the checks above).
+    relative_offset : float
+        Bates–Watts relative offset of the solution (the remaining Gauss–Newton step in
+        standard errors; ``converged`` needs it <= 1e-3).
+    consistent : bool or None
+        The χ² test of the residuals against the given σ (None when σ was estimated).
     """
 
     kind: str
@@ -99,6 +108,9 @@ class FitResult:
     n_starts: int
     frame: LocalFrame
     reference: FloatArray
+    solver_success: bool
+    relative_offset: float
+    consistent: bool | None
     param_names: tuple[str, ...] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -149,3 +161,10 @@ class FitResult:
         idx = kind_spec(self.kind).dimension_index
         cov = self.covariance
         return {name: float(np.sqrt(max(cov[i, i], 0.0))) for name, i in idx.items()}
+
+    @property
+    def measures(self) -> dict[str, float]:
+        """Everything the kind reads off the primitive (:meth:`PrimitiveKind.measures
+        <tactile_opt.kinds.PrimitiveKind.measures>`: the dimensions, an elliptic cylinder's
+        ovality and mean radius) [m, rad]."""
+        return kind_spec(self.kind).measures(self.primitive)

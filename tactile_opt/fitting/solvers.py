@@ -80,6 +80,7 @@ class CompiledFit:
     solver: Any  # casadi.Function (nlpsol)
     residual: Any  # casadi.Function (theta, p) -> (bucket, 1)
     jacobian: Any  # casadi.Function (theta, p) -> (bucket, dof)
+    residual_jacobian: Any  # casadi.Function (theta, p) -> ((bucket, 1), (bucket, dof))
 
     @staticmethod
     def pack(
@@ -138,6 +139,7 @@ def _symbols(kind: str, bucket: int) -> tuple[Any, Any, Any, Any, Any]:
 @functools.cache
 def compiled_fit(kind: str, bucket: int, method: str = "gauss-newton") -> CompiledFit:
     """Build (once) the solver of ``kind`` for ``bucket`` padded points."""
+    kind_spec(kind)
     if method not in METHODS:
         raise UnknownNameError("fit method", method, METHODS)
     ca = casadi_module()
@@ -167,4 +169,5 @@ def compiled_fit(kind: str, bucket: int, method: str = "gauss-newton") -> Compil
         solver = ca.nlpsol(f"fit_{kind}_{bucket}_ipopt", "ipopt", nlp, opts)
     residual = ca.Function(f"res_{kind}_{bucket}", [theta, p], [d])
     jacobian = ca.Function(f"jac_{kind}_{bucket}", [theta, p], [jac])
-    return CompiledFit(kind, bucket, method, solver, residual, jacobian)
+    both = ca.Function(f"resjac_{kind}_{bucket}", [theta, p], [d, jac])
+    return CompiledFit(kind, bucket, method, solver, residual, jacobian, both)

@@ -3,6 +3,8 @@
 Pure numpy: nothing here imports a solver, a simulator or a plotting library.
 """
 
+from collections.abc import Iterator, Mapping
+
 from tactile_opt.geometry.cone import Cone, cone_from_params, params_from_cone
 from tactile_opt.geometry.csg import (
     ArcHits,
@@ -36,16 +38,31 @@ from tactile_opt.geometry.primitive import Primitive
 from tactile_opt.geometry.sphere import Sphere, params_from_sphere, sphere_from_params
 from tactile_opt.geometry.torus import Torus, params_from_torus, torus_from_params
 
-#: Registry of the primitive kinds by name (the fitter's candidate kinds exclude the
-#: ground-truth-only elliptic cylinder).
-PRIMITIVE_KINDS: dict[str, type[Primitive]] = {
-    "plane": Plane,
-    "sphere": Sphere,
-    "cylinder": Cylinder,
-    "cone": Cone,
-    "torus": Torus,
-    "elliptic_cylinder": EllipticCylinder,
-}
+
+class _PrimitiveTypes(Mapping[str, type[Primitive]]):
+    """Read-only view of the value type of every kind in :data:`tactile_opt.kinds.KINDS`
+    (looked up on first use: the kind registry sits above this package)."""
+
+    def _types(self) -> dict[str, type[Primitive]]:
+        from tactile_opt.kinds import KINDS
+
+        return {name: kind.primitive_type for name, kind in KINDS.items()}
+
+    def __getitem__(self, name: str) -> type[Primitive]:
+        return self._types()[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._types())
+
+    def __len__(self) -> int:
+        return len(self._types())
+
+    def __repr__(self) -> str:
+        return f"PRIMITIVE_KINDS({', '.join(self)})"
+
+
+#: The value type of every registered primitive kind, by name (a view of the kind registry).
+PRIMITIVE_KINDS: Mapping[str, type[Primitive]] = _PrimitiveTypes()
 
 
 def primitive_from_params(kind: str, params: object) -> Primitive:
@@ -56,13 +73,9 @@ def primitive_from_params(kind: str, params: object) -> Primitive:
     UnknownNameError
         If ``kind`` is not a registered kind (the message lists the valid ones).
     """
-    from tactile_opt.errors import UnknownNameError
+    from tactile_opt.kinds import lookup
 
-    try:
-        cls = PRIMITIVE_KINDS[kind]
-    except KeyError:
-        raise UnknownNameError("primitive kind", kind, PRIMITIVE_KINDS) from None
-    return cls.from_params(params)  # type: ignore[arg-type]
+    return lookup(kind).primitive_type.from_params(params)  # type: ignore[arg-type]
 
 
 __all__ = [

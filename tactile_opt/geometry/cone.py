@@ -116,6 +116,15 @@ class Cone(Primitive):
         r, t = rigid_parts(rotation, translation)
         return Cone(r @ self.apex + t, r @ self.axis, self.half_angle)
 
+    def offset(self, delta: float) -> Cone:
+        """The nappe's offset by ``delta`` [m]: exact away from the apex, which moves by
+        ``delta / sin α`` along the axis."""
+        shift = delta / np.sin(self.half_angle)
+        return Cone(self.apex - shift * self.axis, self.axis, self.half_angle)
+
+    def band(self, bound: float) -> tuple[Cone, Cone]:
+        return self.offset(bound), self.offset(-bound)
+
     def sample(
         self,
         rng: np.random.Generator,

@@ -91,6 +91,18 @@ class Cylinder(Primitive):
         r, t = rigid_parts(rotation, translation)
         return Cylinder(r @ self.point + t, r @ self.axis, self.radius)
 
+    def offset(self, delta: float) -> Cylinder:
+        """The coaxial cylinder of radius ``radius + delta`` [m]."""
+        return Cylinder(self.point, self.axis, self.radius + delta)
+
+    def band(self, bound: float) -> tuple[Cylinder, Cylinder | None]:
+        return self.offset(bound), self.offset(-bound) if self.radius > bound else None
+
+    @property
+    def characteristic_size(self) -> float:
+        """The radius [m]."""
+        return self.radius
+
     def sample(
         self,
         rng: np.random.Generator,

@@ -1,7 +1,10 @@
-"""The elliptic cylinder: ground truth only, for the eccentricity study (numpy only).
+"""The elliptic cylinder: an oval bore (numpy only).
 
-The fitter is never given this kind (as in the paper, which asks how often an elliptic bore is
-identified as a circular cylinder).
+Ground truth of the eccentricity study and a fittable kind
+(:mod:`tactile_opt.kinds.elliptic_cylinder`); it is *not* among the candidate kinds the
+segmentation tries by default (``tactile_opt.fitting.DEFAULT_KINDS``): as in the paper, the
+study asks how often an elliptic bore is identified as a circular cylinder, and using the
+elliptic kind in model choice and segmentation is a later step.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from tactile_opt._validation import (
 )
 from tactile_opt.errors import DegenerateError, InvalidInputError
 from tactile_opt.geometry._roots import quadratic_roots
+from tactile_opt.geometry.cylinder import Cylinder
 from tactile_opt.geometry.primitive import Primitive, rigid_parts
 
 __all__ = ["EllipticCylinder", "ellipse_axes_from_eccentricity", "ellipse_foot_points"]
@@ -235,6 +239,42 @@ class EllipticCylinder(Primitive):
             self.semi_major,
             self.semi_minor,
         )
+
+    def offset(self, delta: float) -> EllipticCylinder:
+        """Both semi-axes grown by ``delta`` [m]: the offset curve of an ellipse is not an
+        ellipse; the error is of order ``delta · e²`` (the probe's tip is a few millimetres)."""
+        return EllipticCylinder(
+            self.point,
+            self.axis,
+            self.major_direction,
+            self.semi_major + delta,
+            self.semi_minor + delta,
+        )
+
+    def band(self, bound: float) -> tuple[Cylinder, Cylinder | None]:
+        """Enclosing circular cylinders: the disc of radius ``b − bound`` fits in the eroded
+        ellipse, the disc of radius ``a + bound`` contains the dilated one."""
+        inner = (
+            Cylinder(self.point, self.axis, self.semi_minor - bound)
+            if self.semi_minor > bound
+            else None
+        )
+        return Cylinder(self.point, self.axis, self.semi_major + bound), inner
+
+    @property
+    def characteristic_size(self) -> float:
+        """The mean semi-axis ``(a + b) / 2`` [m]."""
+        return self.mean_radius
+
+    @property
+    def mean_radius(self) -> float:
+        """``(a + b) / 2`` [m]."""
+        return 0.5 * (self.semi_major + self.semi_minor)
+
+    @property
+    def ovality(self) -> float:
+        """``(a − b) / ((a + b) / 2)``, the ovality a casing caliper reports."""
+        return (self.semi_major - self.semi_minor) / self.mean_radius
 
     def sample(
         self,

@@ -11,7 +11,8 @@ drawn once from the seed (random Fourier features of the squared-exponential ker
 larger than ``ℓ``, the spatial mean of ``h²`` tends to ``σ²`` for each seed, since every mode
 has mean square 1/2. The solid (``f < 0``) is the base solid with its wall pushed outwards by
 ``h``. ``|h| <= σ sqrt(2M)`` everywhere: the :attr:`PerturbedSurface.bound` used to bracket
-crossings between two offset copies of the base (radius ± bound for spheres, cylinders and
+crossings between two offset copies of the base (:meth:`Primitive.band
+<tactile_opt.geometry.Primitive.band>`: radius ± bound for spheres, cylinders and
 tori, a shifted plane, a cone with shifted apex, enclosing circular cylinders for an elliptic
 base).
 
@@ -32,14 +33,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from tactile_opt._validation import FloatArray, as_points, as_positive
-from tactile_opt.errors import InvalidInputError, UnknownNameError
-from tactile_opt.geometry.cone import Cone
-from tactile_opt.geometry.cylinder import Cylinder
-from tactile_opt.geometry.elliptic_cylinder import EllipticCylinder
-from tactile_opt.geometry.plane import Plane
+from tactile_opt.errors import InvalidInputError
 from tactile_opt.geometry.primitive import Primitive
-from tactile_opt.geometry.sphere import Sphere
-from tactile_opt.geometry.torus import Torus
 
 __all__ = ["PerturbedSurface"]
 
@@ -51,52 +46,6 @@ ROOT_TOL = 1e-12
 RAY_HORIZON = 10.0
 _MAX_ITERATIONS = 60
 _CHUNK = 2048
-
-
-def _offset_bounds(base: Primitive, bound: float) -> tuple[Primitive | None, Primitive | None]:
-    """``(outer, inner)`` with ``{d <= bound} ⊂ solid(outer)`` and ``solid(inner) ⊂ {d < -bound}``.
-
-    ``None`` stands for the whole space (outer) or the empty set (inner).
-    """
-    b = bound
-    if isinstance(base, Plane):
-        return (
-            Plane(base.point + b * base.normal, base.normal),
-            Plane(base.point - b * base.normal, base.normal),
-        )
-    if isinstance(base, Sphere):
-        inner = Sphere(base.center, base.radius - b) if base.radius > b else None
-        return Sphere(base.center, base.radius + b), inner
-    if isinstance(base, Cylinder):
-        inner_c = Cylinder(base.point, base.axis, base.radius - b) if base.radius > b else None
-        return Cylinder(base.point, base.axis, base.radius + b), inner_c
-    if isinstance(base, Torus):
-        big, small = base.major_radius, base.minor_radius
-        if small + b >= big:
-            raise InvalidInputError(
-                f"PerturbedSurface bound {b:.3g} m is too large for a torus with "
-                f"major_radius {big} m and minor_radius {small} m (needs minor + bound < major)"
-            )
-        inner_t = Torus(base.center, base.axis, big, small - b) if small > b else None
-        return Torus(base.center, base.axis, big, small + b), inner_t
-    if isinstance(base, Cone):
-        shift = b / np.sin(base.half_angle) * base.axis
-        return (
-            Cone(base.apex - shift, base.axis, base.half_angle),
-            Cone(base.apex + shift, base.axis, base.half_angle),
-        )
-    if isinstance(base, EllipticCylinder):
-        # the disc of radius b - bound fits in the eroded ellipse, the disc of radius
-        # a + bound contains the dilated one
-        inner_e = (
-            Cylinder(base.point, base.axis, base.semi_minor - b) if base.semi_minor > b else None
-        )
-        return Cylinder(base.point, base.axis, base.semi_major + b), inner_e
-    raise UnknownNameError(
-        "primitive type for perturbation",
-        type(base).__name__,
-        ["Cone", "Cylinder", "EllipticCylinder", "Plane", "Sphere", "Torus"],
-    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -163,7 +112,7 @@ class PerturbedSurface:
         object.__setattr__(self, "phases", phases)
         object.__setattr__(self, "amplitude", float(amp))
         object.__setattr__(self, "bound", float(amp * m))
-        object.__setattr__(self, "_offsets", _offset_bounds(self.base, float(amp * m)))
+        object.__setattr__(self, "_offsets", self.base.band(float(amp * m)))
         lifted = np.vstack([freqs.T, phases])
         lifted.setflags(write=False)
         object.__setattr__(self, "_lifted_modes", lifted)
@@ -187,14 +136,8 @@ class PerturbedSurface:
         """
         fraction = as_positive(fraction, "fraction")
         if reference_size is None:
-            dims = base.dimensions()
-            if "radius" in dims:
-                reference_size = dims["radius"]
-            elif "minor_radius" in dims:
-                reference_size = dims["minor_radius"]
-            elif "semi_major" in dims:
-                reference_size = 0.5 * (dims["semi_major"] + dims["semi_minor"])
-            else:
+            reference_size = base.characteristic_size
+            if reference_size is None:
                 raise InvalidInputError(
                     f"reference_size is required for a {base.kind} (it has no radius)"
                 )

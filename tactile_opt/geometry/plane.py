@@ -81,6 +81,13 @@ class Plane(Primitive):
         r, t = rigid_parts(rotation, translation)
         return Plane(r @ self.point + t, r @ self.normal)
 
+    def offset(self, delta: float) -> Plane:
+        """The plane moved by ``delta`` [m] along its normal."""
+        return Plane(self.point + delta * self.normal, self.normal)
+
+    def band(self, bound: float) -> tuple[Plane, Plane]:
+        return self.offset(bound), self.offset(-bound)
+
     def sample(self, rng: np.random.Generator, n: int, *, radius: float = 0.1) -> FloatArray:
         """Area-uniform points in the disc of ``radius`` [m] around ``point``, shape (n, 3)."""
         radius = as_positive(radius, "radius")

@@ -64,6 +64,29 @@ class Primitive(abc.ABC):
     def transformed(self, rotation: ArrayLike, translation: ArrayLike) -> Self:
         """The primitive moved by the rigid motion ``x -> rotation @ x + translation``."""
 
+    # -- offsets: the probe tip's radius, the bands of perturbed walls -------------------------
+    @abc.abstractmethod
+    def offset(self, delta: float) -> Primitive:
+        """The surface whose solid is grown by ``delta`` [m] (shrunk when ``delta < 0``).
+
+        Raises :class:`~tactile_opt.errors.InvalidInputError` if a radius would become
+        non-positive (:func:`~tactile_opt.geometry.offset.offset_primitive` turns that into a
+        :class:`~tactile_opt.errors.DegenerateError`).
+        """
+
+    @abc.abstractmethod
+    def band(self, bound: float) -> tuple[Primitive | None, Primitive | None]:
+        """``(outer, inner)`` primitives with ``{d <= bound} ⊂ solid(outer)`` and
+        ``solid(inner) ⊂ {d < -bound}`` (``bound > 0`` [m]); ``None`` stands for the whole
+        space (outer) or the empty set (inner). Used to bracket the crossings of a
+        :class:`~tactile_opt.geometry.perturbation.PerturbedSurface`."""
+
+    @property
+    def characteristic_size(self) -> float | None:
+        """The length a relative perturbation of this surface is measured against [m] (its
+        radius; None for kinds without one: plane, cone)."""
+        return None
+
     def signed_distance(self, points: ArrayLike) -> FloatArray:
         """Signed orthogonal distance of points to the surface [m].
 

@@ -77,6 +77,18 @@ class Sphere(Primitive):
         r, t = rigid_parts(rotation, translation)
         return Sphere(r @ self.center + t, self.radius)
 
+    def offset(self, delta: float) -> Sphere:
+        """The concentric sphere of radius ``radius + delta`` [m]."""
+        return Sphere(self.center, self.radius + delta)
+
+    def band(self, bound: float) -> tuple[Sphere, Sphere | None]:
+        return self.offset(bound), self.offset(-bound) if self.radius > bound else None
+
+    @property
+    def characteristic_size(self) -> float:
+        """The radius [m]."""
+        return self.radius
+
     def sample(
         self,
         rng: np.random.Generator,

@@ -111,6 +111,24 @@ class Torus(Primitive):
         r, t = rigid_parts(rotation, translation)
         return Torus(r @ self.center + t, r @ self.axis, self.major_radius, self.minor_radius)
 
+    def offset(self, delta: float) -> Torus:
+        """The torus with tube radius ``minor_radius + delta`` [m]."""
+        return Torus(self.center, self.axis, self.major_radius, self.minor_radius + delta)
+
+    def band(self, bound: float) -> tuple[Torus, Torus | None]:
+        big, small = self.major_radius, self.minor_radius
+        if small + bound >= big:
+            raise InvalidInputError(
+                f"PerturbedSurface bound {bound:.3g} m is too large for a torus with "
+                f"major_radius {big} m and minor_radius {small} m (needs minor + bound < major)"
+            )
+        return self.offset(bound), self.offset(-bound) if small > bound else None
+
+    @property
+    def characteristic_size(self) -> float:
+        """The tube (minor) radius [m]."""
+        return self.minor_radius
+
     def sample(
         self,
         rng: np.random.Generator,

@@ -9,8 +9,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tactile_opt._validation import FloatArray
-from tactile_opt.geometry import Cone, Cylinder, Plane, Primitive, Sphere, Torus
-from tactile_opt.geometry.frames import orthonormal_frame
+from tactile_opt.geometry import Primitive
+from tactile_opt.kinds import kind_of
 from tactile_opt.plotting.scene import save_figure, set_metric_box, wall_points
 
 if TYPE_CHECKING:
@@ -24,69 +24,10 @@ def surface_mesh(
     primitive: Primitive, support: FloatArray, *, margin: float = 0.02, n: int = 24
 ) -> tuple[FloatArray, FloatArray, FloatArray] | None:
     """A parametric mesh (X, Y, Z) of ``primitive`` over the region its ``support`` points span
-    (plus ``margin`` [m]); None for kinds it cannot draw."""
+    (plus ``margin`` [m]): the kind's :meth:`~tactile_opt.kinds.PrimitiveKind.mesh`; None if
+    there is nothing to draw."""
     s = np.asarray(support, dtype=float).reshape(-1, 3)
-    if isinstance(primitive, Cylinder | Cone):
-        a = primitive.axis
-        origin = primitive.point if isinstance(primitive, Cylinder) else primitive.apex
-        h = (s - origin) @ a if len(s) else np.zeros(1)
-        lo, hi = float(h.min()) - margin, float(h.max()) + margin
-        if isinstance(primitive, Cone):
-            lo = max(lo, 1e-6)
-        u, v = orthonormal_frame(a)
-        th, hh = np.meshgrid(np.linspace(0, 2 * np.pi, n), np.linspace(lo, hi, max(4, n // 3)))
-        r = (
-            primitive.radius
-            if isinstance(primitive, Cylinder)
-            else hh * np.tan(primitive.half_angle)
-        )
-        pts = (
-            origin
-            + hh[..., None] * a
-            + (r * np.cos(th))[..., None] * u
-            + (r * np.sin(th))[..., None] * v
-        )
-        return pts[..., 0], pts[..., 1], pts[..., 2]
-    if isinstance(primitive, Sphere):
-        c = primitive.center
-        d = s - c if len(s) else np.array([[0.0, 0.0, -1.0]])
-        mean = d.mean(axis=0)
-        axis = mean / np.linalg.norm(mean) if np.linalg.norm(mean) > 0 else np.array([0, 0, -1.0])
-        cosang = (d / np.linalg.norm(d, axis=1, keepdims=True)) @ axis
-        cap = min(np.pi, float(np.arccos(np.clip(cosang.min(), -1, 1))) + margin / primitive.radius)
-        u, v = orthonormal_frame(axis)
-        th, ph = np.meshgrid(np.linspace(0, 2 * np.pi, n), np.linspace(0, cap, max(4, n // 2)))
-        dirs = (
-            np.cos(ph)[..., None] * axis
-            + (np.sin(ph) * np.cos(th))[..., None] * u
-            + (np.sin(ph) * np.sin(th))[..., None] * v
-        )
-        pts = c + primitive.radius * dirs
-        return pts[..., 0], pts[..., 1], pts[..., 2]
-    if isinstance(primitive, Plane):
-        if not len(s):
-            return None
-        u, v = orthonormal_frame(primitive.normal)
-        foot = s - ((s - primitive.point) @ primitive.normal)[:, None] * primitive.normal
-        cu, cv = (foot - foot.mean(0)) @ u, (foot - foot.mean(0)) @ v
-        gu, gv = np.meshgrid(
-            np.linspace(cu.min() - margin, cu.max() + margin, 6),
-            np.linspace(cv.min() - margin, cv.max() + margin, 6),
-        )
-        pts = foot.mean(0) + gu[..., None] * u + gv[..., None] * v
-        return pts[..., 0], pts[..., 1], pts[..., 2]
-    if isinstance(primitive, Torus):
-        e1, e2 = orthonormal_frame(primitive.axis)
-        uu, vv = np.meshgrid(np.linspace(0, 2 * np.pi, n), np.linspace(0, 2 * np.pi, n // 2))
-        rad = primitive.major_radius + primitive.minor_radius * np.cos(vv)
-        pts = (
-            primitive.center
-            + (rad * np.cos(uu))[..., None] * e1
-            + (rad * np.sin(uu))[..., None] * e2
-            + (primitive.minor_radius * np.sin(vv))[..., None] * primitive.axis
-        )
-        return pts[..., 0], pts[..., 1], pts[..., 2]
-    return None
+    return kind_of(primitive).mesh(primitive, s, margin, n)
 
 
 def draw_run(

@@ -1,0 +1,111 @@
+"""Closed-form (algebraic) fits used to build automatic starts (numpy only).
+
+All of them work on *local* points (O(1) coordinates, see :mod:`~tactile_opt.kinds.frames`)
+and return ``None`` where the linear system has no valid answer, so a caller can simply try
+the next candidate.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray
+from tactile_opt.kinds.frames import frame_from_axes
+
+__all__ = [
+    "AXIS_SEARCH",
+    "circle_algebraic",
+    "fibonacci_directions",
+    "pca",
+    "search_directions",
+    "section_coordinates",
+    "sphere_algebraic",
+]
+
+#: Axis directions tried by the cylinder search, as coefficients on the principal directions
+#: (e1, e2, e3): the three of them and the diagonals of each pair. On a wide arc (≥ 180°)
+#: the depth of the arc can exceed its height, so the axis may be the *smallest* direction.
+AXIS_SEARCH = tuple(
+    np.array(c, dtype=float) / np.linalg.norm(c)
+    for c in (
+        (1, 0, 0),
+        (0, 1, 0),
+        (0, 0, 1),
+        (1, 1, 0),
+        (1, -1, 0),
+        (1, 0, 1),
+        (1, 0, -1),
+        (0, 1, 1),
+        (0, 1, -1),
+    )
+)
+
+
+def pca(points: FloatArray, weights: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Weighted centroid (3,), principal standard deviations (3,) descending, and the
+    principal directions as columns (3, 3)."""
+    w = weights / np.sum(weights)
+    m = w @ points
+    c = points - m
+    cov = (c * w[:, None]).T @ c
+    vals, vecs = np.linalg.eigh(cov)
+    order = np.argsort(vals)[::-1]
+    return m, np.sqrt(np.clip(vals[order], 0.0, None)), vecs[:, order]
+
+
+def sphere_algebraic(points: FloatArray, weights: FloatArray) -> tuple[FloatArray, float] | None:
+    """Kåsa sphere: minimise ``Σ w (|p|² − 2c·p − k)²``; returns ``(centre, radius)`` or None
+    if the linear system is singular."""
+    a = np.column_stack([2.0 * points, np.ones(len(points))])
+    b = np.sum(points**2, axis=1)
+    sw = np.sqrt(weights)
+    sol, *_ = np.linalg.lstsq(a * sw[:, None], b * sw, rcond=None)
+    c, k = sol[:3], sol[3]
+    r2 = k + c @ c
+    if not np.isfinite(r2) or r2 <= 0:
+        return None
+    return c, float(np.sqrt(r2))
+
+
+def circle_algebraic(uv: FloatArray, weights: FloatArray) -> tuple[FloatArray, float] | None:
+    """Kåsa circle of 2-D points (N, 2); ``(centre (2,), radius)`` or None."""
+    a = np.column_stack([2.0 * uv, np.ones(len(uv))])
+    b = np.sum(uv**2, axis=1)
+    sw = np.sqrt(weights)
+    sol, _, rank, _ = np.linalg.lstsq(a * sw[:, None], b * sw, rcond=None)
+    if rank < 3:
+        return None
+    c, k = sol[:2], sol[2]
+    r2 = k + c @ c
+    if not np.isfinite(r2) or r2 <= 0:
+        return None
+    return c, float(np.sqrt(r2))
+
+
+def fibonacci_directions(n: int) -> FloatArray:
+    """``n`` nearly uniform unit vectors on the upper hemisphere (a Fibonacci lattice; an
+    axis and its opposite are the same line), shape (n, 3)."""
+    i = np.arange(n) + 0.5
+    z = i / n
+    phi = np.pi * (1.0 + np.sqrt(5.0)) * i
+    s = np.sqrt(1.0 - z * z)
+    return np.column_stack([s * np.cos(phi), s * np.sin(phi), z])
+
+
+def search_directions(points: FloatArray, weights: FloatArray, n_lattice: int) -> FloatArray:
+    """Candidate axis directions of a point set, shape (9 + n_lattice, 3): the principal
+    directions and their pairwise diagonals (:data:`AXIS_SEARCH`), then a Fibonacci lattice of
+    ``n_lattice`` directions expressed in the principal frame (so the search is invariant to
+    rigid motions of the points)."""
+    _, _, e = pca(points, weights)
+    coefs = np.vstack([np.array(AXIS_SEARCH), fibonacci_directions(n_lattice)])
+    return coefs @ e.T
+
+
+def section_coordinates(
+    points: FloatArray, axis: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Coordinates of points in a frame of a unit ``axis``: ``(uv (N, 2), h (N,), basis)``
+    with ``basis`` the columns ``(axis, u, v)``."""
+    basis = frame_from_axes(axis)
+    return points @ basis[:, 1:], points @ axis, basis

@@ -1,0 +1,151 @@
+r"""The cone kind: ``θ = (ρ, ω_n, ω_a, ω_b, κ, ψ)`` (numpy only).
+
+The cylinder's nearest-point form opened by the half-angle ``ψ``: the signed distance is
+``cos ψ · D_cyl − sin ψ · (q·a)``, regular at ``ψ = 0`` (a cylinder) and at ``κ = 0``.
+
+Automatic starts need no guess: the best cylinder opened by ``0, ±ψ0``, and an *axis-direction
+search* — for each candidate direction ``a`` (principal directions, their diagonals and a
+Fibonacci lattice in the principal frame) the cone with that axis direction is linear in the
+points' section coordinates ``(u, v)`` and height ``h``:
+
+.. math:: u^2 + v^2 = 2c_u u + 2c_v v + K h^2 − 2L h + C,\quad K = \tan^2α,\; L = K h_0,
+
+so one weighted linear least-squares solve per direction gives its apex ``(c_u, c_v, h_0)``
+and half-angle (exact on noise-free points once the direction is right).
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray
+from tactile_opt.errors import InvalidInputError
+from tactile_opt.geometry.cone import Cone
+from tactile_opt.geometry.cylinder import Cylinder
+from tactile_opt.geometry.primitive import Primitive
+from tactile_opt.kinds.algebraic import search_directions, section_coordinates
+from tactile_opt.kinds.base import Mesh, PrimitiveKind, Start, StartContext
+from tactile_opt.kinds.cylinder import KIND as CYLINDER
+from tactile_opt.kinds.cylinder import cylinder_distance
+from tactile_opt.kinds.frames import LocalFrame, any_perpendicular, frame_from_axes
+from tactile_opt.kinds.frames import perpendicular_foot as foot
+from tactile_opt.kinds.meshes import axial_mesh, height_range
+from tactile_opt.kinds.nearest_point import MIN_HALF_ANGLE, centre_and_radius, flat_note
+
+__all__ = ["CONE_PSI0", "KIND", "N_LATTICE", "ConeKind", "cone_for_direction"]
+
+#: Initial cone half-angles tried either side of the cylinder [rad].
+CONE_PSI0 = 0.25
+#: Fibonacci-lattice directions of the axis search (besides the 9 principal ones).
+N_LATTICE = 40
+#: Largest half-angle a start may have [rad] (a flatter "cone" is a plane).
+MAX_START_ANGLE = np.radians(80.0)
+
+
+def cone_for_direction(
+    points: FloatArray, weights: FloatArray, axis: FloatArray
+) -> tuple[FloatArray, FloatArray, float] | None:
+    """The algebraic cone of local points with axis direction ``axis`` (see the module
+    docstring): ``(apex (3,), opening axis (3,), half-angle [rad])`` or None."""
+    uv, h, basis = section_coordinates(points, axis)
+    lhs = np.column_stack([2.0 * uv, h * h, -2.0 * h, np.ones(len(h))])
+    sw = np.sqrt(weights)
+    sol, _, rank, _ = np.linalg.lstsq(lhs * sw[:, None], np.sum(uv**2, axis=1) * sw, rcond=None)
+    if rank < 5 or not np.all(np.isfinite(sol)) or sol[2] <= 0:
+        return None
+    k2, h0 = sol[2], sol[3] / sol[2]
+    alpha = float(np.arctan(np.sqrt(k2)))
+    if not MIN_HALF_ANGLE < alpha < MAX_START_ANGLE:
+        return None
+    apex = sol[0] * basis[:, 1] + sol[1] * basis[:, 2] + h0 * axis
+    opening = axis if weights @ (h - h0) >= 0 else -axis
+    return apex, opening, alpha
+
+
+class ConeKind(PrimitiveKind):
+    """Cone: the cylinder's nearest-point form plus the half-angle ``ψ`` (see the module
+    docstring); a cylinder may warm-start it (``ψ = 0``)."""
+
+    name = "cone"
+    primitive_type = Cone
+    param_names = ("rho", "omega_n", "omega_a", "omega_b", "kappa", "psi")
+    omega_mask = (True, True, True)
+    omega_start = 1
+    dimension_index: ClassVar[dict[str, int]] = {"half_angle": 6}
+    warm_from = ("cylinder",)
+    refined = 4
+    curvature_index = 4
+
+    def to_minimal(self, primitive: Primitive, frame: LocalFrame) -> Start:
+        if isinstance(primitive, Cylinder):
+            theta, r0 = CYLINDER.to_minimal(primitive, frame)
+            return np.append(theta, 0.0), r0
+        assert isinstance(primitive, Cone)
+        a = primitive.axis
+        apex = (primitive.apex - frame.origin) / frame.scale
+        c = foot(apex, a)
+        height = float((c - apex) @ a)
+        if height <= 0:  # origin behind the apex: use the foot at the apex height + 1
+            c, height = apex + a, 1.0
+        r = height * np.tan(primitive.half_angle)
+        nc = np.linalg.norm(c)
+        n = c / nc if nc > 1e-12 else any_perpendicular(a)
+        rho = (nc - r) if nc > 1e-12 else -r
+        theta = np.array([rho, 0.0, 0.0, 0.0, 1.0 / r, primitive.half_angle])
+        return theta, frame_from_axes(n, a)
+
+    def from_minimal(self, theta: FloatArray, rot: FloatArray, frame: LocalFrame) -> Cone:
+        _, k, centre, radius = centre_and_radius(theta, rot, 4)
+        psi = float(theta[5])
+        opening = np.sign(k) * (np.sign(psi) or 1.0) * rot[:, 1]
+        alpha = min(max(abs(psi), MIN_HALF_ANGLE), 0.5 * np.pi - 1e-9)
+        apex = centre - (radius / np.tan(alpha)) * opening
+        return Cone(frame.origin + frame.scale * apex, opening, alpha)
+
+    def distance(self, ca: Any, theta: Any, rot: Any, pts: Any) -> Any:
+        d_cyl, qa = cylinder_distance(ca, theta, rot, pts)
+        psi = theta[5]
+        return ca.cos(psi) * d_cyl - ca.sin(psi) * qa
+
+    def starts(self, ctx: StartContext) -> list[Start]:
+        """The best cylinder opened by ``0, ±CONE_PSI0``, then one algebraic cone per searched
+        axis direction (module docstring)."""
+        starts: list[Start] = []
+        cyl = ctx.prefit("cylinder")
+        if cyl is not None:
+            theta_c, r0_c = CYLINDER.to_minimal(cyl, ctx.frame)
+            starts += [(np.append(theta_c, psi), r0_c) for psi in (0.0, CONE_PSI0, -CONE_PSI0)]
+        for axis in search_directions(ctx.local, ctx.weights, N_LATTICE):
+            found = cone_for_direction(ctx.local, ctx.weights, axis)
+            if found is None:
+                continue
+            apex, opening, alpha = found
+            try:
+                cone = Cone(ctx.frame.to_world(apex[None])[0], opening, alpha)
+                starts.append(self.to_minimal(cone, ctx.frame))
+            except InvalidInputError:
+                continue
+        return starts
+
+    def notes(self, theta: FloatArray) -> list[str]:
+        notes = flat_note(theta, 4)
+        if abs(theta[5]) < 1e-9:
+            notes.append("half-angle ~ 0: the cone is a cylinder (apex clamped)")
+        return notes
+
+    def mesh(self, primitive: Primitive, support: FloatArray, margin: float, n: int) -> Mesh | None:
+        assert isinstance(primitive, Cone)
+        lo, hi = height_range(support, primitive.apex, primitive.axis, margin)
+        tan = np.tan(primitive.half_angle)
+        return axial_mesh(
+            primitive.apex,
+            primitive.axis,
+            (max(lo, 1e-6), hi),
+            lambda t, h: (h * tan * np.cos(t), h * tan * np.sin(t)),
+            n,
+        )
+
+
+KIND = ConeKind()

@@ -1,0 +1,185 @@
+r"""The elliptic-cylinder kind: ``θ = (ξ, ζ, ω_n, ω_a, ω_b, A, B)`` (numpy only).
+
+The frame ``R = R0·C(ω)`` carries the major direction ``n = R e1``, the axis ``a = R e2`` and
+the minor direction ``b = R e3``; the axis passes through ``ξ n + ζ b`` (local units) and the
+section is the ellipse ``(A cos t, B sin t)`` in ``(n, b)``. A swap of ``A`` and ``B`` is the
+same surface (the value type is built with ``a ≥ b``).
+
+**Distance.** The orthogonal distance to an ellipse has no closed form. With section
+coordinates ``y = (q·n, q·b)`` the foot point's parameter ``t`` is refined by
+:data:`NEWTON_STEPS` safeguarded Newton steps on ``D'(t) = 0``, ``D = |y − (A cos t, B sin t)|²/2``,
+from ``t0 = atan2(A y1, B y0)`` (exact for a circle), and the signed distance is the
+projection of ``y − f(t)`` on the outward normal at ``f(t)``. CasADi differentiates the
+unrolled steps; at the exact foot point ``∂d/∂t = 0``, so a small error in ``t`` changes the
+distance and its gradient only to second order. Checked against the exact distance of
+:class:`~tactile_opt.geometry.EllipticCylinder` (bisection) in the tests.
+
+**Dimensions.** Semi-axes (identification: both within tolerance), and
+:meth:`~EllipticCylinderKind.measures` adds the ovality ``(a − b)/((a + b)/2)`` and the mean
+radius; the orientation is the fitted ``major_direction``. At zero ovality the orientation is
+undetermined (a circular bore): the information matrix is singular and the covariance
+infinite — fit a cylinder there. This kind is registered and fittable but **not** among the
+candidate kinds the segmentation tries by default (``DEFAULT_KINDS``): integrating it into model
+choice and segmentation is a later step.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray
+from tactile_opt.errors import InvalidInputError
+from tactile_opt.geometry.cylinder import Cylinder
+from tactile_opt.geometry.elliptic_cylinder import EllipticCylinder
+from tactile_opt.geometry.primitive import Primitive
+from tactile_opt.kinds.base import Mesh, PrimitiveKind, Start, StartContext
+from tactile_opt.kinds.frames import LocalFrame, any_perpendicular, frame_from_axes
+from tactile_opt.kinds.frames import perpendicular_foot as foot
+from tactile_opt.kinds.meshes import axial_mesh, height_range
+
+__all__ = ["KIND", "NEWTON_STEPS", "EllipticCylinderKind", "section_ellipse"]
+
+#: Unrolled Newton steps of the foot-point parameter.
+NEWTON_STEPS = 6
+#: Largest Newton step of the foot-point parameter [rad].
+MAX_STEP = 0.5
+#: Ovality of the starts around the best cylinder, and their orientations [rad].
+START_OVALITY = 0.05
+START_ORIENTATIONS = tuple(np.radians([0.0, 45.0, 90.0, 135.0]))
+
+
+def section_ellipse(
+    uv: FloatArray, weights: FloatArray
+) -> tuple[FloatArray, FloatArray, float, float] | None:
+    """Algebraic ellipse ``A u² + B uv + C v² + D u + E v = 1`` of section points (N, 2) (the
+    origin inside the ellipse): ``(centre (2,), major direction (2,), a, b)`` or None."""
+    u, v = uv[:, 0], uv[:, 1]
+    lhs = np.column_stack([u * u, u * v, v * v, u, v])
+    sw = np.sqrt(weights)
+    sol, _, rank, _ = np.linalg.lstsq(lhs * sw[:, None], sw, rcond=None)
+    if rank < 5 or not np.all(np.isfinite(sol)):
+        return None
+    m = np.array([[sol[0], 0.5 * sol[1]], [0.5 * sol[1], sol[2]]])
+    g = sol[3:5]
+    if np.linalg.det(m) <= 0 or np.trace(m) <= 0:
+        return None
+    centre = -0.5 * np.linalg.solve(m, g)
+    k = 1.0 - 0.5 * g @ centre
+    vals, vecs = np.linalg.eigh(m / k) if k > 0 else (np.zeros(2), np.eye(2))
+    if np.any(vals <= 0):
+        return None
+    return centre, vecs[:, 0], float(1.0 / np.sqrt(vals[0])), float(1.0 / np.sqrt(vals[1]))
+
+
+class EllipticCylinderKind(PrimitiveKind):
+    """Elliptic cylinder (module docstring); a cylinder may warm-start it (``A = B``)."""
+
+    name = "elliptic_cylinder"
+    primitive_type = EllipticCylinder
+    param_names = ("xi", "zeta", "omega_n", "omega_a", "omega_b", "semi_major", "semi_minor")
+    omega_mask = (True, True, True)
+    omega_start = 2
+    dimension_index: ClassVar[dict[str, int]] = {"semi_major": 9, "semi_minor": 10}
+    warm_from = ("cylinder",)
+    refined = 4
+
+    def to_minimal(self, primitive: Primitive, frame: LocalFrame) -> Start:
+        if isinstance(primitive, Cylinder):
+            axis, major = primitive.axis, any_perpendicular(primitive.axis)
+            big = small = primitive.radius
+        else:
+            assert isinstance(primitive, EllipticCylinder)
+            axis, major = primitive.axis, primitive.major_direction
+            big, small = primitive.semi_major, primitive.semi_minor
+        r0 = frame_from_axes(major, axis)
+        c = foot((primitive.point - frame.origin) / frame.scale, axis)
+        s = frame.scale
+        return np.array([c @ r0[:, 0], c @ r0[:, 2], 0.0, 0.0, 0.0, big / s, small / s]), r0
+
+    def from_minimal(
+        self, theta: FloatArray, rot: FloatArray, frame: LocalFrame
+    ) -> EllipticCylinder:
+        n, a, b = rot[:, 0], rot[:, 1], rot[:, 2]
+        big, small = abs(float(theta[5])), abs(float(theta[6]))
+        major = n
+        if small > big:
+            big, small, major = small, big, b
+        if not small > 0:
+            raise InvalidInputError(f"elliptic cylinder with a zero semi-axis: {theta[5:]}")
+        point = frame.origin + frame.scale * (theta[0] * n + theta[1] * b)
+        return EllipticCylinder(point, a, major, frame.scale * big, frame.scale * small)
+
+    def distance(self, ca: Any, theta: Any, rot: Any, pts: Any) -> Any:
+        n, b = rot[:, 0], rot[:, 2]
+        q = pts - ca.SX.ones(pts.shape[0], 1) @ (theta[0] * n + theta[1] * b).T
+        y0, y1 = q @ n, q @ b
+        big, small = theta[5], theta[6]
+        t = ca.atan2(big * y1, small * y0)
+        for _ in range(NEWTON_STEPS):
+            c, s = ca.cos(t), ca.sin(t)
+            e0, e1 = y0 - big * c, y1 - small * s
+            grad = e0 * big * s - e1 * small * c  # D'(t)
+            speed2 = big * big * s * s + small * small * c * c  # |f'(t)|²
+            curv = speed2 + e0 * big * c + e1 * small * s  # D''(t)
+            step = grad / ca.fmax(curv, 0.5 * speed2)
+            t = t - ca.fmin(ca.fmax(step, -MAX_STEP), MAX_STEP)
+        c, s = ca.cos(t), ca.sin(t)
+        norm = ca.sqrt(small * small * c * c + big * big * s * s)
+        return ((y0 - big * c) * small * c + (y1 - small * s) * big * s) / norm
+
+    def starts(self, ctx: StartContext) -> list[Start]:
+        """Around the best cylinder: the algebraic ellipse of the section points (if it is
+        one), and ellipses of ovality :data:`START_OVALITY` at four orientations."""
+        cyl = ctx.prefit("cylinder")
+        if cyl is None:
+            return []
+        assert isinstance(cyl, Cylinder)
+        axis, r = cyl.axis, cyl.radius
+        basis = frame_from_axes(axis)
+        centre = cyl.point
+        world = ctx.frame.to_world(ctx.local)
+        uv = (world - centre) @ basis[:, 1:]
+        candidates = []
+        found = section_ellipse(uv, ctx.weights)
+        if found is not None and found[3] > 0.2 * found[2]:
+            c2, d2, big, small = found
+            candidates.append((centre + basis[:, 1:] @ c2, basis[:, 1:] @ d2, big, small))
+        for phi in START_ORIENTATIONS:
+            major = np.cos(phi) * basis[:, 1] + np.sin(phi) * basis[:, 2]
+            candidates.append(
+                (centre, major, r * (1.0 + START_OVALITY), r * (1.0 - START_OVALITY))
+            )
+        starts = []
+        for point, major, big, small in candidates:
+            try:
+                ell = EllipticCylinder(point, axis, major, big, small)
+            except InvalidInputError:
+                continue
+            starts.append(self.to_minimal(ell, ctx.frame))
+        return starts
+
+    def measures(self, primitive: Primitive) -> dict[str, float]:
+        """Semi-axes, ovality ``(a − b) / mean`` and mean radius ``(a + b) / 2`` [m]."""
+        assert isinstance(primitive, EllipticCylinder)
+        return {
+            **primitive.dimensions(),
+            "ovality": primitive.ovality,
+            "mean_radius": primitive.mean_radius,
+        }
+
+    def mesh(self, primitive: Primitive, support: FloatArray, margin: float, n: int) -> Mesh | None:
+        assert isinstance(primitive, EllipticCylinder)
+        big, small = primitive.semi_major, primitive.semi_minor
+        return axial_mesh(
+            primitive.point,
+            primitive.axis,
+            height_range(support, primitive.point, primitive.axis, margin),
+            lambda t, h: (big * np.cos(t), small * np.sin(t)),
+            n,
+            frame=(primitive.major_direction, primitive.minor_direction),
+        )
+
+
+KIND = EllipticCylinderKind()
