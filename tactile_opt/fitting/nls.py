@@ -160,11 +160,24 @@ def _solve_starts(cf: CompiledFit, prep: PreparedPoints, starts: list[Start]) ->
 
 
 def _best(cands: list[_Candidate]) -> _Candidate | None:
+    """The valid candidate of lowest cost (the least-squares optimum found); among equal
+    costs (within 1e-9 relative), a converged solve."""
     valid = [c for c in cands if c.primitive is not None]
     if not valid:
         return None
-    # prefer converged solves, then the lowest cost
-    return min(valid, key=lambda c: (not c.out.success, c.out.cost))
+    low = min(c.out.cost for c in valid)
+    close = [c for c in valid if c.out.cost <= low * (1.0 + 1e-9) + 1e-300]
+    return min(close, key=lambda c: (not c.out.success, c.out.cost))
+
+
+def _polished(cf: CompiledFit, prep: PreparedPoints, best: _Candidate) -> _Candidate:
+    """``best`` solved once more from where it stopped if the solver did not succeed (a
+    slowly converging start hits the iteration cap); kept only if no worse."""
+    if best.out.success:
+        return best
+    again = _solve_starts(cf, prep, [(best.out.theta, best.r0)])[0]
+    ok = again.primitive is not None and again.out.cost <= best.out.cost
+    return again if ok else best
 
 
 def _valid(spec: PrimitiveKind, theta: FloatArray, r0: FloatArray, frame: LocalFrame) -> bool:
@@ -178,11 +191,15 @@ def _valid(spec: PrimitiveKind, theta: FloatArray, r0: FloatArray, frame: LocalF
 def _shortlist(
     spec: PrimitiveKind, cf: CompiledFit, prep: PreparedPoints, starts: list[Start]
 ) -> list[Start]:
-    """The kind's ``refined`` most promising starts: screened by batched Gauss–Newton steps
-    (or, for kinds that screen with 0 steps, by initial cost), valid primitives first."""
+    """The kind's ``refined`` most promising starts, valid primitives first: the ``screened``
+    cheapest by initial cost take ``screen_iterations`` batched Gauss–Newton steps and are
+    ranked again by cost."""
     if len(starts) <= spec.refined:
         return starts
-    ranked = screen(cf, prep.local, prep.weights, starts, spec.screen_iterations)
+    ranked = screen(cf, prep.local, prep.weights, starts, 0)
+    if spec.screen_iterations > 0:
+        best = [(s.theta, s.r0) for s in ranked[: spec.screened]]
+        ranked = screen(cf, prep.local, prep.weights, best, spec.screen_iterations)
     valid, invalid = [], []
     for s in ranked:
         if len(valid) >= spec.refined:
@@ -295,6 +312,8 @@ def fit(
     else:
         cands = _solve_starts(cf, prep, _auto_starts(kind, prep, method))
     best = _best(cands)
+    if best is not None:
+        best = _polished(cf, prep, best)
     if best is None:
         reasons = "; ".join(sorted({c.note for c in cands if c.note})) or "non-finite cost"
         raise ConvergenceError(

@@ -6,20 +6,22 @@ a few damped Gauss–Newton steps *together*,
 
 .. math:: (J_s^T W J_s + λ_s \operatorname{diag}(J_s^T W J_s))\,δ_s = −J_s^T W r_s,
 
-with one vectorised evaluation of the kind's CasADi residual and Jacobian per step (CasADi maps
-the compiled function over the columns), a step accepted only where it lowers the start's
-cost (``λ_s`` divided by 3, else multiplied by 4). The starts are then ranked by their cost
-and the best few go to the full solver: a start that only *becomes* good after a few steps is
-not lost, as it would be by ranking initial costs.
+with one evaluation of the kind's compiled normal equations per step, mapped by CasADi over
+the columns (the starts), and a step accepted only where it lowers the start's cost (``λ_s``
+divided by 3, else multiplied by 4). The starts are then ranked by their cost and the best few
+go to the full solver: a start that only *becomes* good after a few steps is not lost, as it
+would be by ranking initial costs.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from tactile_opt._validation import FloatArray
+from tactile_opt.fitting._casadi import casadi_module
 from tactile_opt.fitting.solvers import CompiledFit
 from tactile_opt.kinds import Start
 
@@ -38,22 +40,13 @@ class ScreenedStart:
     r0: FloatArray  # (3, 3)
 
 
-def _evaluate(
-    cf: CompiledFit, theta: FloatArray, p: FloatArray, n: int, jacobian: bool
-) -> tuple[FloatArray, FloatArray | None]:
-    """Residuals (S, n) and Jacobians (S, n, dof) of S starts (columns of ``theta``)."""
-    s, dof = theta.shape[1], theta.shape[0]
-    if not jacobian:
-        r = np.asarray(cf.residual(theta, p), dtype=float).reshape(cf.bucket, s)
-        return r[:n].T, None
-    r_dm, j_dm = cf.residual_jacobian(theta, p)
-    r = np.asarray(r_dm, dtype=float).reshape(cf.bucket, s)[:n].T
-    j = np.asarray(j_dm, dtype=float).reshape(cf.bucket, s, dof)[:n].transpose(1, 0, 2)
-    return r, j
+def _finite_cost(values: Any) -> FloatArray:
+    c = np.asarray(values, dtype=float).ravel()
+    return np.where(np.isfinite(c), c, np.inf)
 
 
 def _solve_steps(lhs: FloatArray, grad: FloatArray) -> FloatArray:
-    """``−lhs⁻¹ grad`` for every start (S, dof); a singular system gives a zero step."""
+    """``−lhs⁻¹ grad`` for every start (S, dof); a singular system gives a least-squares step."""
     with np.errstate(invalid="ignore", over="ignore"):
         try:
             return -np.linalg.solve(lhs, grad[:, :, None])[:, :, 0]
@@ -62,6 +55,15 @@ def _solve_steps(lhs: FloatArray, grad: FloatArray) -> FloatArray:
             for i in range(grad.shape[0]):
                 out[i] = -np.linalg.lstsq(lhs[i], grad[i], rcond=None)[0]
             return out
+
+
+def _packed(cf: CompiledFit, local: FloatArray, weights: FloatArray, starts: list[Start]) -> Any:
+    """The solver parameters of every start (columns), as one CasADi matrix: the points and
+    weights are shared, only the reference rotation differs."""
+    base = cf.pack(local, weights, np.eye(3), cf.bucket)
+    p = np.repeat(base[:, None], len(starts), axis=1)
+    p[-9:] = np.column_stack([np.asarray(r0, dtype=float).ravel(order="F") for _, r0 in starts])
+    return casadi_module().DM(p)
 
 
 def screen(
@@ -86,36 +88,27 @@ def screen(
     iterations : int
         Damped Gauss–Newton steps.
     """
-    n = local.shape[0]
     theta = np.column_stack([np.asarray(t, dtype=float) for t, _ in starts])
-    p = np.column_stack([cf.pack(local, weights, r0, cf.bucket) for _, r0 in starts])
-    dof = theta.shape[0]
-    r, _ = _evaluate(cf, theta, p, n, jacobian=False)
-    with np.errstate(invalid="ignore", over="ignore"):
-        cost = np.where(np.all(np.isfinite(r), axis=1), (r * r) @ weights, np.inf)
-    damping = np.full(theta.shape[1], INITIAL_DAMPING)
+    p = _packed(cf, local, weights, starts)
+    dof, count = theta.shape
+    cost = _finite_cost(cf.cost(theta, p))
+    damping = np.full(count, INITIAL_DAMPING)
     eye = np.eye(dof)
     for _ in range(iterations):
-        live = np.isfinite(cost)
-        if not np.any(live):
+        if not np.any(np.isfinite(cost)):
             break
-        _, jac = _evaluate(cf, theta, p, n, jacobian=True)
-        assert jac is not None
-        jac = np.where(np.isfinite(jac), jac, 0.0)
-        rr = np.where(np.isfinite(r), r, 0.0)
-        info = np.einsum("sbi,b,sbj->sij", jac, weights, jac)
-        grad = np.einsum("sbi,b,sb->si", jac, weights, rr)
+        _, info_dm, grad_dm = cf.normal_equations(theta, p)
+        info = np.asarray(info_dm, dtype=float).reshape(dof, count, dof).transpose(1, 0, 2)
+        grad = np.asarray(grad_dm, dtype=float).T
+        bad = ~(np.all(np.isfinite(info), axis=(1, 2)) & np.all(np.isfinite(grad), axis=1))
+        info[bad], grad[bad] = eye, 0.0
         diag = np.einsum("sii->si", info)
         lhs = info + (damping[:, None] * (diag + 1e-12))[:, :, None] * eye
         step = _solve_steps(lhs, grad)
-        step = np.where(np.isfinite(step), step, 0.0)
-        trial = theta + step.T
-        r_t, _ = _evaluate(cf, trial, p, n, jacobian=False)
-        with np.errstate(invalid="ignore", over="ignore"):
-            c_t = np.where(np.all(np.isfinite(r_t), axis=1), (r_t * r_t) @ weights, np.inf)
+        trial = theta + np.where(np.isfinite(step), step, 0.0).T
+        c_t = _finite_cost(cf.cost(trial, p))
         better = c_t < cost
         theta = np.where(better, trial, theta)
-        r = np.where(better[:, None], r_t, r)
         cost = np.where(better, c_t, cost)
         damping = np.where(better, damping / 3.0, damping * 4.0)
     order = np.argsort(cost, kind="stable")

@@ -80,7 +80,8 @@ class CompiledFit:
     solver: Any  # casadi.Function (nlpsol)
     residual: Any  # casadi.Function (theta, p) -> (bucket, 1)
     jacobian: Any  # casadi.Function (theta, p) -> (bucket, dof)
-    residual_jacobian: Any  # casadi.Function (theta, p) -> ((bucket, 1), (bucket, dof))
+    cost: Any  # casadi.Function (theta, p) -> Σ w d² (1, 1)
+    normal_equations: Any  # casadi.Function (theta, p) -> (Σ w d², JᵀWJ (dof, dof), JᵀWd (dof,))
 
     @staticmethod
     def pack(
@@ -147,12 +148,12 @@ def compiled_fit(kind: str, bucket: int, method: str = "gauss-newton") -> Compil
     d = distance_expr(kind, theta, r0, pts)
     jac = ca.jacobian(d, theta)
     f = ca.dot(w, d * d)
+    info = jac.T @ (jac * (w @ ca.SX.ones(1, theta.shape[0])))  # JᵀWJ
     nlp = {"x": theta, "p": p, "f": f}
     if method == "gauss-newton":
         lam_f = ca.SX.sym("lam_f")
         lam_g = ca.SX.sym("lam_g", 0)
-        wj = jac * (w @ ca.SX.ones(1, theta.shape[0]))
-        hess = 2.0 * (jac.T @ wj) + LEVENBERG * ca.SX.eye(theta.shape[0])
+        hess = 2.0 * info + LEVENBERG * ca.SX.eye(theta.shape[0])
         hess_fn = ca.Function("gn_hess", [theta, p, lam_f, lam_g], [lam_f * hess])
         opts = quiet_options(
             "sqpmethod",
@@ -169,5 +170,6 @@ def compiled_fit(kind: str, bucket: int, method: str = "gauss-newton") -> Compil
         solver = ca.nlpsol(f"fit_{kind}_{bucket}_ipopt", "ipopt", nlp, opts)
     residual = ca.Function(f"res_{kind}_{bucket}", [theta, p], [d])
     jacobian = ca.Function(f"jac_{kind}_{bucket}", [theta, p], [jac])
-    both = ca.Function(f"resjac_{kind}_{bucket}", [theta, p], [d, jac])
-    return CompiledFit(kind, bucket, method, solver, residual, jacobian, both)
+    cost = ca.Function(f"cost_{kind}_{bucket}", [theta, p], [f])
+    normal = ca.Function(f"gn_{kind}_{bucket}", [theta, p], [f, info, jac.T @ (w * d)])
+    return CompiledFit(kind, bucket, method, solver, residual, jacobian, cost, normal)

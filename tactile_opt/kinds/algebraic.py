@@ -10,15 +10,15 @@ from __future__ import annotations
 import numpy as np
 
 from tactile_opt._validation import FloatArray
-from tactile_opt.kinds.frames import frame_from_axes
 
 __all__ = [
     "AXIS_SEARCH",
+    "axis_frames",
     "circle_algebraic",
+    "circles_algebraic",
     "fibonacci_directions",
     "pca",
     "search_directions",
-    "section_coordinates",
     "sphere_algebraic",
 ]
 
@@ -102,10 +102,31 @@ def search_directions(points: FloatArray, weights: FloatArray, n_lattice: int) -
     return coefs @ e.T
 
 
-def section_coordinates(
-    points: FloatArray, axis: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Coordinates of points in a frame of a unit ``axis``: ``(uv (N, 2), h (N,), basis)``
-    with ``basis`` the columns ``(axis, u, v)``."""
-    basis = frame_from_axes(axis)
-    return points @ basis[:, 1:], points @ axis, basis
+def axis_frames(axes: FloatArray) -> FloatArray:
+    """Rotations (D, 3, 3) with columns ``(n, a, n × a)``: ``a`` the unit ``axes`` (D, 3) and
+    ``n`` a perpendicular (vectorised :func:`~tactile_opt.kinds.frames.frame_from_axes` of
+    ``(any perpendicular, a)``)."""
+    a = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+    helper = np.zeros_like(a)
+    helper[np.arange(len(a)), np.argmin(np.abs(a), axis=1)] = 1.0
+    n = helper - np.sum(helper * a, axis=1, keepdims=True) * a
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    return np.stack([n, a, np.cross(n, a)], axis=2)
+
+
+def circles_algebraic(
+    uv: FloatArray, weights: FloatArray, max_condition: float = 1e12
+) -> tuple[FloatArray, FloatArray, np.ndarray]:
+    """Kåsa circles of D sets of 2-D points at once, ``uv`` (D, N, 2) with shared weights
+    (N,): ``(centres (D, 2), radii (D,), ok (D,))``; ``ok`` is False where the normal
+    equations are singular (condition above ``max_condition``) or the radius is not real."""
+    lhs = np.concatenate([2.0 * uv, np.ones((*uv.shape[:2], 1))], axis=2)
+    rhs = np.sum(uv * uv, axis=2)
+    normal = np.einsum("dni,n,dnj->dij", lhs, weights, lhs)
+    ok = np.linalg.cond(normal) < max_condition
+    normal[~ok] = np.eye(3)
+    sol = np.linalg.solve(normal, np.einsum("dni,n,dn->di", lhs, weights, rhs)[:, :, None])[..., 0]
+    centres = sol[:, :2]
+    r2 = sol[:, 2] + np.sum(centres * centres, axis=1)
+    ok &= np.isfinite(r2) & (r2 > 0)
+    return centres, np.sqrt(np.where(ok, r2, 1.0)), ok

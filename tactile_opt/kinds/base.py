@@ -101,8 +101,10 @@ class PrimitiveKind(abc.ABC):
     warm_from: ClassVar[tuple[str, ...]] = ()
     #: Starts refined by the full solver after screening (see :mod:`tactile_opt.fitting.nls`).
     refined: ClassVar[int] = 4
-    #: Batched Gauss–Newton steps of the screening (0: rank the starts by their initial cost).
-    screen_iterations: ClassVar[int] = 15
+    #: Starts (the cheapest by initial cost) that take the screening's batched Gauss–Newton
+    #: steps, and the number of steps (0: rank by initial cost only).
+    screened: ClassVar[int] = 64
+    screen_iterations: ClassVar[int] = 5
     #: Index of the curvature ``κ = 1/r`` of a nearest-point parameterisation (sphere,
     #: cylinder, cone), None otherwise.
     curvature_index: ClassVar[int | None] = None

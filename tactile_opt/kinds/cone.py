@@ -25,7 +25,7 @@ from tactile_opt.errors import InvalidInputError
 from tactile_opt.geometry.cone import Cone
 from tactile_opt.geometry.cylinder import Cylinder
 from tactile_opt.geometry.primitive import Primitive
-from tactile_opt.kinds.algebraic import search_directions, section_coordinates
+from tactile_opt.kinds.algebraic import axis_frames, circles_algebraic, search_directions
 from tactile_opt.kinds.base import Mesh, PrimitiveKind, Start, StartContext
 from tactile_opt.kinds.cylinder import KIND as CYLINDER
 from tactile_opt.kinds.cylinder import cylinder_distance
@@ -34,7 +34,7 @@ from tactile_opt.kinds.frames import perpendicular_foot as foot
 from tactile_opt.kinds.meshes import axial_mesh, height_range
 from tactile_opt.kinds.nearest_point import MIN_HALF_ANGLE, centre_and_radius, flat_note
 
-__all__ = ["CONE_PSI0", "KIND", "N_LATTICE", "ConeKind", "cone_for_direction"]
+__all__ = ["CONE_PSI0", "KIND", "N_LATTICE", "ConeKind", "cones_for_directions", "meridian_cones"]
 
 #: Initial cone half-angles tried either side of the cylinder [rad].
 CONE_PSI0 = 0.25
@@ -44,24 +44,53 @@ N_LATTICE = 40
 MAX_START_ANGLE = np.radians(80.0)
 
 
-def cone_for_direction(
-    points: FloatArray, weights: FloatArray, axis: FloatArray
-) -> tuple[FloatArray, FloatArray, float] | None:
-    """The algebraic cone of local points with axis direction ``axis`` (see the module
-    docstring): ``(apex (3,), opening axis (3,), half-angle [rad])`` or None."""
-    uv, h, basis = section_coordinates(points, axis)
-    lhs = np.column_stack([2.0 * uv, h * h, -2.0 * h, np.ones(len(h))])
-    sw = np.sqrt(weights)
-    sol, _, rank, _ = np.linalg.lstsq(lhs * sw[:, None], np.sum(uv**2, axis=1) * sw, rcond=None)
-    if rank < 5 or not np.all(np.isfinite(sol)) or sol[2] <= 0:
-        return None
-    k2, h0 = sol[2], sol[3] / sol[2]
-    alpha = float(np.arctan(np.sqrt(k2)))
-    if not MIN_HALF_ANGLE < alpha < MAX_START_ANGLE:
-        return None
-    apex = sol[0] * basis[:, 1] + sol[1] * basis[:, 2] + h0 * axis
-    opening = axis if weights @ (h - h0) >= 0 else -axis
-    return apex, opening, alpha
+def cones_for_directions(
+    points: FloatArray, weights: FloatArray, axes: FloatArray
+) -> list[tuple[FloatArray, FloatArray, float]]:
+    """The algebraic cones of local points with axis directions ``axes`` (D, 3) (module
+    docstring), as ``(apex (3,), opening axis (3,), half-angle [rad])`` for the directions
+    that give a real cone."""
+    frames = axis_frames(axes)
+    a = frames[:, :, 1]
+    uv = np.einsum("nk,dkj->dnj", points, frames[:, :, [0, 2]])
+    h = a @ points.T  # (D, N)
+    lhs = np.concatenate(
+        [2.0 * uv, (h * h)[..., None], -2.0 * h[..., None], np.ones((*h.shape, 1))], axis=2
+    )
+    rhs = np.sum(uv * uv, axis=2)
+    normal = np.einsum("dni,n,dnj->dij", lhs, weights, lhs)
+    ok = np.linalg.cond(normal) < 1e12
+    normal[~ok] = np.eye(5)
+    sol = np.linalg.solve(normal, np.einsum("dni,n,dn->di", lhs, weights, rhs)[:, :, None])[..., 0]
+    k2 = sol[:, 2]
+    ok &= np.isfinite(k2) & (k2 > 0)
+    h0 = sol[:, 3] / np.where(ok, k2, 1.0)
+    alpha = np.arctan(np.sqrt(np.where(ok, k2, 0.0)))
+    ok &= (alpha > MIN_HALF_ANGLE) & (alpha < MAX_START_ANGLE)
+    apex = sol[:, :1] * frames[:, :, 0] + sol[:, 1:2] * frames[:, :, 2] + h0[:, None] * a
+    sign = np.where(np.einsum("n,dn->d", weights, h - h0[:, None]) >= 0, 1.0, -1.0)
+    return [(apex[i], sign[i] * a[i], float(alpha[i])) for i in np.flatnonzero(ok)]
+
+
+def meridian_cones(
+    points: FloatArray, weights: FloatArray, through: FloatArray, axes: FloatArray
+) -> list[tuple[FloatArray, FloatArray, float]]:
+    """Cones (local) for D axis lines ``through + t·axes`` (each (D, 3), unit axes): the
+    meridian section of a cone is the line ``ρ = (h − h0) tan α``, fitted by weighted linear
+    least squares to the points' distance ``ρ`` from and height ``h`` along each axis line."""
+    q = points[None, :, :] - through[:, None, :]
+    h = np.einsum("dnk,dk->dn", q, axes)
+    rho = np.sqrt(np.maximum(np.sum(q * q, axis=2) - h * h, 0.0))
+    w = weights / np.sum(weights)
+    hm, rm = h @ w, rho @ w
+    var = ((h - hm[:, None]) ** 2) @ w
+    slope = (((h - hm[:, None]) * (rho - rm[:, None])) @ w) / np.where(var > 0, var, 1.0)
+    alpha = np.arctan(np.abs(slope))
+    ok = (var > 0) & (alpha > MIN_HALF_ANGLE) & (alpha < MAX_START_ANGLE)
+    h0 = hm - rm / np.where(ok, slope, 1.0)
+    apex = through + h0[:, None] * axes
+    opening = np.sign(slope)[:, None] * axes
+    return [(apex[i], opening[i], float(alpha[i])) for i in np.flatnonzero(ok)]
 
 
 class ConeKind(PrimitiveKind):
@@ -117,11 +146,18 @@ class ConeKind(PrimitiveKind):
         if cyl is not None:
             theta_c, r0_c = CYLINDER.to_minimal(cyl, ctx.frame)
             starts += [(np.append(theta_c, psi), r0_c) for psi in (0.0, CONE_PSI0, -CONE_PSI0)]
-        for axis in search_directions(ctx.local, ctx.weights, N_LATTICE):
-            found = cone_for_direction(ctx.local, ctx.weights, axis)
-            if found is None:
-                continue
-            apex, opening, alpha = found
+        pts, w = ctx.local, ctx.weights
+        axes = search_directions(pts, w, N_LATTICE)
+        frames = axis_frames(axes)
+        uv = np.einsum("nk,dkj->dnj", pts, frames[:, :, [0, 2]])
+        centres, _, ok = circles_algebraic(uv, w)
+        through = centres[:, :1] * frames[:, :, 0] + centres[:, 1:] * frames[:, :, 2]
+        cones = cones_for_directions(pts, w, axes)
+        cones += meridian_cones(pts, w, through[ok], axes[ok])
+        if cyl is not None:
+            foot = ctx.frame.to_local(cyl.point[None])  # type: ignore[attr-defined]
+            cones += meridian_cones(pts, w, foot, cyl.axis[None])  # type: ignore[attr-defined]
+        for apex, opening, alpha in cones:
             try:
                 cone = Cone(ctx.frame.to_world(apex[None])[0], opening, alpha)
                 starts.append(self.to_minimal(cone, ctx.frame))

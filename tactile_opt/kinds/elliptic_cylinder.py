@@ -34,43 +34,56 @@ from tactile_opt.errors import InvalidInputError
 from tactile_opt.geometry.cylinder import Cylinder
 from tactile_opt.geometry.elliptic_cylinder import EllipticCylinder
 from tactile_opt.geometry.primitive import Primitive
+from tactile_opt.kinds.algebraic import axis_frames, search_directions
 from tactile_opt.kinds.base import Mesh, PrimitiveKind, Start, StartContext
 from tactile_opt.kinds.frames import LocalFrame, any_perpendicular, frame_from_axes
 from tactile_opt.kinds.frames import perpendicular_foot as foot
 from tactile_opt.kinds.meshes import axial_mesh, height_range
 
-__all__ = ["KIND", "NEWTON_STEPS", "EllipticCylinderKind", "section_ellipse"]
+__all__ = ["KIND", "NEWTON_STEPS", "EllipticCylinderKind", "section_ellipses"]
 
 #: Unrolled Newton steps of the foot-point parameter.
-NEWTON_STEPS = 6
+NEWTON_STEPS = 8
 #: Largest Newton step of the foot-point parameter [rad].
 MAX_STEP = 0.5
+#: Fibonacci-lattice directions of the axis search (besides the 9 principal ones).
+N_LATTICE = 40
 #: Ovality of the starts around the best cylinder, and their orientations [rad].
 START_OVALITY = 0.05
 START_ORIENTATIONS = tuple(np.radians([0.0, 45.0, 90.0, 135.0]))
 
 
-def section_ellipse(
-    uv: FloatArray, weights: FloatArray
-) -> tuple[FloatArray, FloatArray, float, float] | None:
-    """Algebraic ellipse ``A u² + B uv + C v² + D u + E v = 1`` of section points (N, 2) (the
-    origin inside the ellipse): ``(centre (2,), major direction (2,), a, b)`` or None."""
-    u, v = uv[:, 0], uv[:, 1]
-    lhs = np.column_stack([u * u, u * v, v * v, u, v])
-    sw = np.sqrt(weights)
-    sol, _, rank, _ = np.linalg.lstsq(lhs * sw[:, None], sw, rcond=None)
-    if rank < 5 or not np.all(np.isfinite(sol)):
-        return None
-    m = np.array([[sol[0], 0.5 * sol[1]], [0.5 * sol[1], sol[2]]])
-    g = sol[3:5]
-    if np.linalg.det(m) <= 0 or np.trace(m) <= 0:
-        return None
-    centre = -0.5 * np.linalg.solve(m, g)
-    k = 1.0 - 0.5 * g @ centre
-    vals, vecs = np.linalg.eigh(m / k) if k > 0 else (np.zeros(2), np.eye(2))
-    if np.any(vals <= 0):
-        return None
-    return centre, vecs[:, 0], float(1.0 / np.sqrt(vals[0])), float(1.0 / np.sqrt(vals[1]))
+def section_ellipses(
+    points: FloatArray, weights: FloatArray, axes: FloatArray
+) -> list[tuple[FloatArray, FloatArray, FloatArray, float, float]]:
+    """Algebraic ellipses of the sections of local points along D axis directions (D, 3):
+    in each section plane, centred on the points' weighted centroid (inside the ellipse for
+    any arc of it), the conic ``A u² + B uv + C v² + D u + E v = 1`` by weighted linear least
+    squares. Returns ``(point on the axis (3,), axis (3,), major direction (3,), a, b)``
+    (local units) for each direction whose conic is a real ellipse with ``b > 0.2 a``."""
+    frames = axis_frames(axes)
+    plane = frames[:, :, [0, 2]]  # (D, 3, 2)
+    mean = weights @ points / np.sum(weights)
+    uv = np.einsum("nk,dkj->dnj", points - mean, plane)
+    u, v = uv[..., 0], uv[..., 1]
+    lhs = np.stack([u * u, u * v, v * v, u, v], axis=2)
+    normal = np.einsum("dni,n,dnj->dij", lhs, weights, lhs)
+    ok = np.linalg.cond(normal) < 1e12
+    normal[~ok] = np.eye(5)
+    sol = np.linalg.solve(normal, np.einsum("dni,n->di", lhs, weights)[:, :, None])[..., 0]
+    out = []
+    for i in np.flatnonzero(ok):
+        m = np.array([[sol[i, 0], 0.5 * sol[i, 1]], [0.5 * sol[i, 1], sol[i, 2]]])
+        if not (np.linalg.det(m) > 0 and np.trace(m) > 0):
+            continue
+        centre = -0.5 * np.linalg.solve(m, sol[i, 3:5])
+        k = 1.0 - 0.5 * sol[i, 3:5] @ centre
+        vals, vecs = np.linalg.eigh(m / k) if k > 0 else (np.zeros(2), np.eye(2))
+        if np.all(vals > 0) and vals[0] > 0.04 * vals[1]:
+            big, small = 1.0 / np.sqrt(vals[0]), 1.0 / np.sqrt(vals[1])
+            axis, major = frames[i, :, 1], plane[i] @ vecs[:, 0]
+            out.append((mean + plane[i] @ centre, axis, major, big, small))
+    return out
 
 
 class EllipticCylinderKind(PrimitiveKind):
@@ -130,29 +143,29 @@ class EllipticCylinderKind(PrimitiveKind):
         return ((y0 - big * c) * small * c + (y1 - small * s) * big * s) / norm
 
     def starts(self, ctx: StartContext) -> list[Start]:
-        """Around the best cylinder: the algebraic ellipse of the section points (if it is
-        one), and ellipses of ovality :data:`START_OVALITY` at four orientations."""
+        """Algebraic ellipses of the sections along the searched axis directions (principal
+        directions, diagonals, a lattice: :func:`section_ellipses`) and along the best
+        cylinder's axis, plus ellipses of ovality :data:`START_OVALITY` at four orientations
+        around the best cylinder (short arcs, where the conic is unreliable)."""
+        axes = search_directions(ctx.local, ctx.weights, N_LATTICE)
         cyl = ctx.prefit("cylinder")
-        if cyl is None:
-            return []
-        assert isinstance(cyl, Cylinder)
-        axis, r = cyl.axis, cyl.radius
-        basis = frame_from_axes(axis)
-        centre = cyl.point
-        world = ctx.frame.to_world(ctx.local)
-        uv = (world - centre) @ basis[:, 1:]
-        candidates = []
-        found = section_ellipse(uv, ctx.weights)
-        if found is not None and found[3] > 0.2 * found[2]:
-            c2, d2, big, small = found
-            candidates.append((centre + basis[:, 1:] @ c2, basis[:, 1:] @ d2, big, small))
-        for phi in START_ORIENTATIONS:
-            major = np.cos(phi) * basis[:, 1] + np.sin(phi) * basis[:, 2]
-            candidates.append(
-                (centre, major, r * (1.0 + START_OVALITY), r * (1.0 - START_OVALITY))
-            )
+        if isinstance(cyl, Cylinder):
+            axes = np.vstack([axes, cyl.axis])
+        f = ctx.frame
+        world = [
+            (f.to_world(c[None])[0], axis, major, f.scale * a, f.scale * b)
+            for c, axis, major, a, b in section_ellipses(ctx.local, ctx.weights, axes)
+        ]
+        if isinstance(cyl, Cylinder):
+            basis = frame_from_axes(cyl.axis)
+            for phi in START_ORIENTATIONS:
+                major = np.cos(phi) * basis[:, 1] + np.sin(phi) * basis[:, 2]
+                r = cyl.radius
+                world.append(
+                    (cyl.point, cyl.axis, major, r * (1 + START_OVALITY), r * (1 - START_OVALITY))
+                )
         starts = []
-        for point, major, big, small in candidates:
+        for point, axis, major, big, small in world:
             try:
                 ell = EllipticCylinder(point, axis, major, big, small)
             except InvalidInputError:

@@ -34,11 +34,11 @@ from tactile_opt.geometry.cylinder import Cylinder
 from tactile_opt.geometry.frames import orthonormal_frame
 from tactile_opt.geometry.primitive import Primitive
 from tactile_opt.geometry.torus import Torus
-from tactile_opt.kinds.algebraic import circle_algebraic, search_directions, section_coordinates
+from tactile_opt.kinds.algebraic import axis_frames, circles_algebraic, search_directions
 from tactile_opt.kinds.base import Mesh, PrimitiveKind, Start, StartContext
 from tactile_opt.kinds.frames import LocalFrame, any_perpendicular, frame_from_axes
 
-__all__ = ["BEND_DIRECTIONS", "BEND_RATIOS", "KIND", "N_LATTICE", "TorusKind", "meridian_start"]
+__all__ = ["BEND_DIRECTIONS", "BEND_RATIOS", "KIND", "N_LATTICE", "TorusKind", "meridian_starts"]
 
 #: Fibonacci-lattice directions of the axis search (besides the 9 principal ones).
 N_LATTICE = 60
@@ -47,37 +47,31 @@ BEND_DIRECTIONS = 12
 BEND_RATIOS = (1.2, 1.6, 2.2, 3.0, 4.5, 7.0, 12.0)
 
 
-def meridian_start(
-    points: FloatArray, weights: FloatArray, through: FloatArray, axis: FloatArray
-) -> Start | None:
-    """The torus start (local) with axis line ``through + t·axis`` (unit ``axis``): a Kåsa
-    circle of the points in the meridian half-plane ``(ρ, h)``; None unless ``0 < r < R``."""
-    q = points - through
-    h = q @ axis
-    rho = np.sqrt(np.maximum(np.sum(q * q, axis=1) - h * h, 0.0))
-    circ = circle_algebraic(np.column_stack([rho, h]), weights)
-    if circ is None:
-        return None
-    (big, height), small = circ
-    if not (np.isfinite(big) and 0.0 < small < big):
-        return None
-    centre = through + height * axis
-    theta = np.array([*centre, 0.0, 0.0, big, small])
-    return theta, frame_from_axes(any_perpendicular(axis), axis)
+def meridian_starts(
+    points: FloatArray, weights: FloatArray, through: FloatArray, axes: FloatArray
+) -> list[Start]:
+    """Torus starts (local) for D axis lines ``through + t·axes`` (each (D, 3), unit axes):
+    a Kåsa circle of the points in each meridian half-plane ``(ρ, h)``; only those with
+    ``0 < r < R``."""
+    frames = axis_frames(axes)
+    a = frames[:, :, 1]
+    q = points[None, :, :] - through[:, None, :]
+    h = np.einsum("dnk,dk->dn", q, a)
+    rho = np.sqrt(np.maximum(np.sum(q * q, axis=2) - h * h, 0.0))
+    centres, small, ok = circles_algebraic(np.stack([rho, h], axis=2), weights)
+    big, height = centres[:, 0], centres[:, 1]
+    ok &= np.isfinite(big) & (small > 0) & (small < big)
+    theta = np.column_stack([through + height[:, None] * a, np.zeros((len(a), 2)), big, small])
+    return [(theta[i], frames[i]) for i in np.flatnonzero(ok)]
 
 
 def _direction_starts(points: FloatArray, weights: FloatArray) -> list[Start]:
-    starts = []
-    for axis in search_directions(points, weights, N_LATTICE):
-        uv, _, basis = section_coordinates(points, axis)
-        circ = circle_algebraic(uv, weights)
-        if circ is None:
-            continue
-        through = circ[0][0] * basis[:, 1] + circ[0][1] * basis[:, 2]
-        start = meridian_start(points, weights, through, axis)
-        if start is not None:
-            starts.append(start)
-    return starts
+    axes = search_directions(points, weights, N_LATTICE)
+    frames = axis_frames(axes)
+    uv = np.einsum("nk,dkj->dnj", points, frames[:, :, [0, 2]])
+    centres, _, ok = circles_algebraic(uv, weights)
+    through = centres[:, :1] * frames[:, :, 0] + centres[:, 1:] * frames[:, :, 2]
+    return meridian_starts(points, weights, through[ok], axes[ok])
 
 
 def _bend_starts(
@@ -86,16 +80,12 @@ def _bend_starts(
     """Bend-search starts around the straight tube of axis ``p0 + s·t`` and radius ``r``."""
     p0 = p0 + (weights @ ((points - p0) @ t)) / np.sum(weights) * t  # mid-patch along the tube
     basis = frame_from_axes(t)
-    starts = []
-    for k in range(BEND_DIRECTIONS):
-        phi = 2.0 * np.pi * k / BEND_DIRECTIONS
-        m = np.cos(phi) * basis[:, 1] + np.sin(phi) * basis[:, 2]
-        axis = np.cross(t, m)
-        for ratio in BEND_RATIOS:
-            start = meridian_start(points, weights, p0 + ratio * r * m, axis)
-            if start is not None:
-                starts.append(start)
-    return starts
+    phi = 2.0 * np.pi * np.arange(BEND_DIRECTIONS) / BEND_DIRECTIONS
+    m = np.cos(phi)[:, None] * basis[:, 1] + np.sin(phi)[:, None] * basis[:, 2]
+    ratios = np.asarray(BEND_RATIOS)
+    through = p0 + (ratios[None, :, None] * r * m[:, None, :]).reshape(-1, 3)
+    axes = np.repeat(np.cross(t, m), len(ratios), axis=0)
+    return meridian_starts(points, weights, through, axes)
 
 
 class TorusKind(PrimitiveKind):
@@ -108,6 +98,9 @@ class TorusKind(PrimitiveKind):
     omega_start = 3
     dimension_index: ClassVar[dict[str, int]] = {"major_radius": 6, "minor_radius": 7}
     refined = 4
+    #: Every start is screened: on short bends the right axis line often starts among the
+    #: costliest and only a few Gauss–Newton steps reveal it.
+    screened = 256
 
     def to_minimal(self, primitive: Primitive, frame: LocalFrame) -> Start:
         assert isinstance(primitive, Torus)
