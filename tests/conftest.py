@@ -1,4 +1,4 @@
-"""Shared test settings: hypothesis profiles (the default run stays fast and draws random examples)."""
+"""Shared test settings: hypothesis profiles (the default run is fast, with random examples)."""
 
 from __future__ import annotations
 

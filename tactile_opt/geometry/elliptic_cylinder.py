@@ -26,7 +26,7 @@ from tactile_opt._validation import (
 from tactile_opt.errors import DegenerateError, InvalidInputError
 from tactile_opt.geometry._roots import quadratic_roots
 from tactile_opt.geometry.cylinder import Cylinder
-from tactile_opt.geometry.primitive import Primitive, rigid_parts
+from tactile_opt.geometry.primitive import Primitive, rigid_parts, same_line
 
 __all__ = ["EllipticCylinder", "ellipse_axes_from_eccentricity", "ellipse_foot_points"]
 
@@ -305,4 +305,16 @@ class EllipticCylinder(Primitive):
         )
 
     def _isclose(self, other: EllipticCylinder, atol: float) -> bool:
-        return bool(np.allclose(self.to_params(), other.to_params(), atol=atol, rtol=0.0))
+        """Same axis line (the point slides along it, the axis sign is free), same semi-axes
+        and, unless the section is a circle within ``atol``, the same major direction up to
+        its sign."""
+        if abs(self.semi_major - other.semi_major) > atol:
+            return False
+        if abs(self.semi_minor - other.semi_minor) > atol:
+            return False
+        if not same_line(self.point, self.axis, other.point, other.axis, atol):
+            return False
+        if self.semi_major - self.semi_minor <= atol:
+            return True
+        d1, d2 = self.major_direction, other.major_direction
+        return bool(min(np.linalg.norm(d1 - d2), np.linalg.norm(d1 + d2)) <= atol)

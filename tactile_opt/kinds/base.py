@@ -215,6 +215,13 @@ class PrimitiveKind(abc.ABC):
         """The bracketing band of a perturbed wall (:meth:`Primitive.band`)."""
         return primitive.band(bound)
 
+    # -- random patches ---------------------------------------------------------------------
+    @abc.abstractmethod
+    def random_patch(self, rng: np.random.Generator, n: int) -> tuple[Primitive, FloatArray]:
+        """A random primitive of this kind (bore-sized dimensions, random pose) and ``n``
+        noise-free points (n, 3) [m] on a random partial patch of it (see
+        :mod:`~tactile_opt.kinds.patches`); the ranges are in each kind's docstring."""
+
     # -- drawing --------------------------------------------------------------------------------
     @abc.abstractmethod
     def mesh(self, primitive: Primitive, support: FloatArray, margin: float, n: int) -> Mesh | None:

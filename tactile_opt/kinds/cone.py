@@ -33,6 +33,7 @@ from tactile_opt.kinds.frames import LocalFrame, any_perpendicular, frame_from_a
 from tactile_opt.kinds.frames import perpendicular_foot as foot
 from tactile_opt.kinds.meshes import axial_mesh, height_range
 from tactile_opt.kinds.nearest_point import MIN_HALF_ANGLE, centre_and_radius, flat_note
+from tactile_opt.kinds.patches import random_pose
 
 __all__ = ["CONE_PSI0", "KIND", "N_LATTICE", "ConeKind", "cones_for_directions", "meridian_cones"]
 
@@ -170,6 +171,16 @@ class ConeKind(PrimitiveKind):
         if abs(theta[5]) < 1e-9:
             notes.append("half-angle ~ 0: the cone is a cylinder (apex clamped)")
         return notes
+
+    def random_patch(self, rng: np.random.Generator, n: int) -> tuple[Cone, FloatArray]:
+        """Half-angle U(5°, 60°), slant distances from U(0.02, 0.3) m over U(0.05, 0.3) m,
+        an azimuth range of U(60°, 360°)."""
+        prim = Cone([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], np.radians(rng.uniform(5.0, 60.0)))
+        prim = prim.transformed(*random_pose(rng))
+        s0 = rng.uniform(0.02, 0.3)
+        s1 = s0 + rng.uniform(0.05, 0.3)
+        start, arc = rng.uniform(0, 2 * np.pi), np.radians(rng.uniform(60, 360))
+        return prim, prim.sample(rng, n, slant_range=(s0, s1), angle_range=(start, start + arc))
 
     def mesh(self, primitive: Primitive, support: FloatArray, margin: float, n: int) -> Mesh | None:
         assert isinstance(primitive, Cone)

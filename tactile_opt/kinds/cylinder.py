@@ -20,6 +20,7 @@ from tactile_opt.kinds.nearest_point import (
     flat_note,
     nearest_point_start,
 )
+from tactile_opt.kinds.patches import random_pose
 
 __all__ = ["KIND", "CylinderKind", "cylinder_distance", "nearest_point_of_line"]
 
@@ -101,6 +102,15 @@ class CylinderKind(PrimitiveKind):
 
     def notes(self, theta: FloatArray) -> list[str]:
         return flat_note(theta, 4)
+
+    def random_patch(self, rng: np.random.Generator, n: int) -> tuple[Cylinder, FloatArray]:
+        """Radius U(0.05, 0.2) m, an arc of U(60°, 360°), height U(0.05, 0.3) m."""
+        prim = Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], rng.uniform(0.05, 0.2))
+        prim = prim.transformed(*random_pose(rng))
+        start, arc = rng.uniform(0, 2 * np.pi), np.radians(rng.uniform(60, 360))
+        height = 0.5 * rng.uniform(0.05, 0.3)
+        pts = prim.sample(rng, n, angle_range=(start, start + arc), height_range=(-height, height))
+        return prim, pts
 
     def mesh(self, primitive: Primitive, support: FloatArray, margin: float, n: int) -> Mesh | None:
         assert isinstance(primitive, Cylinder)

@@ -39,6 +39,7 @@ from tactile_opt.kinds.base import Mesh, PrimitiveKind, Start, StartContext
 from tactile_opt.kinds.frames import LocalFrame, any_perpendicular, frame_from_axes
 from tactile_opt.kinds.frames import perpendicular_foot as foot
 from tactile_opt.kinds.meshes import axial_mesh, height_range
+from tactile_opt.kinds.patches import random_pose
 
 __all__ = ["KIND", "NEWTON_STEPS", "EllipticCylinderKind", "section_ellipses"]
 
@@ -181,6 +182,21 @@ class EllipticCylinderKind(PrimitiveKind):
             "ovality": primitive.ovality,
             "mean_radius": primitive.mean_radius,
         }
+
+    def random_patch(self, rng: np.random.Generator, n: int) -> tuple[EllipticCylinder, FloatArray]:
+        """Mean radius U(0.05, 0.2) m, eccentricity U(0.3, 0.8), an arc of U(120°, 360°) of
+        the section parameter, height U(0.1, 0.3) m."""
+        prim = EllipticCylinder.from_eccentricity(
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 0.0],
+            rng.uniform(0.05, 0.2),
+            rng.uniform(0.3, 0.8),
+        ).transformed(*random_pose(rng))
+        start, arc = rng.uniform(0, 2 * np.pi), np.radians(rng.uniform(120, 360))
+        height = 0.5 * rng.uniform(0.1, 0.3)
+        pts = prim.sample(rng, n, angle_range=(start, start + arc), height_range=(-height, height))
+        return prim, pts
 
     def mesh(self, primitive: Primitive, support: FloatArray, margin: float, n: int) -> Mesh | None:
         assert isinstance(primitive, EllipticCylinder)

@@ -13,6 +13,7 @@ from tactile_opt.geometry.primitive import Primitive
 from tactile_opt.kinds.algebraic import pca
 from tactile_opt.kinds.base import Mesh, PrimitiveKind, Start, StartContext
 from tactile_opt.kinds.frames import LocalFrame, frame_from_axes
+from tactile_opt.kinds.patches import random_pose
 
 __all__ = ["KIND", "PlaneKind"]
 
@@ -51,6 +52,11 @@ class PlaneKind(PrimitiveKind):
         """``{"normal": angle [rad]}`` (sign-free)."""
         assert isinstance(fitted, Plane) and isinstance(truth, Plane)
         return {"normal": axis_angle(fitted.normal, truth.normal)}
+
+    def random_patch(self, rng: np.random.Generator, n: int) -> tuple[Plane, FloatArray]:
+        """A disc of radius U(0.05, 0.2) m."""
+        prim = Plane([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]).transformed(*random_pose(rng))
+        return prim, prim.sample(rng, n, radius=rng.uniform(0.05, 0.2))
 
     def mesh(self, primitive: Primitive, support: FloatArray, margin: float, n: int) -> Mesh | None:
         assert isinstance(primitive, Plane)

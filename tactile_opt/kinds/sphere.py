@@ -20,6 +20,7 @@ from tactile_opt.kinds.nearest_point import (
     nearest_point_start,
     plane_start,
 )
+from tactile_opt.kinds.patches import random_pose
 
 __all__ = ["KIND", "SphereKind"]
 
@@ -66,6 +67,13 @@ class SphereKind(PrimitiveKind):
 
     def notes(self, theta: FloatArray) -> list[str]:
         return flat_note(theta, 3)
+
+    def random_patch(self, rng: np.random.Generator, n: int) -> tuple[Sphere, FloatArray]:
+        """Radius U(0.05, 0.2) m, a cap of half-angle U(25°, 90°)."""
+        rot, shift = random_pose(rng)
+        prim = Sphere([0.0, 0.0, 0.0], rng.uniform(0.05, 0.2)).transformed(rot, shift)
+        cap = np.radians(rng.uniform(25.0, 90.0))
+        return prim, prim.sample(rng, n, direction=rot[:, 2], cap_angle=cap)
 
     def mesh(self, primitive: Primitive, support: FloatArray, margin: float, n: int) -> Mesh | None:
         """The cap of the sphere that the support points span (plus ``margin``)."""

@@ -37,6 +37,7 @@ from tactile_opt.geometry.torus import Torus
 from tactile_opt.kinds.algebraic import axis_frames, circles_algebraic, search_directions
 from tactile_opt.kinds.base import Mesh, PrimitiveKind, Start, StartContext
 from tactile_opt.kinds.frames import LocalFrame, any_perpendicular, frame_from_axes
+from tactile_opt.kinds.patches import random_pose
 
 __all__ = ["BEND_DIRECTIONS", "BEND_RATIOS", "KIND", "N_LATTICE", "TorusKind", "meridian_starts"]
 
@@ -131,6 +132,17 @@ class TorusKind(PrimitiveKind):
             r = cyl.radius / ctx.frame.scale
             starts += _bend_starts(ctx.local, ctx.weights, p0, cyl.axis, r)
         return starts
+
+    def random_patch(self, rng: np.random.Generator, n: int) -> tuple[Torus, FloatArray]:
+        """Tube radius r ~ U(0.04, 0.15) m, R = r·U(1.3, 5); a bend of U(30°, 360°) and a
+        tube arc of U(90°, 360°), both from random start angles."""
+        small = rng.uniform(0.04, 0.15)
+        prim = Torus([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], small * rng.uniform(1.3, 5.0), small)
+        prim = prim.transformed(*random_pose(rng))
+        bend, tube = np.radians(rng.uniform(30, 360)), np.radians(rng.uniform(90, 360))
+        u0, v0 = rng.uniform(0, 2 * np.pi, 2)
+        pts = prim.sample(rng, n, major_range=(u0, u0 + bend), minor_range=(v0, v0 + tube))
+        return prim, pts
 
     def mesh(self, primitive: Primitive, support: FloatArray, margin: float, n: int) -> Mesh | None:
         assert isinstance(primitive, Torus)

@@ -54,7 +54,7 @@ def test_fit_is_invariant_to_rigid_motions(kind: str, rng: np.random.Generator) 
     assert b.cost == pytest.approx(a.cost, rel=1e-6)
 
 
-@pytest.mark.parametrize("kind", ["sphere", "cylinder", "cone", "torus"])
+@pytest.mark.parametrize("kind", ["sphere", "cylinder", "cone", "torus", "elliptic_cylinder"])
 def test_agrees_with_brute_force_minimisation_of_the_geometric_distance(
     kind: str, rng: np.random.Generator
 ) -> None:

@@ -1,0 +1,82 @@
+"""Automatic starts that need no guess: peers' test tori, full rings, and random partial
+patches of every kind (random dimensions and poses)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tactile_opt.fitting import fit
+from tactile_opt.geometry import Torus
+from tactile_opt.kinds import KINDS, identified, lookup
+from tactile_opt.kinds.patches import random_pose
+
+NOISE = 1e-3
+NAMES = tuple(KINDS)
+
+
+def geomfitty_torus() -> tuple[Torus, np.ndarray]:
+    """geomfitty's torus test: 16 exact points (R 2, r 1) — inner and outer equators and the
+    top and bottom circles at four azimuths — shifted by (1, 1, 0)."""
+    quarter = np.array([[1, 0], [0, 1], [-1, 0], [0, -1]], dtype=float)
+    rings = [np.column_stack([k * quarter, np.full(4, z)]) for k, z in ((1, 0), (3, 0))]
+    rings += [np.column_stack([2 * quarter, np.full(4, z)]) for z in (1.0, -1.0)]
+    return Torus([1, 1, 0], [0, 0, 1], 2.0, 1.0), np.vstack(rings) + np.array([1.0, 1.0, 0.0])
+
+
+def open3d_torus() -> tuple[Torus, np.ndarray]:
+    """The vertices of Open3D's default torus mesh, pyRANSAC-3D's test torus: R 5, r 0.5,
+    30 azimuths × 20 tube angles (600 points)."""
+    u = np.repeat(np.arange(30) * 2 * np.pi / 30, 20)
+    v = np.tile(np.arange(20) * 2 * np.pi / 20, 30)
+    rad = 5.0 + 0.5 * np.cos(v)
+    pts = np.column_stack([rad * np.cos(u), rad * np.sin(u), 0.5 * np.sin(v)])
+    return Torus([0, 0, 0], [0, 0, 1], 5.0, 0.5), pts
+
+
+@pytest.mark.parametrize("case", [geomfitty_torus, open3d_torus])
+def test_peer_tori_are_recovered_without_a_guess(case) -> None:  # type: ignore[no-untyped-def]
+    truth, pts = case()
+    res = fit(pts, "torus")
+    assert res.converged, res.status
+    assert res.primitive.isclose(truth, atol=1e-8)
+
+
+@settings(max_examples=12, deadline=None)
+@given(n=st.sampled_from((40, 60, 100, 200)), seed=st.integers(0, 2**32 - 1))
+def test_noise_free_full_rings_are_recovered(n: int, seed: int) -> None:
+    """Points around the whole ring (R 0.3, r 0.1): the closed ring once fooled the start."""
+    rng = np.random.default_rng(seed)
+    truth = Torus([0, 0, 0], [0, 0, 1], 0.3, 0.1).transformed(*random_pose(rng))
+    res = fit(truth.sample(rng, n), "torus")
+    assert res.converged, res.status
+    assert res.primitive.isclose(truth, atol=1e-8)
+
+
+@settings(max_examples=30, deadline=None)
+@given(name=st.sampled_from(NAMES), n=st.integers(12, 40), seed=st.integers(0, 2**32 - 1))
+def test_noise_free_random_patches_are_recovered(name: str, n: int, seed: int) -> None:
+    truth, pts = lookup(name).random_patch(np.random.default_rng(seed), n)
+    res = fit(pts, name)
+    assert res.rms < 1e-9, res.status
+    assert identified(res.primitive, truth, 1e-6, max_axis_angle=1e-6)
+
+
+@settings(max_examples=30, deadline=None)
+@given(name=st.sampled_from(NAMES), n=st.integers(12, 40), seed=st.integers(0, 2**32 - 1))
+def test_noisy_random_patches_reach_the_optimum_and_the_truth(
+    name: str, n: int, seed: int
+) -> None:
+    """1 mm noise: the automatic fit is no worse than a fit started at the truth, converged,
+    and every dimension is within 6 of its standard deviations of the truth."""
+    rng = np.random.default_rng(seed)
+    truth, pts = lookup(name).random_patch(rng, n)
+    pts = pts + rng.normal(0.0, NOISE, pts.shape)
+    res = fit(pts, name, sigma=NOISE)
+    warm = fit(pts, name, sigma=NOISE, initial=truth)
+    assert res.cost <= warm.cost * (1 + 1e-6), (res.status, warm.status)
+    assert res.converged, res.status
+    for dim, value in truth.dimensions().items():
+        assert abs(res.primitive.dimensions()[dim] - value) <= 6 * res.std[dim]
