@@ -14,10 +14,22 @@ random poses. Methods:
   (``pip install tactile_opt[bench]``).
 
 A fit *converges* if its radius error is below 5 Cramér–Rao standard deviations and (for
-cylinders) its axis error below 5 CRB angular standard deviations. Writes
-``benchmarks/results/fitting.md``.
+cylinders) its axis error below 5 CRB angular standard deviations.
 
-Run from the repository root: ``python -m benchmarks.bench_fitting [--trials N] [--seed S]``
+A second part measures the **automatic initialisation of torus, cone and elliptic cylinder**
+(no guess) on random partial patches drawn by each kind's ``random_patch`` (random dimensions,
+pose and coverage; 8–40 points; 1 mm noise) from ``--init-seed``, a seed never used while the
+starts were developed (development used seeds 99, 1000–1009 and 3000–3099). The *least-squares
+optimum* of a patch is the lowest cost among the automatic fit, a fit warm-started at the
+truth and a dense multi-start (``DENSE_STARTS`` random primitives of the kind around the points,
+each solved by the same solver), counting only solves that stop at a minimum (a solve that
+runs off to a degenerate limit finds an infimum, reported apart); the automatic fit
+*reaches* it when its Δχ² = (cost − optimum) / σ² is at most ``OPTIMUM_DCHI2``. It also
+reports the noise-free full-ring tori (40/60/100/200 points) and the peers' test tori
+(geomfitty, pyRANSAC-3D/Open3D). Writes ``benchmarks/results/fitting.md``.
+
+Run from the repository root: ``python -m benchmarks.bench_fitting [--trials N] [--seed S]
+[--cases C] [--init-seed S2]``
 """
 
 from __future__ import annotations
@@ -35,9 +47,21 @@ from pathlib import Path
 import numpy as np
 import scipy.optimize
 
-from tactile_opt.errors import TactileOptError
+from tactile_opt.errors import InvalidInputError, TactileOptError
 from tactile_opt.fitting import crb, fit
-from tactile_opt.geometry import Cylinder, Sphere, axis_angle
+from tactile_opt.fitting.nls import _compiled, _solve_starts, prepare_points
+from tactile_opt.fitting.parameterisations import minimal_from_primitive
+from tactile_opt.geometry import (
+    Cone,
+    Cylinder,
+    EllipticCylinder,
+    Primitive,
+    Sphere,
+    Torus,
+    axis_angle,
+)
+from tactile_opt.kinds import lookup
+from tactile_opt.kinds.patches import random_pose
 
 RESULTS = Path(__file__).parent / "results" / "fitting.md"
 NOISE = 1e-3
@@ -244,7 +268,8 @@ def _report(rows, agg, trials, seed, have_ransac, have_sk) -> str:  # type: igno
     lines = [
         "# Fitting benchmark",
         "",
-        f"Command: `python -m benchmarks.bench_fitting --trials {trials} --seed {seed}`  ",
+        f"Command: `python -m benchmarks.bench_fitting --trials {trials} --seed {seed} "
+        "--cases C --init-seed S` (C and S in the initialisation section)  ",
         f"Machine: {platform.machine()}, {platform.processor() or 'cpu'}, Python "
         f"{sys.version.split()[0]}, shared 2-core box; times are wall-clock medians.",
         "",
@@ -325,6 +350,172 @@ def _report(rows, agg, trials, seed, have_ransac, have_sk) -> str:  # type: igno
     return "\n".join(lines) + "\n"
 
 
+# -- automatic initialisation of torus, cone, elliptic cylinder -----------------------------
+INIT_KINDS = ("torus", "cone", "elliptic_cylinder")
+#: Random starts of the dense multi-start reference, per patch.
+DENSE_STARTS = 24  # see the module docstring
+#: Largest Δχ² = (cost − optimum) / σ² of a fit that reaches the least-squares optimum.
+OPTIMUM_DCHI2 = 1e-3
+
+
+def _random_unit(rng: np.random.Generator) -> np.ndarray:
+    return _unit(rng.normal(size=3))
+
+
+def _dense_start(kind: str, pts: np.ndarray, rng: np.random.Generator) -> Primitive:
+    """A random primitive of ``kind`` around the points (never looks at the truth)."""
+    c = pts.mean(axis=0)
+    size = float(np.sqrt(np.mean(np.sum((pts - c) ** 2, axis=1))))
+    axis = _random_unit(rng)
+    if kind == "torus":
+        big = size * 10 ** rng.uniform(-0.3, 0.7)
+        centre = c + big * rng.uniform(0.0, 1.5) * _random_unit(rng)
+        return Torus(centre, axis, big, big * rng.uniform(0.1, 0.9))
+    if kind == "cone":
+        apex = c - axis * size * 10 ** rng.uniform(-0.5, 1.0) + rng.normal(0, 0.3 * size, 3)
+        return Cone(apex, axis, np.radians(rng.uniform(3.0, 70.0)))
+    big = size * 10 ** rng.uniform(-0.3, 0.7)
+    major = np.cross(axis, _random_unit(rng))
+    return EllipticCylinder(c + rng.normal(0, size, 3), axis, major, big, big * rng.uniform(0.4, 1))
+
+
+def _dense_costs(
+    kind: str, pts: np.ndarray, rng: np.random.Generator
+) -> tuple[list[float], list[float]]:
+    """Costs [m²] of ``DENSE_STARTS`` random starts, each solved once (no fallback): of the
+    solves that stopped at a minimum (solver success) and of those that ran away (iteration
+    cap: an infimum at a degenerate limit, e.g. an elliptic cylinder kilometres wide)."""
+    prep = prepare_points(pts, kind)
+    cf = _compiled(kind, prep, "gauss-newton")
+    starts = []
+    for _ in range(DENSE_STARTS):
+        try:
+            starts.append(minimal_from_primitive(_dense_start(kind, pts, rng), prep.frame))
+        except InvalidInputError:
+            continue
+    scale2 = prep.frame.scale**2
+    solved = [c for c in _solve_starts(cf, prep, starts) if c.primitive is not None]
+    minima = [c.out.cost * scale2 for c in solved if c.out.success]
+    return minima, [c.out.cost * scale2 for c in solved if not c.out.success]
+
+
+def _init_case(kind: str, n: int, rng: np.random.Generator) -> dict[str, float | bool]:
+    truth, pts = lookup(kind).random_patch(rng, n)
+    pts = pts + rng.normal(0.0, NOISE, pts.shape)
+    costs, runaway = _dense_costs(kind, pts, rng)
+    try:
+        warm = fit(pts, kind, sigma=NOISE, initial=truth)
+        (costs if warm.solver_success else runaway).append(warm.cost)
+    except TactileOptError:
+        pass
+    t0 = time.perf_counter()
+    try:
+        res = fit(pts, kind, sigma=NOISE)
+    except TactileOptError:
+        return {"error": True, "time": time.perf_counter() - t0}
+    dt = time.perf_counter() - t0
+    best = min([res.cost, *costs])
+    return {
+        "runaway": min(runaway, default=np.inf) < best - OPTIMUM_DCHI2 * NOISE**2,
+        "error": False,
+        "time": dt,
+        "dchi2": (res.cost - best) / NOISE**2,
+        "strict": res.cost <= best * (1 + 1e-6),
+        "converged": res.converged,
+        "rms_over": res.rms > 3 * NOISE,
+    }
+
+
+def _ring_cases(rng: np.random.Generator) -> dict[int, tuple[int, int]]:
+    """Noise-free full rings (R 0.3, r 0.1): n -> (right, converged with wrong parameters)."""
+    out = {}
+    for n in (40, 60, 100, 200):
+        right = wrong = 0
+        for _ in range(10):
+            truth = Torus([0, 0, 0], [0, 0, 1], 0.3, 0.1).transformed(*random_pose(rng))
+            res = fit(truth.sample(rng, n), "torus")
+            ok = res.primitive.isclose(truth, atol=1e-6)
+            right += ok and res.converged
+            wrong += res.converged and not ok
+        out[n] = (right, wrong)
+    return out
+
+
+def _peer_tori() -> list[tuple[str, Torus, np.ndarray]]:
+    """geomfitty's 16-point test torus and the 600 vertices of Open3D's default torus mesh
+    (pyRANSAC-3D's test torus), built here from their definitions."""
+    quarter = np.array([[1, 0], [0, 1], [-1, 0], [0, -1]], dtype=float)
+    rings = [np.column_stack([k * quarter, np.full(4, z)]) for k, z in ((1, 0), (3, 0))]
+    rings += [np.column_stack([2 * quarter, np.full(4, z)]) for z in (1.0, -1.0)]
+    geomfitty = np.vstack(rings) + np.array([1.0, 1.0, 0.0])
+    u = np.repeat(np.arange(30) * 2 * np.pi / 30, 20)
+    v = np.tile(np.arange(20) * 2 * np.pi / 20, 30)
+    rad = 5.0 + 0.5 * np.cos(v)
+    o3d = np.column_stack([rad * np.cos(u), rad * np.sin(u), 0.5 * np.sin(v)])
+    o3d_torus = Torus([0, 0, 0], [0, 0, 1], 5, 0.5)
+    return [
+        ("geomfitty (16 exact points, R 2, r 1)", Torus([1, 1, 0], [0, 0, 1], 2, 1), geomfitty),
+        ("pyRANSAC-3D / Open3D (600 vertices, R 5, r 0.5)", o3d_torus, o3d),
+    ]
+
+
+def run_init(cases: int, seed: int) -> list[str]:
+    """The initialisation part of the report (markdown lines)."""
+    seqs = np.random.SeedSequence(seed).spawn(len(INIT_KINDS) + 1)
+    lines = [
+        "## Automatic initialisation: torus, cone, elliptic cylinder",
+        "",
+        f"`--cases {cases} --init-seed {seed}` (fresh: development used seeds 99, 1000–1009 "
+        f"and 3000–3099). Random partial patches from each kind's `random_patch` (its docstring "
+        f"gives the ranges), n ~ U{{8..40}}, σ = {NOISE * 1e3:g} mm, σ given to the fit. The "
+        f"least-squares optimum is the lowest cost of the automatic fit and of the solves that "
+        f"stop at a minimum (solver success) from a warm start at the truth and from "
+        f"{DENSE_STARTS} random starts of the same solver; *reached* means Δχ² = (cost − "
+        f"optimum)/σ² ≤ {OPTIMUM_DCHI2:g} (*strict*: cost ≤ optimum·(1 + 1e-6)). *Runaway*: "
+        f"patches where a reference solve lowered the cost further by running off to a "
+        f"degenerate limit (iteration cap; e.g. semi-axes of kilometres) — an infimum, not a "
+        f"minimum, so not the optimum.",
+        "",
+        "| kind | patches | reach the optimum | strict | errors | converged "
+        "| converged with RMS > 3σ | runaway | median auto fit [ms] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for kind, ss in zip(INIT_KINDS, seqs, strict=False):
+        rng = np.random.default_rng(ss)
+        rows = [_init_case(kind, int(rng.integers(8, 41)), rng) for _ in range(cases)]
+        ok = [r for r in rows if not r["error"]]
+        reach = sum(r["dchi2"] <= OPTIMUM_DCHI2 for r in ok)
+        lines.append(
+            f"| {kind} | {cases} | **{100 * reach / cases:.1f} %** ({reach}) "
+            f"| {sum(bool(r['strict']) for r in ok)} | {cases - len(ok)} "
+            f"| {sum(bool(r['converged']) for r in ok)} "
+            f"| **{sum(bool(r['converged'] and r['rms_over']) for r in ok)}** "
+            f"| {sum(bool(r['runaway']) for r in ok)} "
+            f"| {1e3 * np.median([r['time'] for r in rows]):.1f} |"
+        )
+        log.info("init %s done", kind)
+    rings = _ring_cases(np.random.default_rng(seqs[-1]))
+    lines += [
+        "",
+        "Noise-free tori sampled around the whole ring (R 0.3, r 0.1, random poses, 10 sets "
+        "each; right = within 1e-6 m of the truth and converged):",
+        "",
+        "| points | right | converged with wrong parameters |",
+        "|---|---|---|",
+    ]
+    lines += [f"| {n} | {r}/10 | {w} |" for n, (r, w) in rings.items()]
+    lines += ["", "| peer test torus | R | r | converged | max abs residual [m] |"]
+    lines += ["|---|---|---|---|---|"]
+    for name, _, pts in _peer_tori():
+        res = fit(pts, "torus")
+        t = res.primitive
+        lines.append(
+            f"| {name} | {t.major_radius:.9g} | {t.minor_radius:.9g} | {res.converged} "  # type: ignore[attr-defined]
+            f"| {np.max(np.abs(res.residuals)):.1e} |"
+        )
+    return lines
+
+
 def _ratio(x: float) -> str:
     """An RMSE/CRB cell: three decimals, or "–" when undefined (nothing converged)."""
     return f"{x:.3f}" if np.isfinite(x) else "–"
@@ -334,9 +525,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=40)
     parser.add_argument("--seed", type=int, default=2009)
+    parser.add_argument("--cases", type=int, default=300, help="patches per kind (init part)")
+    parser.add_argument("--init-seed", type=int, default=2015)
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    text = run(args.trials, args.seed)
+    init = run_init(args.cases, args.init_seed)
+    text = run(args.trials, args.seed) + "\n" + "\n".join(init) + "\n"
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(text, encoding="utf-8")
     log.info("wrote %s", RESULTS)

@@ -1,4 +1,5 @@
-"""Closed-form (algebraic) fits used to build automatic starts (numpy only).
+"""Closed-form (algebraic) fits, and a few-step geometric circle fit, used to build
+automatic starts (numpy only).
 
 All of them work on *local* points (O(1) coordinates, see :mod:`~tactile_opt.kinds.frames`)
 and return ``None`` where the linear system has no valid answer, so a caller can simply try
@@ -16,6 +17,7 @@ __all__ = [
     "axis_frames",
     "circle_algebraic",
     "circles_algebraic",
+    "circles_geometric",
     "fibonacci_directions",
     "pca",
     "search_directions",
@@ -130,3 +132,32 @@ def circles_algebraic(
     r2 = sol[:, 2] + np.sum(centres * centres, axis=1)
     ok &= np.isfinite(r2) & (r2 > 0)
     return centres, np.sqrt(np.where(ok, r2, 1.0)), ok
+
+
+def circles_geometric(
+    uv: FloatArray, weights: FloatArray, iterations: int = 10
+) -> tuple[FloatArray, FloatArray, np.ndarray]:
+    """Geometric circles of D sets of 2-D points ``uv`` (D, N, 2): the Kåsa circles refined
+    by ``iterations`` Gauss–Newton steps on ``Σ w (|p − c| − r)²``, all sets at once.
+
+    Kåsa's circle is biased towards small radii on short or thick arcs (an annular sector:
+    a torus seen along its axis); the geometric steps remove the bias. Same returns as
+    :func:`circles_algebraic`; a set whose steps fail keeps its Kåsa circle.
+    """
+    centres, radii, ok = circles_algebraic(uv, weights)
+    x = np.column_stack([centres, radii])
+    for _ in range(iterations):
+        d = uv - x[:, None, :2]
+        dist = np.maximum(np.linalg.norm(d, axis=2), 1e-300)
+        res = dist - x[:, 2:3]
+        jac = np.concatenate([-d / dist[..., None], -np.ones((*dist.shape, 1))], axis=2)
+        normal = np.einsum("dni,n,dnj->dij", jac, weights, jac) + 1e-12 * np.eye(3)
+        grad = np.einsum("dni,n,dn->di", jac, weights, res)
+        with np.errstate(invalid="ignore", over="ignore"):
+            try:
+                step = np.linalg.solve(normal, grad[:, :, None])[..., 0]
+            except np.linalg.LinAlgError:
+                break
+        x = np.where(np.all(np.isfinite(step), axis=1)[:, None], x - step, x)
+    good = ok & np.all(np.isfinite(x), axis=1) & (x[:, 2] > 0)
+    return np.where(good[:, None], x[:, :2], centres), np.where(good, x[:, 2], radii), ok

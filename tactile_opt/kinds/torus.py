@@ -34,7 +34,12 @@ from tactile_opt.geometry.cylinder import Cylinder
 from tactile_opt.geometry.frames import orthonormal_frame
 from tactile_opt.geometry.primitive import Primitive
 from tactile_opt.geometry.torus import Torus
-from tactile_opt.kinds.algebraic import axis_frames, circles_algebraic, search_directions
+from tactile_opt.kinds.algebraic import (
+    axis_frames,
+    circles_algebraic,
+    circles_geometric,
+    search_directions,
+)
 from tactile_opt.kinds.base import Mesh, PrimitiveKind, Start, StartContext
 from tactile_opt.kinds.frames import LocalFrame, any_perpendicular, frame_from_axes
 from tactile_opt.kinds.patches import random_pose
@@ -48,12 +53,11 @@ BEND_DIRECTIONS = 12
 BEND_RATIOS = (1.2, 1.6, 2.2, 3.0, 4.5, 7.0, 12.0)
 
 
-def meridian_starts(
+def _meridian(
     points: FloatArray, weights: FloatArray, through: FloatArray, axes: FloatArray
-) -> list[Start]:
-    """Torus starts (local) for D axis lines ``through + t·axes`` (each (D, 3), unit axes):
-    a Kåsa circle of the points in each meridian half-plane ``(ρ, h)``; only those with
-    ``0 < r < R``."""
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """For D axis lines ``through + t·axes``: the minimal vectors (D, 7), reference rotations
+    (D, 3, 3) and costs (D,) of their meridian-circle tori (cost inf unless ``0 < r < R``)."""
     frames = axis_frames(axes)
     a = frames[:, :, 1]
     q = points[None, :, :] - through[:, None, :]
@@ -62,17 +66,40 @@ def meridian_starts(
     centres, small, ok = circles_algebraic(np.stack([rho, h], axis=2), weights)
     big, height = centres[:, 0], centres[:, 1]
     ok &= np.isfinite(big) & (small > 0) & (small < big)
+    d = np.hypot(rho - big[:, None], h - height[:, None]) - small[:, None]
+    cost = np.where(ok, (d * d) @ weights, np.inf)
     theta = np.column_stack([through + height[:, None] * a, np.zeros((len(a), 2)), big, small])
-    return [(theta[i], frames[i]) for i in np.flatnonzero(ok)]
+    return theta, frames, cost
+
+
+def meridian_starts(
+    points: FloatArray, weights: FloatArray, through: FloatArray, axes: FloatArray
+) -> list[Start]:
+    """Torus starts (local) for D axis lines ``through + t·axes`` (each (D, 3), unit axes):
+    a Kåsa circle of the points in each meridian half-plane ``(ρ, h)``; only those with
+    ``0 < r < R``."""
+    theta, frames, cost = _meridian(points, weights, through, axes)
+    return [(theta[i], frames[i]) for i in np.flatnonzero(np.isfinite(cost))]
+
+
+def _axis_tori(
+    points: FloatArray, weights: FloatArray, axes: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Meridian tori of axis directions (D, 3) through the centres of the geometric circles
+    of the points projected along them: ``(theta, frames, cost, axes)``."""
+    frames = axis_frames(axes)
+    uv = np.einsum("nk,dkj->dnj", points, frames[:, :, [0, 2]])
+    centres, _, ok = circles_geometric(uv, weights)
+    through = centres[:, :1] * frames[:, :, 0] + centres[:, 1:] * frames[:, :, 2]
+    theta, rot, cost = _meridian(points, weights, through[ok], frames[ok, :, 1])
+    return theta, rot, cost, frames[ok, :, 1]
 
 
 def _direction_starts(points: FloatArray, weights: FloatArray) -> list[Start]:
-    axes = search_directions(points, weights, N_LATTICE)
-    frames = axis_frames(axes)
-    uv = np.einsum("nk,dkj->dnj", points, frames[:, :, [0, 2]])
-    centres, _, ok = circles_algebraic(uv, weights)
-    through = centres[:, :1] * frames[:, :, 0] + centres[:, 1:] * frames[:, :, 2]
-    return meridian_starts(points, weights, through[ok], axes[ok])
+    theta, frames, cost, _ = _axis_tori(
+        points, weights, search_directions(points, weights, N_LATTICE)
+    )
+    return [(theta[i], frames[i]) for i in np.flatnonzero(np.isfinite(cost))]
 
 
 def _bend_starts(
