@@ -19,14 +19,14 @@ cylinders) its axis error below 5 CRB angular standard deviations.
 A second part measures the **automatic initialisation of torus, cone and elliptic cylinder**
 (no guess) on random partial patches drawn by each kind's ``random_patch`` (random dimensions,
 pose and coverage; 8–40 points; 1 mm noise) from ``--init-seed``, a seed never used while the
-starts were developed (development used seeds 99, 1000–1009 and 3000–3099). The *least-squares
-optimum* of a patch is the lowest cost among the automatic fit, a fit warm-started at the
-truth and a dense multi-start (``DENSE_STARTS`` random primitives of the kind around the points,
-each solved by the same solver), counting only solves that stop at a minimum (a solve that
-runs off to a degenerate limit finds an infimum, reported apart); the automatic fit
-*reaches* it when its Δχ² = (cost − optimum) / σ² is at most ``OPTIMUM_DCHI2``. It also
-reports the noise-free full-ring tori (40/60/100/200 points) and the peers' test tori
-(geomfitty, pyRANSAC-3D/Open3D). Writes ``benchmarks/results/fitting.md``.
+starts were developed (development used seeds 99, 1000–1013 and 3000–3099). The
+*least-squares optimum* of a patch is the lowest cost among the automatic fit, a fit
+warm-started at the truth and a dense multi-start (``DENSE_STARTS`` random primitives of the
+kind through the points' centroid, each solved by the same solver), counting only solves that
+stop at a minimum (a solve that runs off to a degenerate limit finds an infimum, reported
+apart); the automatic fit *reaches* it when its Δχ² = (cost − optimum) / σ² is at most
+``OPTIMUM_DCHI2``. It also reports the noise-free full-ring tori (40/60/100/200 points) and
+the peers' test tori (geomfitty, pyRANSAC-3D/Open3D). Writes ``benchmarks/results/fitting.md``.
 
 Run from the repository root: ``python -m benchmarks.bench_fitting [--trials N] [--seed S]
 [--cases C] [--init-seed S2]``
@@ -51,15 +51,7 @@ from tactile_opt.errors import InvalidInputError, TactileOptError
 from tactile_opt.fitting import crb, fit
 from tactile_opt.fitting.nls import _compiled, _solve_starts, prepare_points
 from tactile_opt.fitting.parameterisations import minimal_from_primitive
-from tactile_opt.geometry import (
-    Cone,
-    Cylinder,
-    EllipticCylinder,
-    Primitive,
-    Sphere,
-    Torus,
-    axis_angle,
-)
+from tactile_opt.geometry import Cylinder, Primitive, Sphere, Torus, axis_angle
 from tactile_opt.kinds import lookup
 from tactile_opt.kinds.patches import random_pose
 
@@ -358,25 +350,13 @@ DENSE_STARTS = 24  # see the module docstring
 OPTIMUM_DCHI2 = 1e-3
 
 
-def _random_unit(rng: np.random.Generator) -> np.ndarray:
-    return _unit(rng.normal(size=3))
-
-
 def _dense_start(kind: str, pts: np.ndarray, rng: np.random.Generator) -> Primitive:
-    """A random primitive of ``kind`` around the points (never looks at the truth)."""
-    c = pts.mean(axis=0)
-    size = float(np.sqrt(np.mean(np.sum((pts - c) ** 2, axis=1))))
-    axis = _random_unit(rng)
-    if kind == "torus":
-        big = size * 10 ** rng.uniform(-0.3, 0.7)
-        centre = c + big * rng.uniform(0.0, 1.5) * _random_unit(rng)
-        return Torus(centre, axis, big, big * rng.uniform(0.1, 0.9))
-    if kind == "cone":
-        apex = c - axis * size * 10 ** rng.uniform(-0.5, 1.0) + rng.normal(0, 0.3 * size, 3)
-        return Cone(apex, axis, np.radians(rng.uniform(3.0, 70.0)))
-    big = size * 10 ** rng.uniform(-0.3, 0.7)
-    major = np.cross(axis, _random_unit(rng))
-    return EllipticCylinder(c + rng.normal(0, size, 3), axis, major, big, big * rng.uniform(0.4, 1))
+    """A random primitive of ``kind`` (dimensions and orientation from the kind's
+    ``random_patch``) moved so that its surface passes through the points' centroid: a start
+    that never looks at the truth."""
+    prim, _ = lookup(kind).random_patch(rng, 1)
+    centre = pts.mean(axis=0)
+    return prim.transformed(np.eye(3), centre - prim.project(centre)[0])
 
 
 def _dense_costs(
@@ -465,7 +445,7 @@ def run_init(cases: int, seed: int) -> list[str]:
     lines = [
         "## Automatic initialisation: torus, cone, elliptic cylinder",
         "",
-        f"`--cases {cases} --init-seed {seed}` (fresh: development used seeds 99, 1000–1009 "
+        f"`--cases {cases} --init-seed {seed}` (fresh: development used seeds 99, 1000–1013 "
         f"and 3000–3099). Random partial patches from each kind's `random_patch` (its docstring "
         f"gives the ranges), n ~ U{{8..40}}, σ = {NOISE * 1e3:g} mm, σ given to the fit. The "
         f"least-squares optimum is the lowest cost of the automatic fit and of the solves that "

@@ -91,7 +91,7 @@ def _check_degenerate(kind: PrimitiveKind, points: FloatArray, weights: FloatArr
         raise DegenerateError(f"points are coincident; a {kind.name} is undetermined")
     if s[1] <= DEGENERACY_RTOL * s[0] + floor:
         raise DegenerateError(f"points are collinear; a {kind.name} is undetermined")
-    if kind.name != "plane" and s[2] <= DEGENERACY_RTOL * s[0] + floor:
+    if kind.min_rank > 2 and s[2] <= DEGENERACY_RTOL * s[0] + floor:
         raise DegenerateError(
             f"points are coplanar; a {kind.name} is undetermined (fit a plane instead)"
         )
@@ -120,7 +120,8 @@ def prepare_points(
     TooFewPointsError
         Fewer (positively weighted) points than the kind's degrees of freedom.
     DegenerateError
-        Coincident or collinear points (any kind), coplanar points (any kind but a plane).
+        Coincident or collinear points (any kind), coplanar points (any kind whose
+        ``min_rank`` is 3: all but a plane).
     """
     spec = kind_spec(kind)
     pts = as_points(points)

@@ -105,6 +105,9 @@ class PrimitiveKind(abc.ABC):
     #: steps, and the number of steps (0: rank by initial cost only).
     screened: ClassVar[int] = 64
     screen_iterations: ClassVar[int] = 5
+    #: Dimensions the points must span to determine the surface (a plane: 2; coplanar points
+    #: leave every other kind undetermined).
+    min_rank: ClassVar[int] = 3
     #: Index of the curvature ``κ = 1/r`` of a nearest-point parameterisation (sphere,
     #: cylinder, cone), None otherwise.
     curvature_index: ClassVar[int | None] = None

@@ -11,8 +11,11 @@ coordinates ``y = (q·n, q·b)`` the foot point's parameter ``t`` is refined by
 from ``t0 = atan2(A y1, B y0)`` (exact for a circle), and the signed distance is the
 projection of ``y − f(t)`` on the outward normal at ``f(t)``. CasADi differentiates the
 unrolled steps; at the exact foot point ``∂d/∂t = 0``, so a small error in ``t`` changes the
-distance and its gradient only to second order. Checked against the exact distance of
-:class:`~tactile_opt.geometry.EllipticCylinder` (bisection) in the tests.
+distance and its gradient only to second order. Against the exact distance of
+:class:`~tactile_opt.geometry.EllipticCylinder` (bisection; tests/kinds): exact to rounding
+for points within 0.2 b of the wall at any eccentricity up to 0.95, within 1e-7 b at 0.5 b
+up to e = 0.8; far inside a very flat ellipse (0.5 b, e = 0.95) the steps stop short, by up to
+2e-3 b. Touch points lie millimetres from the wall.
 
 **Dimensions.** Semi-axes (identification: both within tolerance), and
 :meth:`~EllipticCylinderKind.measures` adds the ovality ``(a − b)/((a + b)/2)`` and the mean

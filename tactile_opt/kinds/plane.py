@@ -27,6 +27,7 @@ class PlaneKind(PrimitiveKind):
     param_names = ("rho", "omega_a", "omega_b")
     omega_mask = (False, True, True)
     omega_start = 1
+    min_rank = 2
     dimension_index: ClassVar[dict[str, int]] = {}
 
     def to_minimal(self, primitive: Primitive, frame: LocalFrame) -> Start:
