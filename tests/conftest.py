@@ -1,4 +1,5 @@
-"""Shared test settings: hypothesis profiles (the default run is fast, with random examples)."""
+"""Shared test settings: hypothesis profiles (the default run stays fast and draws random
+examples)."""
 
 from __future__ import annotations
 

@@ -242,6 +242,24 @@ def _initial_start(kind: str, initial: FitResult | Primitive, frame: LocalFrame)
     return minimal_from_primitive(prim, frame, kind)
 
 
+def _candidates(
+    cf: CompiledFit,
+    prep: PreparedPoints,
+    initial: FitResult | Primitive | None,
+    method: str,
+    notes: list[str],
+) -> list[_Candidate]:
+    """Solves from the warm start (and, if it fails, from the automatic starts too, noted in
+    ``notes``) or from the automatic starts."""
+    if initial is None:
+        return _solve_starts(cf, prep, _auto_starts(cf.kind, prep, method))
+    cands = _solve_starts(cf, prep, [_initial_start(cf.kind, initial, prep.frame)])
+    if not cands[0].out.success or cands[0].primitive is None:
+        notes.append("warm start failed; re-initialised")
+        cands += _solve_starts(cf, prep, _auto_starts(cf.kind, prep, method))
+    return cands
+
+
 def fit(
     points: ArrayLike,
     kind: str,
@@ -305,13 +323,7 @@ def fit(
         sigma = as_positive(sigma, "sigma")
     cf = _compiled(kind, prep, method)
     notes: list[str] = []
-    if initial is not None:
-        cands = _solve_starts(cf, prep, [_initial_start(kind, initial, prep.frame)])
-        if not cands[0].out.success or cands[0].primitive is None:
-            notes.append("warm start failed; re-initialised")
-            cands += _solve_starts(cf, prep, _auto_starts(kind, prep, method))
-    else:
-        cands = _solve_starts(cf, prep, _auto_starts(kind, prep, method))
+    cands = _candidates(cf, prep, initial, method, notes)
     best = _best(cands)
     if best is not None:
         best = _polished(cf, prep, best)
