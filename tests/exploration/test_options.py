@@ -53,7 +53,7 @@ def test_a_bad_option_is_a_typed_error_naming_it(
 
 @pytest.mark.parametrize("options", [[1, 2], "spacing", 3])
 def test_options_that_are_not_a_mapping(options: object) -> None:
-    with pytest.raises(InvalidInputError, match="strategy options must be a mapping"):
+    with pytest.raises(InvalidInputError, match="strategy_options must be a mapping of option names"):
         explore(lab_tank(), "best-cone", strategy_options=options)  # type: ignore[arg-type]
 
 
