@@ -110,6 +110,7 @@ from tactile_opt.exploration.motions import Line, Motion, MoveTo
 from tactile_opt.exploration.phased import current_primitive
 from tactile_opt.exploration.strategy import Outcome, Strategy, View, free_side_normal
 from tactile_opt.exploration.usd import UsdLattice
+from tactile_opt.segmentation.relations import related_by
 
 __all__ = ["InfoGainSearch", "fibonacci_directions"]
 
@@ -380,9 +381,7 @@ class InfoGainSearch(Strategy):
             for mp, side in zip(prims, sides, strict=True)
         ]  # deep[j][k]: touches of k in j's rock side
         for j, k in itertools.combinations(range(len(prims)), 2):
-            related = any(
-                "tangent" in r and r.endswith(f":{prims[k].id}") for r in prims[j].relations
-            ) or any("tangent" in r and r.endswith(f":{prims[j].id}") for r in prims[k].relations)
+            related = any("tangent" in name for name in related_by(prims[j], prims[k]))
             if related:  # a cap tangent to its cylinder meets it, it does not join it
                 continue
             need_k = max(_UNION_SUPPORT, _UNION_FRACTION * prims[k].n_points)
@@ -692,9 +691,8 @@ class InfoGainSearch(Strategy):
             if mp.kind != "sphere":
                 continue
             for rel in mp.relations:
-                name, _, partner = rel.partition(":")
-                j = index.get(int(partner)) if partner.isdigit() else None
-                if name != "sphere-tangent-cylinder" or j is None:
+                j = index.get(rel.partner)
+                if rel.relation != "sphere-tangent-cylinder" or j is None:
                     continue
                 centre = np.asarray(mp.primitive.center, dtype=float)
                 axis = np.asarray(prims[j].primitive.axis, dtype=float)

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from tactile_opt._validation import FloatArray
+
+if TYPE_CHECKING:
+    from tactile_opt.segmentation.relations import RelationLink
 
 __all__ = ["MappedSummary", "RunRecord"]
 
@@ -32,8 +35,9 @@ class MappedSummary:
         Supporting touches.
     covariance : (P, P) ndarray or None
         Covariance of ``params`` (when the fit provides one).
-    relations : tuple of str
-        Constraints applied (tangency, intersecting axes, ...).
+    relations : tuple of RelationLink
+        Constraints applied (tangency, intersecting axes, ...); JSON: a list of
+        :meth:`~tactile_opt.segmentation.relations.RelationLink.to_dict` objects.
     matched_label : str or None
         Ground-truth wall it identifies: the oracle paired it with that wall *and* every
         error is within the run's tolerance (evaluation only).
@@ -53,7 +57,7 @@ class MappedSummary:
     std: dict[str, float]
     n_points: int
     covariance: FloatArray | None = None
-    relations: tuple[str, ...] = ()
+    relations: tuple[RelationLink, ...] = ()
     matched_label: str | None = None
     point_indices: tuple[int, ...] = ()
     closest_label: str | None = None
@@ -75,7 +79,7 @@ class MappedSummary:
             "std": dict(self.std),
             "n_points": self.n_points,
             "covariance": None if self.covariance is None else np.asarray(self.covariance).tolist(),
-            "relations": list(self.relations),
+            "relations": [link.to_dict() for link in self.relations],
             "matched_label": self.matched_label,
             "closest_label": self.closest_label,
             "closest_error": self.closest_error,

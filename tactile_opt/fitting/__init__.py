@@ -8,6 +8,8 @@ CasADi is imported lazily, the first time a fit runs.
 from tactile_opt.fitting.constrained import (
     ConstrainedFitResult,
     fit_coaxial_cylinders,
+    fit_cylinder_coaxial_cone,
+    fit_cylinder_tangent_torus,
     fit_intersecting_cylinders,
     fit_plane_perpendicular,
     fit_sphere_tangent_cylinder,
@@ -35,6 +37,8 @@ __all__ = [
     "fit",
     "fit_best",
     "fit_coaxial_cylinders",
+    "fit_cylinder_coaxial_cone",
+    "fit_cylinder_tangent_torus",
     "fit_intersecting_cylinders",
     "fit_plane_perpendicular",
     "fit_sphere_tangent_cylinder",

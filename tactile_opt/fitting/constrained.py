@@ -19,11 +19,15 @@ function                           constraints
 :func:`fit_coaxial_cylinders`       same axis line, radii free (4)
 :func:`fit_intersecting_cylinders`  the two axis lines meet (1)
 :func:`fit_plane_perpendicular`     plane normal parallel to the cylinder axis (2)
+:func:`fit_cylinder_coaxial_cone`   cone axis on the cylinder axis (4): a reducer's sharp edge
+:func:`fit_cylinder_tangent_torus`  tube radius = cylinder radius, cylinder axis tangent to
+                                    the torus centre circle (4): an elbow's end
 ================================== ======================================================
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import time
 from collections.abc import Callable, Sequence
@@ -47,12 +51,14 @@ from tactile_opt.fitting.parameterisations import (
 from tactile_opt.fitting.residuals import distance_expr, frame_columns
 from tactile_opt.fitting.result import natural_covariance
 from tactile_opt.fitting.solvers import LEVENBERG, MAX_ITER, bucket_size, solve_succeeded
-from tactile_opt.geometry import Cylinder, Plane, Primitive, Sphere
+from tactile_opt.geometry import Cone, Cylinder, Plane, Primitive, Sphere, Torus
 
 __all__ = [
     "CONSTRAINTS",
     "ConstrainedFitResult",
     "fit_coaxial_cylinders",
+    "fit_cylinder_coaxial_cone",
+    "fit_cylinder_tangent_torus",
     "fit_intersecting_cylinders",
     "fit_plane_perpendicular",
     "fit_sphere_tangent_cylinder",
@@ -115,8 +121,11 @@ class ConstrainedFitResult:
 
 # -- constraint expressions (SX) -------------------------------------------------------------
 def _centre(kind: str, theta: Any, r0: Any) -> tuple[Any, Any]:
-    """Centre ``(ρ + 1/κ) n`` and frame (3 × 3) of a sphere / cylinder minimal vector."""
+    """Centre and frame (3 × 3) of a minimal vector: ``(ρ + 1/κ) n`` for a sphere, cylinder or
+    cone (its reference section), ``θ[0:3]`` for a torus."""
     rot = frame_columns(kind, theta, r0)
+    if kind == "torus":
+        return theta[0:3], rot
     kappa = theta[kind_spec(kind).curvature_index]
     return (theta[0] + 1.0 / kappa) * rot[:, 0], rot
 
@@ -129,13 +138,38 @@ def _tangent(th: Sequence[Any], r0: Sequence[Any]) -> Any:
     return ca.vertcat(th[0][3] - th[1][4], ca.dot(diff, rc[:, 0]), ca.dot(diff, rc[:, 2]))
 
 
-def _coaxial(th: Sequence[Any], r0: Sequence[Any]) -> Any:
+def _coaxial(kinds: tuple[str, str]) -> Callable[[Sequence[Any], Sequence[Any]], Any]:
+    """Both axis lines the same: the second axis and the centres' offset are perpendicular to
+    the first group's ``n`` and ``b`` (4 equations; a cylinder or a cone second)."""
+
+    def expr(th: Sequence[Any], r0: Sequence[Any]) -> Any:
+        ca = casadi_module()
+        c1, f1 = _centre(kinds[0], th[0], r0[0])
+        c2, f2 = _centre(kinds[1], th[1], r0[1])
+        a2, diff = f2[:, 1], c2 - c1
+        return ca.vertcat(
+            ca.dot(a2, f1[:, 0]), ca.dot(a2, f1[:, 2]),
+            ca.dot(diff, f1[:, 0]), ca.dot(diff, f1[:, 2]),
+        )
+
+    return expr
+
+
+def _torus_tangent(th: Sequence[Any], r0: Sequence[Any]) -> Any:
+    """A cylinder tangent to a torus at one end of its bend (4 equations): the tube radius is
+    the cylinder's, ``(r κ)² = 1``; the cylinder axis lies in the torus's equatorial plane,
+    ``a_c·a_t = 0`` and ``(C_c − C_t)·a_t = 0``; and it is at distance ``R`` from the torus
+    centre, ``((C_t − C_c)·(a_t × a_c))² = R²``, so it touches the centre circle."""
     ca = casadi_module()
-    c1, f1 = _centre("cylinder", th[0], r0[0])
-    c2, f2 = _centre("cylinder", th[1], r0[1])
-    a2, diff = f2[:, 1], c2 - c1
+    cc, fc = _centre("cylinder", th[0], r0[0])
+    ct, ft = _centre("torus", th[1], r0[1])
+    a_c, a_t = fc[:, 1], ft[:, 1]
+    lever = ca.dot(ct - cc, ca.cross(a_t, a_c))
     return ca.vertcat(
-        ca.dot(a2, f1[:, 0]), ca.dot(a2, f1[:, 2]), ca.dot(diff, f1[:, 0]), ca.dot(diff, f1[:, 2])
+        (th[1][6] * th[0][4]) ** 2 - 1.0,
+        ca.dot(a_c, a_t),
+        ca.dot(cc - ct, a_t),
+        lever * lever - th[1][5] ** 2,
     )
 
 
@@ -163,7 +197,9 @@ class _Constraint:
 #: The constrained problems by name.
 CONSTRAINTS: dict[str, _Constraint] = {
     "sphere-tangent-cylinder": _Constraint(("sphere", "cylinder"), 3, _tangent),
-    "coaxial-cylinders": _Constraint(("cylinder", "cylinder"), 4, _coaxial),
+    "coaxial-cylinders": _Constraint(("cylinder", "cylinder"), 4, _coaxial(("cylinder",) * 2)),
+    "cylinder-coaxial-cone": _Constraint(("cylinder", "cone"), 4, _coaxial(("cylinder", "cone"))),
+    "cylinder-tangent-torus": _Constraint(("cylinder", "torus"), 4, _torus_tangent),
     "intersecting-cylinders": _Constraint(("cylinder", "cylinder"), 1, _intersecting),
     "plane-perpendicular-cylinder": _Constraint(("plane", "cylinder"), 2, _perpendicular),
 }
@@ -239,17 +275,28 @@ def _pack(local: FloatArray, w: FloatArray, r0: FloatArray, bucket: int) -> Floa
     return np.concatenate([pts.ravel(order="F"), ww, r0.ravel(order="F")])
 
 
-def _constrained_fit(
-    name: str,
-    groups: Sequence[ArrayLike],
-    sigma: float | None,
-    initial: Sequence[Primitive] | None,
-    strict: bool,
-) -> ConstrainedFitResult:
-    t0 = time.perf_counter()
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    """A joint fit set up for the solver: the groups in one local frame, packed parameters."""
+
+    name: str
+    con: _Constraint
+    counts: tuple[int, ...]
+    frame: LocalFrame
+    starts: tuple[tuple[FloatArray, FloatArray], ...]
+    joint: _Joint
+    p: FloatArray
+    x0: FloatArray
+    weights: FloatArray  # (Σ buckets,) 0 on padding rows
+
+
+def _problem(
+    name: str, groups: Sequence[ArrayLike], initial: Sequence[Primitive] | None
+) -> _Problem:
+    """Validate the groups, choose the frame and the starts, build (cached) and pack."""
     con = CONSTRAINTS[name]
-    if sigma is not None:
-        sigma = as_positive(sigma, "sigma")
+    if len(groups) != len(con.kinds):
+        raise InvalidInputError(f"{name} needs {len(con.kinds)} point groups, got {len(groups)}")
     preps = [prepare_points(as_points(g, f"points of group {j}"), k) for j, (g, k) in
              enumerate(zip(groups, con.kinds, strict=True))]
     all_pts = np.vstack([pp.points for pp in preps])
@@ -260,63 +307,110 @@ def _constrained_fit(
         raise InvalidInputError(
             f"{name} needs {len(con.kinds)} initial primitives, got {len(initial)}"
         )
-    starts = [minimal_from_primitive(prim, frame, k) for prim, k in
-              zip(initial, con.kinds, strict=True)]
+    starts = tuple(minimal_from_primitive(prim, frame, k) for prim, k in
+                   zip(initial, con.kinds, strict=True))
     buckets = tuple(bucket_size(pp.points.shape[0]) for pp in preps)
-    joint = _joint(name, buckets)
-    locs = [frame.to_local(pp.points) for pp in preps]
-    p = np.concatenate([
-        _pack(loc, pp.weights, st[1], b)
-        for loc, pp, st, b in zip(locs, preps, starts, buckets, strict=True)
-    ])
-    x0 = np.concatenate([st[0] for st in starts])
-    zeros = np.zeros(con.n_eq)
-    sol = joint.solver(x0=x0, p=p, lbg=zeros, ubg=zeros)
-    stats = joint.solver.stats()
-    x = np.asarray(sol["x"], dtype=float).ravel()
-    g = np.asarray(joint.gfun(x, p), dtype=float).ravel()
-    counts = [pp.points.shape[0] for pp in preps]
-    res_all = np.asarray(joint.residual(x, p), dtype=float).ravel() * frame.scale
-    jac_all = np.asarray(joint.jacobian(x, p), dtype=float)
-    w_all = np.concatenate([_pack(loc, pp.weights, np.eye(3), b)[3 * b : 4 * b]
-                            for loc, pp, b in zip(locs, preps, buckets, strict=True)])
-    cost = float(w_all @ (res_all * res_all))
-    live = int(np.count_nonzero(w_all > 0))
-    dof = x.size - con.n_eq
-    if sigma is None:
-        sigma = float(np.sqrt(cost / (live - dof))) if live > dof else float("nan")
-    # covariance on the constraint manifold: Z (Zᵀ A Z)⁻¹ Zᵀ, Z a null-space basis of ∂g/∂x
-    gj = np.atleast_2d(np.asarray(joint.gjac(x, p), dtype=float))
-    live_rows = w_all > 0
-    if np.all(np.isfinite(gj)) and np.all(np.isfinite(jac_all[live_rows])):
-        _, _, vt = np.linalg.svd(gj)
-        z = vt[con.n_eq :].T
-        # padding rows (weight 0) carry no information; leave them out of the product
-        reduced, ok = minimal_covariance(
-            jac_all[live_rows] @ z, w_all[live_rows], sigma / frame.scale
-        )
-    else:  # a diverged solve: no covariance (and no NaN warnings from the products)
-        z, reduced, ok = np.eye(x.size), np.empty((0, 0)), False
-    full = z @ reduced @ z.T if ok else np.full((x.size, x.size), np.inf)
+    packed = [
+        _pack(frame.to_local(pp.points), pp.weights, st[1], b)
+        for pp, st, b in zip(preps, starts, buckets, strict=True)
+    ]
+    weights = np.concatenate([pk[3 * b : 4 * b] for pk, b in zip(packed, buckets, strict=True)])
+    return _Problem(
+        name, con, tuple(pp.points.shape[0] for pp in preps), frame, starts,
+        _joint(name, buckets), np.concatenate(packed),
+        np.concatenate([st[0] for st in starts]), weights,
+    )
+
+
+def _manifold_covariance(
+    pb: _Problem, x: FloatArray, sigma: float
+) -> tuple[FloatArray, bool]:
+    """Covariance of the stacked minimal vector on the constraint manifold,
+    ``Z (Zᵀ Jᵀ W J Z)⁻¹ Zᵀ σ²`` with ``Z`` a null-space basis of ``∂g/∂x`` (local units); all
+    ``inf`` and False when the solve diverged or the problem is singular."""
+    joint, n_eq = pb.joint, pb.con.n_eq
+    jac_all = np.asarray(joint.jacobian(x, pb.p), dtype=float)
+    gj = np.atleast_2d(np.asarray(joint.gjac(x, pb.p), dtype=float))
+    live = pb.weights > 0  # padding rows (weight 0) carry no information
+    if not (np.all(np.isfinite(gj)) and np.all(np.isfinite(jac_all[live]))):
+        return np.full((x.size, x.size), np.inf), False  # no NaN warnings from the products
+    _, _, vt = np.linalg.svd(gj)
+    z = vt[n_eq:].T
+    reduced, ok = minimal_covariance(jac_all[live] @ z, pb.weights[live], sigma / pb.frame.scale)
+    return (z @ reduced @ z.T if ok else np.full((x.size, x.size), np.inf)), ok
+
+
+def _split(
+    pb: _Problem, x: FloatArray, res_all: FloatArray, full: FloatArray
+) -> tuple[list[Primitive], list[FloatArray], list[FloatArray]]:
+    """Per group: the primitive, its residuals [m] and its natural-parameter covariance."""
     prims, residuals, covs = [], [], []
     start_row = 0
-    for j, (kind, b) in enumerate(zip(con.kinds, buckets, strict=True)):
-        th = x[joint.offsets[j] : joint.offsets[j + 1]]
-        r0 = starts[j][1]
-        prims.append(primitive_from_minimal(kind, th, r0, frame))
-        residuals.append(res_all[start_row : start_row + counts[j]])
-        start_row += b
-        sl = slice(joint.offsets[j], joint.offsets[j + 1])
-        block = full[sl, sl]
-        covs.append(natural_covariance(kind, th, r0, frame, block))
-    n_live = sum(counts)
+    for j, kind in enumerate(pb.con.kinds):
+        sl = slice(pb.joint.offsets[j], pb.joint.offsets[j + 1])
+        th, r0 = x[sl], pb.starts[j][1]
+        prims.append(primitive_from_minimal(kind, th, r0, pb.frame))
+        residuals.append(res_all[start_row : start_row + pb.counts[j]])
+        start_row += pb.joint.buckets[j]
+        covs.append(natural_covariance(kind, th, r0, pb.frame, full[sl, sl]))
+    return prims, residuals, covs
+
+
+def _constrained_fit(
+    name: str,
+    groups: Sequence[ArrayLike],
+    sigma: float | None,
+    initial: Sequence[Primitive] | None,
+    strict: bool,
+) -> ConstrainedFitResult:
+    """The joint fit ``name``; a solve stopped by the iteration limit is restarted once from
+    its last iterate (new frames: the rotation parameters grow along a long path and slow the
+    SQP down; from the re-based start it converges in a few steps)."""
+    if sigma is not None:
+        sigma = as_positive(sigma, "sigma")
+    result = _solve(name, groups, sigma, initial)
+    if not result.converged and "Maximum_Iterations" in result.status:
+        again = _solve(name, groups, sigma, result.primitives)
+        result = dataclasses.replace(
+            again,
+            iterations=result.iterations + again.iterations,
+            solve_time=result.solve_time + again.solve_time,
+        )
+    if strict and not result.converged:
+        raise ConvergenceError(f"{name} fit did not converge: {result.status}")
+    return result
+
+
+def _solve(
+    name: str,
+    groups: Sequence[ArrayLike],
+    sigma: float | None,
+    initial: Sequence[Primitive] | None,
+) -> ConstrainedFitResult:
+    """One SQP solve of the joint fit ``name`` from ``initial`` (the groups' own fits if
+    None); ``sigma`` None: estimated from the residuals."""
+    t0 = time.perf_counter()
+    pb = _problem(name, groups, initial)
+    zeros = np.zeros(pb.con.n_eq)
+    sol = pb.joint.solver(x0=pb.x0, p=pb.p, lbg=zeros, ubg=zeros)
+    stats = pb.joint.solver.stats()
+    x = np.asarray(sol["x"], dtype=float).ravel()
+    g = np.asarray(pb.joint.gfun(x, pb.p), dtype=float).ravel()
+    res_all = np.asarray(pb.joint.residual(x, pb.p), dtype=float).ravel() * pb.frame.scale
+    cost = float(pb.weights @ (res_all * res_all))
+    live = int(np.count_nonzero(pb.weights > 0))
+    dof = x.size - pb.con.n_eq
+    if sigma is None:
+        sigma = float(np.sqrt(cost / (live - dof))) if live > dof else float("nan")
+    full, ok = _manifold_covariance(pb, x, sigma)
+    prims, residuals, covs = _split(pb, x, res_all, full)
     feasible = bool(np.max(np.abs(g)) < FEASIBILITY_TOL)
     converged = solve_succeeded(stats) and ok and feasible
     status = str(stats.get("return_status", "")) + ("" if feasible else "; infeasible")
-    result = ConstrainedFitResult(
+    return ConstrainedFitResult(
         primitives=tuple(prims),
         residuals=tuple(residuals),
-        rms=float(np.sqrt(cost / n_live)),
+        rms=float(np.sqrt(cost / sum(pb.counts))),
         cost=cost,
         constraint_residual=float(np.max(np.abs(g))),
         covariances=tuple(covs),
@@ -326,9 +420,6 @@ def _constrained_fit(
         iterations=int(stats.get("iter_count", -1)),
         solve_time=time.perf_counter() - t0,
     )
-    if strict and not converged:
-        raise ConvergenceError(f"{name} fit did not converge: {status}")
-    return result
 
 
 def fit_sphere_tangent_cylinder(
@@ -395,4 +486,38 @@ def fit_plane_perpendicular(
     """A plane whose normal is parallel to a cylinder's axis (the flat end of a bore)."""
     return _constrained_fit(
         "plane-perpendicular-cylinder", (plane_points, cylinder_points), sigma, initial, strict
+    )
+
+
+def fit_cylinder_coaxial_cone(
+    cylinder_points: ArrayLike,
+    cone_points: ArrayLike,
+    *,
+    sigma: float | None = None,
+    initial: tuple[Cylinder, Cone] | None = None,
+    strict: bool = False,
+) -> ConstrainedFitResult:
+    """A cylinder and a cone on one axis line, radius and half-angle free (a reducer's
+    straight end and its taper meeting at a sharp edge, the circle where the cone's radius
+    is the cylinder's: :func:`~tactile_opt.segmentation.joints.coaxial_edge`). Returns
+    primitives ``(Cylinder, Cone)``; arguments as :func:`fit_sphere_tangent_cylinder`."""
+    return _constrained_fit(
+        "cylinder-coaxial-cone", (cylinder_points, cone_points), sigma, initial, strict
+    )
+
+
+def fit_cylinder_tangent_torus(
+    cylinder_points: ArrayLike,
+    torus_points: ArrayLike,
+    *,
+    sigma: float | None = None,
+    initial: tuple[Cylinder, Torus] | None = None,
+    strict: bool = False,
+) -> ConstrainedFitResult:
+    """A straight pipe joined tangentially to a bend (an elbow's end): the torus's tube
+    radius is the cylinder's and the cylinder's axis is tangent to the torus's centre circle.
+    Returns primitives ``(Cylinder, Torus)``; arguments as
+    :func:`fit_sphere_tangent_cylinder`."""
+    return _constrained_fit(
+        "cylinder-tangent-torus", (cylinder_points, torus_points), sigma, initial, strict
     )

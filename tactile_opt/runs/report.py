@@ -137,7 +137,7 @@ def primitive_json(p: MappedSummary, true: Primitive | None) -> dict[str, Any]:
         "matched_label": p.matched_label,
         "closest_label": p.closest_label,
         "closest_error": p.closest_error,
-        "relations": list(p.relations),
+        "relations": [link.to_dict() for link in p.relations],
         "point_indices": [int(i) for i in p.point_indices],
     }
     if p.kind == "plane":

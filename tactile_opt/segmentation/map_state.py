@@ -54,7 +54,7 @@ from tactile_opt.fitting import DEFAULT_KINDS, ConstrainedFitResult, FitResult
 from tactile_opt.segmentation.consolidation import consolidate, grow_all
 from tactile_opt.segmentation.mapped import MappedPrimitive, dimension_std
 from tactile_opt.segmentation.regions import Region, RegionSet
-from tactile_opt.segmentation.relations import RELATIONS, Relation, detect_relation
+from tactile_opt.segmentation.relations import RELATIONS, Relation, RelationLink, detect_relation
 from tactile_opt.segmentation.resegmentation import due, resegment
 from tactile_opt.segmentation.settings import MapSettings
 from tactile_opt.segmentation.trial_joins import join_far
@@ -392,7 +392,7 @@ class MapState:
                         continue
                     used.update((ia, ib))
                     for j, (mp, partner) in enumerate(((a, ib), (b, ia))):
-                        out[mp.id] = _related(mp, joint, j, f"{rel.name}:{partner}")
+                        out[mp.id] = _related(mp, joint, j, rel.name, partner)
         return out
 
     def _joint_fit(
@@ -412,9 +412,9 @@ class MapState:
 
 
 def _related(
-    mp: MappedPrimitive, joint: ConstrainedFitResult, j: int, relation: str
+    mp: MappedPrimitive, joint: ConstrainedFitResult, j: int, relation: str, partner: int
 ) -> MappedPrimitive:
-    """``mp`` as the ``j``-th primitive of the joint fit ``joint``."""
+    """``mp`` as the ``j``-th primitive of the joint fit ``joint`` of ``relation``."""
     cov = joint.covariances[j]
     return MappedPrimitive(
         id=mp.id,
@@ -425,5 +425,5 @@ def _related(
         indices=mp.indices,
         rms=float(np.sqrt(np.mean(joint.residuals[j] ** 2))),
         fit=joint,
-        relations=(relation,),
+        relations=(RelationLink.of(relation, joint, j, partner),),
     )

@@ -11,6 +11,7 @@ from tactile_opt.errors import InvalidInputError
 from tactile_opt.fitting import ConstrainedFitResult, FitResult
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.geometry import Primitive
+from tactile_opt.segmentation.relations import RelationLink
 
 __all__ = ["MappedPrimitive", "dimension_std"]
 
@@ -48,8 +49,9 @@ class MappedPrimitive:
         RMS geometric residual of the supporting points [m].
     fit : FitResult or ConstrainedFitResult
         The fit the primitive comes from (a joint fit when a relation was applied).
-    relations : tuple of str
-        Constraints applied, e.g. ``("sphere-tangent-cylinder:3",)`` (name ``:`` partner id).
+    relations : tuple of RelationLink
+        Constraints applied (relation name, partner id, joint-fit residuals), e.g.
+        ``(RelationLink("sphere-tangent-cylinder", 3, ...),)``.
     """
 
     id: int
@@ -60,7 +62,7 @@ class MappedPrimitive:
     indices: np.ndarray
     rms: float
     fit: FitResult | ConstrainedFitResult
-    relations: tuple[str, ...] = ()
+    relations: tuple[RelationLink, ...] = ()
 
     def __post_init__(self) -> None:
         if self.primitive.kind != self.kind:
@@ -84,7 +86,13 @@ class MappedPrimitive:
         idx.setflags(write=False)
         object.__setattr__(self, "indices", idx)
         object.__setattr__(self, "std", dict(self.std))
-        object.__setattr__(self, "relations", tuple(self.relations))
+        links = tuple(self.relations)
+        bad = [r for r in links if not isinstance(r, RelationLink)]
+        if bad:
+            raise InvalidInputError(
+                f"MappedPrimitive {self.id}: relations must be RelationLink values, got {bad[0]!r}"
+            )
+        object.__setattr__(self, "relations", links)
 
     @property
     def n_points(self) -> int:

@@ -10,21 +10,31 @@ name                           kinds                detected when
 ``sphere-tangent-cylinder``    sphere, cylinder     equal radii; sphere centre on the axis
 ``intersecting-cylinders``     cylinder, cylinder   axes not parallel; axis lines meet
 ``plane-perpendicular-cylinder`` plane, cylinder    plane normal parallel to the axis
+``cylinder-coaxial-cone``      cylinder, cone       one axis; a half-angle above 0 (a reducer)
+``cylinder-tangent-torus``     cylinder, torus      tube radius = radius; axis tangent to the
+                                                    centre circle (an elbow's end)
 ============================== ==================== =========================================
+
+The last two are tested in :mod:`~tactile_opt.segmentation.joints`. A primitive that takes
+part in a relation carries a :class:`RelationLink` (the relation, its partner's id and the
+joint fit's residuals), never a string to parse.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from tactile_opt._validation import FloatArray
-from tactile_opt.errors import TactileOptError
+from tactile_opt.errors import InvalidInputError, TactileOptError
 from tactile_opt.fitting import (
     ConstrainedFitResult,
     FitResult,
+    fit_cylinder_coaxial_cone,
+    fit_cylinder_tangent_torus,
     fit_intersecting_cylinders,
     fit_plane_perpendicular,
     fit_sphere_tangent_cylinder,
@@ -32,9 +42,10 @@ from tactile_opt.fitting import (
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.geometry import Cylinder, Plane, Sphere
 from tactile_opt.geometry.frames import axis_angle
+from tactile_opt.segmentation.joints import coaxial_cone, tangent_torus
 from tactile_opt.segmentation.seeds import consistent
 
-__all__ = ["RELATIONS", "Relation", "detect_relation"]
+__all__ = ["RELATIONS", "Relation", "RelationLink", "detect_relation", "related_by"]
 
 #: Number of standard deviations within which a relation is "supported by the data".
 N_STD = 3.0
@@ -49,6 +60,69 @@ class Relation:
     n_constraints: int
     detect: Callable[[FitResult, FitResult, float], bool]
     fit: Callable[..., ConstrainedFitResult]
+
+
+@dataclass(frozen=True)
+class RelationLink:
+    """A relation applied to a mapped primitive: which one, with whom, and how well.
+
+    Attributes
+    ----------
+    relation : str
+        Name of the :class:`Relation` (e.g. ``"sphere-tangent-cylinder"``).
+    partner : int
+        Id of the other primitive of the joint fit.
+    rms : float
+        RMS of this primitive's residuals under the joint fit [m].
+    constraint_residual : float
+        ``max |g|`` of the joint fit's constraints (local units).
+
+    JSON form (:meth:`to_dict`): ``{"relation": str, "partner": int, "rms": float,
+    "constraint_residual": float}`` (runs recorded before these links stored
+    ``"relation:partner"`` strings).
+    """
+
+    relation: str
+    partner: int
+    rms: float = 0.0
+    constraint_residual: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.relation, str) or not self.relation:
+            raise InvalidInputError(
+                f"RelationLink.relation must be a non-empty string, got {self.relation!r}"
+            )
+        if isinstance(self.partner, bool) or not isinstance(self.partner, (int, np.integer)):
+            raise InvalidInputError(f"RelationLink.partner must be an int, got {self.partner!r}")
+        object.__setattr__(self, "partner", int(self.partner))
+        object.__setattr__(self, "rms", float(self.rms))
+        object.__setattr__(self, "constraint_residual", float(self.constraint_residual))
+
+    @classmethod
+    def of(
+        cls, relation: str, joint: ConstrainedFitResult, j: int, partner: int
+    ) -> RelationLink:
+        """The link of the ``j``-th primitive of ``joint`` to ``partner``."""
+        res = np.asarray(joint.residuals[j], dtype=float)
+        rms = float(np.sqrt(np.mean(res * res))) if res.size else 0.0
+        return cls(relation, partner, rms, joint.constraint_residual)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (class docstring)."""
+        return {
+            "relation": self.relation,
+            "partner": self.partner,
+            "rms": self.rms,
+            "constraint_residual": self.constraint_residual,
+        }
+
+
+def related_by(first: Any, second: Any) -> set[str]:
+    """Names of the relations linking two mapped primitives (anything with ``id`` and
+    ``relations``: a :class:`~tactile_opt.segmentation.MappedPrimitive`), from either side."""
+    return {r.relation for r in first.relations if r.partner == second.id} | {
+        r.relation for r in second.relations if r.partner == first.id
+    }
 
 
 def _trace(cov: FloatArray, sl: slice) -> float:
@@ -96,6 +170,10 @@ RELATIONS: tuple[Relation, ...] = (
              fit_intersecting_cylinders),
     Relation("plane-perpendicular-cylinder", ("plane", "cylinder"), 2, _perpendicular,
              fit_plane_perpendicular),
+    Relation("cylinder-coaxial-cone", ("cylinder", "cone"), 4, coaxial_cone,
+             fit_cylinder_coaxial_cone),
+    Relation("cylinder-tangent-torus", ("cylinder", "torus"), 4, tangent_torus,
+             fit_cylinder_tangent_torus),
 )
 
 

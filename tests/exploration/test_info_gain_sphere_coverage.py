@@ -64,7 +64,7 @@ def test_a_cap_tangent_to_the_bore_is_a_wall_on_its_own_side_only(monkeypatch) -
     prims = view.map.primitives
     caps = strat.caps(view)
     (k,) = caps
-    assert prims[k].kind == "sphere" and prims[k].relations[0].startswith("sphere-tangent")
+    assert prims[k].kind == "sphere" and prims[k].relations[0].relation == "sphere-tangent-cylinder"
     centre, axis = caps[k]
     assert axis @ np.array([0.0, 0.0, 1.0]) > 0.99  # into the bore (the body is at z > 0)
     assert strat.uncovered(view).shape == (0, 3) and strat.complete(view)

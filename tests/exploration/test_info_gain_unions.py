@@ -12,6 +12,7 @@ from tactile_opt.environments import generic
 from tactile_opt.exploration import InfoGainSearch, Line, Outcome, View
 from tactile_opt.geometry import Cylinder, Plane
 from tactile_opt.probing.touch import ProbeResult, Touch
+from tactile_opt.segmentation.relations import RelationLink
 
 SIGMA = 1e-3
 GENERIC = generic()
@@ -117,12 +118,12 @@ def test_a_tangency_relation_prevents_the_union(which: int) -> None:
     groups = [(3, MAIN, _main_touches(12, 12)), (7, LATERAL, _lateral_touches(10, 10))]
     other = 7 if which == 0 else 3
     relations = [(), ()]
-    relations[which] = (f"sphere-tangent-cylinder:{other}",)
+    relations[which] = (RelationLink("sphere-tangent-cylinder", other),)
     assert _strat().unions(_fake_view(groups, relations), [-1.0, -1.0]) == [[], []]
     # a relation to a third primitive, or not a tangency, does not
-    relations[which] = ("sphere-tangent-cylinder:99",)
+    relations[which] = (RelationLink("sphere-tangent-cylinder", 99),)
     assert _strat().unions(_fake_view(groups, relations), [-1.0, -1.0]) == [[1], [0]]
-    relations[which] = (f"coaxial:{other}",)
+    relations[which] = (RelationLink("coaxial-cylinders", other),)
     assert _strat().unions(_fake_view(groups, relations), [-1.0, -1.0]) == [[1], [0]]
 
 

@@ -1,0 +1,120 @@
+"""The joints of pipe fittings: when a cylinder and a cone, or a cylinder and a torus, meet as
+a reducer's sharp edge or an elbow's tangent end, and where.
+
+Both tests compare the *unconstrained* fits with the joint's geometry within their
+uncertainty (``n_std`` standard deviations from the fits' covariances, plus ``n_std`` σ of
+touch noise for positions), as :mod:`~tactile_opt.segmentation.relations` does for a sphere
+tangent to a cylinder; the joint fit itself is
+:func:`~tactile_opt.fitting.fit_cylinder_coaxial_cone` /
+:func:`~tactile_opt.fitting.fit_cylinder_tangent_torus`.
+
+* **Coaxial cone** (a reducer): the cone's axis is parallel to the cylinder's and its apex
+  on the cylinder's axis line; the half-angle is significantly above zero (else it is a
+  cylinder and the joint a step, ``coaxial-cylinders``). The edge is the circle where the
+  cone's radius is the cylinder's (:func:`coaxial_edge`).
+* **Tangent torus** (an elbow's end): the tube radius is the cylinder's, the cylinder's axis
+  is perpendicular to the torus axis, lies in its equatorial plane, and passes at the bend
+  radius ``R`` from its centre, so it touches the centre circle at the joint
+  (:func:`tangent_point`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray, frozen
+from tactile_opt.fitting import FitResult
+from tactile_opt.geometry import Cone, Cylinder, Torus
+from tactile_opt.geometry.frames import axis_angle
+
+__all__ = ["EdgeCircle", "coaxial_cone", "coaxial_edge", "tangent_point", "tangent_torus"]
+
+
+@dataclass(frozen=True)
+class EdgeCircle:
+    """A circle in space: where a reducer's cylinder meets its cone.
+
+    Attributes
+    ----------
+    center : (3,) ndarray
+        Centre [m], on the shared axis.
+    normal : (3,) ndarray
+        Unit normal of its plane (the cylinder's axis).
+    radius : float
+        Radius [m] (the cylinder's).
+    """
+
+    center: FloatArray
+    normal: FloatArray
+    radius: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", frozen(np.array(self.center, dtype=float)))
+        object.__setattr__(self, "normal", frozen(np.array(self.normal, dtype=float)))
+
+
+def _trace(cov: FloatArray, sl: slice) -> float:
+    v = float(np.trace(np.asarray(cov)[sl, sl]))
+    return v if np.isfinite(v) else np.inf
+
+
+def _spreads(a: FitResult, b: FitResult) -> tuple[float, float]:
+    """Combined position [m] and direction [rad] standard deviations of two fits (both kinds
+    store a point in params 0:3 and an axis in 3:6)."""
+    pos = np.sqrt(_trace(a.covariance, slice(0, 3)) + _trace(b.covariance, slice(0, 3)))
+    ang = np.sqrt(_trace(a.covariance, slice(3, 6)) + _trace(b.covariance, slice(3, 6)))
+    return float(pos), float(ang)
+
+
+def _off_line(point: FloatArray, line_point: FloatArray, axis: FloatArray) -> float:
+    """Distance [m] of ``point`` from the line ``line_point + t·axis``."""
+    q = np.asarray(point) - np.asarray(line_point)
+    return float(np.linalg.norm(q - (q @ axis) * axis))
+
+
+def coaxial_cone(c: FitResult, k: FitResult, sigma: float, n_std: float = 3.0) -> bool:
+    """Do a cylinder fit ``c`` and a cone fit ``k`` look like a reducer's two sides (module
+    docstring), with touch noise ``sigma`` [m]?"""
+    cyl: Cylinder = c.primitive  # type: ignore[assignment]
+    cone: Cone = k.primitive  # type: ignore[assignment]
+    pos, ang = _spreads(c, k)
+    if axis_angle(cyl.axis, cone.axis) > n_std * ang + 1e-9:
+        return False
+    if cone.half_angle <= n_std * k.std["half_angle"]:
+        return False  # not distinguishable from a cylinder: no edge
+    return _off_line(cone.apex, cyl.point, cyl.axis) <= n_std * (pos + sigma)
+
+
+def tangent_torus(c: FitResult, t: FitResult, sigma: float, n_std: float = 3.0) -> bool:
+    """Do a cylinder fit ``c`` and a torus fit ``t`` look like an elbow's straight end and its
+    bend (module docstring), with touch noise ``sigma`` [m]?"""
+    cyl: Cylinder = c.primitive  # type: ignore[assignment]
+    tor: Torus = t.primitive  # type: ignore[assignment]
+    dr = abs(tor.minor_radius - cyl.radius)
+    if dr > n_std * (np.hypot(t.std["minor_radius"], c.std["radius"]) + sigma):
+        return False
+    pos, ang = _spreads(c, t)
+    if abs(0.5 * np.pi - axis_angle(cyl.axis, tor.axis)) > n_std * ang + 1e-9:
+        return False
+    tol = n_std * (pos + sigma)
+    if abs(float((cyl.point - tor.center) @ tor.axis)) > tol:
+        return False  # the pipe's axis is off the bend's plane
+    lever = _off_line(tor.center, cyl.point, cyl.axis)
+    return abs(lever - tor.major_radius) <= tol + n_std * t.std["major_radius"]
+
+
+def coaxial_edge(cylinder: Cylinder, cone: Cone) -> EdgeCircle:
+    """The circle where the cone's radius equals the cylinder's: centre on the cone's axis at
+    ``R / tan α`` from the apex, in the plane normal to the cylinder's axis (a joint fit makes
+    the two axes one)."""
+    center = cone.apex + (cylinder.radius / np.tan(cone.half_angle)) * cone.axis
+    return EdgeCircle(center, cylinder.axis, float(cylinder.radius))
+
+
+def tangent_point(cylinder: Cylinder, torus: Torus) -> FloatArray:
+    """Where the cylinder's axis touches the torus's centre circle: the foot of the torus
+    centre on the axis line, shape (3,) [m]."""
+    q = torus.center - cylinder.point
+    return cylinder.point + float(q @ cylinder.axis) * cylinder.axis

@@ -1,0 +1,99 @@
+"""Joint fits of the fittings' joints: a reducer's cylinder coaxial with its cone, an elbow's
+cylinder tangent to its torus (:mod:`tactile_opt.fitting.constrained`).
+
+Tolerances come from the noise: a recovered dimension is within ``N_STD`` standard deviations
+of the joint fit's own covariance, which is computed from σ = 1 mm.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from joint_cases import elbow_pair, reducer_pair
+
+from tactile_opt.errors import InvalidInputError
+from tactile_opt.fitting import fit, fit_cylinder_coaxial_cone, fit_cylinder_tangent_torus
+from tactile_opt.geometry.frames import axis_angle
+
+SIGMA = 1e-3
+N_STD = 5.0
+SEEDS = st.integers(0, 2**32 - 1)
+
+
+def _std(cov: np.ndarray, i: int) -> float:
+    return float(np.sqrt(cov[i, i]))
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=SEEDS)
+def test_reducer_joint_fit_recovers_the_generating_pair(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    cyl, cone, pc, pk = reducer_pair(rng, 20, 20, SIGMA)
+    joint = fit_cylinder_coaxial_cone(pc, pk, sigma=SIGMA)
+    assert joint.converged, joint.status
+    c2, k2 = joint.primitives
+    assert abs(c2.radius - cyl.radius) <= N_STD * _std(joint.covariances[0], 6)
+    assert abs(k2.half_angle - cone.half_angle) <= N_STD * _std(joint.covariances[1], 6)
+    # the constraint holds: one axis line
+    assert axis_angle(c2.axis, k2.axis) < 1e-6
+    q = k2.apex - c2.point
+    assert np.linalg.norm(q - (q @ c2.axis) * c2.axis) < 1e-6
+    assert joint.rms < 2 * SIGMA
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=SEEDS)
+def test_elbow_joint_fit_recovers_the_generating_pair(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    _, tor, pc, pt = elbow_pair(rng, 20, 30, SIGMA)
+    joint = fit_cylinder_tangent_torus(pc, pt, sigma=SIGMA)
+    assert joint.converged, joint.status
+    c2, t2 = joint.primitives
+    cov = joint.covariances[1]
+    assert abs(t2.major_radius - tor.major_radius) <= N_STD * _std(cov, 6)
+    assert abs(t2.minor_radius - tor.minor_radius) <= N_STD * _std(cov, 7)
+    # the constraint holds: same radius, axis in the bend's plane, tangent to its centre circle
+    assert abs(c2.radius - t2.minor_radius) < 1e-6
+    assert abs(c2.axis @ t2.axis) < 1e-6
+    q = t2.center - c2.point
+    assert abs(q @ t2.axis) < 1e-6
+    assert abs(np.linalg.norm(q - (q @ c2.axis) * c2.axis) - t2.major_radius) < 1e-6
+
+
+def _sparse_errors(seed: int) -> dict[str, tuple[float, float]]:
+    """(joint, independent) errors of the shared dimensions on sparse half-arc touches."""
+    rng = np.random.default_rng(seed)
+    _, cone, pc, pk = reducer_pair(rng, 10, 10, SIGMA, arc=np.pi)
+    fc, fk = fit(pc, "cylinder"), fit(pk, "cone")
+    j = fit_cylinder_coaxial_cone(pc, pk, sigma=SIGMA, initial=(fc.primitive, fk.primitive))
+    out = {"half_angle": (abs(j.primitives[1].half_angle - cone.half_angle),
+                          abs(fk.primitive.half_angle - cone.half_angle))}
+    _, tor, pc, pt = elbow_pair(rng, 10, 14, SIGMA, tube_arc=np.pi)
+    fc, ft = fit(pc, "cylinder"), fit(pt, "torus")
+    j = fit_cylinder_tangent_torus(pc, pt, sigma=SIGMA, initial=(fc.primitive, ft.primitive))
+    for name in ("major_radius", "minor_radius"):
+        truth = getattr(tor, name)
+        out[name] = (abs(getattr(j.primitives[1], name) - truth) / truth,
+                     abs(getattr(ft.primitive, name) - truth) / truth)
+    return out
+
+
+def test_joint_fits_beat_independent_fits_on_sparse_touches() -> None:
+    """10 + 10 (reducer) and 10 + 14 (elbow) touches over half the circumference, 12 seeds:
+    the joint fit's mean error on the shared dimensions is below the independent fits'."""
+    errors = [_sparse_errors(1000 + s) for s in range(12)]
+    for name in ("half_angle", "major_radius", "minor_radius"):
+        joint = np.mean([e[name][0] for e in errors])
+        alone = np.mean([e[name][1] for e in errors])
+        assert joint < alone, (name, joint, alone)
+
+
+def test_joint_fits_take_exactly_their_groups() -> None:
+    rng = np.random.default_rng(0)
+    _, _, pc, pk = reducer_pair(rng, 10, 10, SIGMA)
+    with pytest.raises(InvalidInputError, match="needs 2 initial primitives, got 1"):
+        fit_cylinder_coaxial_cone(pc, pk, initial=(fit(pc, "cylinder").primitive,))
+    with pytest.raises(InvalidInputError, match="points of group 1"):
+        fit_cylinder_tangent_torus(pc, np.full((10, 3), np.nan))

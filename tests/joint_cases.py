@@ -1,0 +1,57 @@
+"""Generating pairs for the joint fits of a reducer's edge and an elbow's end: a cylinder
+coaxial with a cone meeting it at a sharp edge, and a cylinder tangent to a torus. Dimensions
+and poses are random (``rng``); the points carry Gaussian noise ``sigma`` [m] along the
+surface normal."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tactile_opt.geometry import Cone, Cylinder, Torus
+from tactile_opt.geometry.frames import orthonormal_frame
+from tactile_opt.kinds.patches import random_pose
+
+
+def _noisy(rng: np.random.Generator, prim, pts: np.ndarray, sigma: float) -> np.ndarray:
+    return pts + sigma * rng.standard_normal(len(pts))[:, None] * prim.normal_at(pts)
+
+
+def reducer_pair(
+    rng: np.random.Generator, n_cyl: int, n_cone: int, sigma: float, *, arc: float = 2 * np.pi
+) -> tuple[Cylinder, Cone, np.ndarray, np.ndarray]:
+    """A pipe of radius ``R ~ U(0.06, 0.15)`` m ending at a sharp edge in a converging cone of
+    half-angle ``U(8°, 30°)`` down to ``R·U(0.5, 0.8)``; touches over ``arc`` [rad] of azimuth,
+    up to ``R`` before the edge and all along the taper."""
+    big = rng.uniform(0.06, 0.15)
+    alpha = np.radians(rng.uniform(8.0, 30.0))
+    small = big * rng.uniform(0.5, 0.8)
+    cyl = Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], big)  # the edge circle at z = 0
+    apex = np.array([0.0, 0.0, big / np.tan(alpha)])
+    cone = Cone(apex, [0.0, 0.0, -1.0], alpha)
+    rot, shift = random_pose(rng)
+    cyl, cone = cyl.transformed(rot, shift), cone.transformed(rot, shift)
+    a0 = rng.uniform(0, 2 * np.pi)
+    pc = cyl.sample(rng, n_cyl, angle_range=(a0, a0 + arc), height_range=(-big, 0.0))
+    pk = cone.sample(rng, n_cone, slant_range=(small / np.sin(alpha), big / np.sin(alpha)),
+                     angle_range=(a0, a0 + arc))
+    return cyl, cone, _noisy(rng, cyl, pc, sigma), _noisy(rng, cone, pk, sigma)
+
+
+def elbow_pair(
+    rng: np.random.Generator, n_cyl: int, n_torus: int, sigma: float, *,
+    tube_arc: float = 2 * np.pi,
+) -> tuple[Cylinder, Torus, np.ndarray, np.ndarray]:
+    """A bend of tube radius ``r ~ U(0.05, 0.12)`` m, bend radius ``r·U(1.5, 4)`` over
+    ``U(45°, 90°)``, and the straight pipe it continues tangentially at its first end; touches
+    over ``tube_arc`` [rad] of the tube, up to ``2r`` along the pipe."""
+    small = rng.uniform(0.05, 0.12)
+    big = small * rng.uniform(1.5, 4.0)
+    bend = np.radians(rng.uniform(45.0, 90.0))
+    rot, shift = random_pose(rng)
+    torus = Torus([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], big, small).transformed(rot, shift)
+    e1, e2 = orthonormal_frame(torus.axis)
+    cyl = Cylinder(torus.center + big * e1, e2, small)  # tangent to the centre circle at u = 0
+    v0 = rng.uniform(0, 2 * np.pi)
+    pt = torus.sample(rng, n_torus, major_range=(0.0, bend), minor_range=(v0, v0 + tube_arc))
+    pc = cyl.sample(rng, n_cyl, angle_range=(v0, v0 + tube_arc), height_range=(-2 * small, 0.0))
+    return cyl, torus, _noisy(rng, cyl, pc, sigma), _noisy(rng, torus, pt, sigma)
