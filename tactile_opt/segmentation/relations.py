@@ -166,14 +166,16 @@ def _perpendicular(p: FitResult, c: FitResult, sigma: float) -> bool:
 RELATIONS: tuple[Relation, ...] = (
     Relation("sphere-tangent-cylinder", ("sphere", "cylinder"), 3, _tangent,
              fit_sphere_tangent_cylinder),
+    # before intersecting-cylinders: an elbow's two legs also have meeting axes, but each
+    # leg's tangency to the bend says more (4 constraints against 1)
+    Relation("cylinder-tangent-torus", ("cylinder", "torus"), 4, tangent_torus,
+             fit_cylinder_tangent_torus),
+    Relation("cylinder-coaxial-cone", ("cylinder", "cone"), 4, coaxial_cone,
+             fit_cylinder_coaxial_cone),
     Relation("intersecting-cylinders", ("cylinder", "cylinder"), 1, _intersecting,
              fit_intersecting_cylinders),
     Relation("plane-perpendicular-cylinder", ("plane", "cylinder"), 2, _perpendicular,
              fit_plane_perpendicular),
-    Relation("cylinder-coaxial-cone", ("cylinder", "cone"), 4, coaxial_cone,
-             fit_cylinder_coaxial_cone),
-    Relation("cylinder-tangent-torus", ("cylinder", "torus"), 4, tangent_torus,
-             fit_cylinder_tangent_torus),
 )
 
 
