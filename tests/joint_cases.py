@@ -55,3 +55,19 @@ def elbow_pair(
     pt = torus.sample(rng, n_torus, major_range=(0.0, bend), minor_range=(v0, v0 + tube_arc))
     pc = cyl.sample(rng, n_cyl, angle_range=(v0, v0 + tube_arc), height_range=(-2 * small, 0.0))
     return cyl, torus, _noisy(rng, cyl, pc, sigma), _noisy(rng, torus, pt, sigma)
+
+
+def elbow_triple(
+    rng: np.random.Generator, n_leg: int, n_torus: int, sigma: float
+) -> tuple[tuple[Cylinder, Torus, Cylinder], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """:func:`elbow_pair` with the second leg too (tangent at the bend's other end); touches
+    all round the tube."""
+    cyl, torus, pc, pt = elbow_pair(rng, n_leg, n_torus, sigma)
+    e1, e2 = orthonormal_frame(torus.axis)
+    u = np.arctan2((pt - torus.center) @ e2, (pt - torus.center) @ e1)
+    bend = float(np.max(np.mod(u, 2 * np.pi)))
+    radial = np.cos(bend) * e1 + np.sin(bend) * e2
+    tangent = -np.sin(bend) * e1 + np.cos(bend) * e2  # along increasing u: beyond the bend
+    leg = Cylinder(torus.center + torus.major_radius * radial, tangent, torus.minor_radius)
+    p2 = leg.sample(rng, n_leg, height_range=(0.0, 2 * torus.minor_radius))
+    return (cyl, torus, leg), (pc, pt, _noisy(rng, leg, p2, sigma))

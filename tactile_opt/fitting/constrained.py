@@ -22,6 +22,7 @@ function                           constraints
 :func:`fit_cylinder_coaxial_cone`   cone axis on the cylinder axis (4): a reducer's sharp edge
 :func:`fit_cylinder_tangent_torus`  tube radius = cylinder radius, cylinder axis tangent to
                                     the torus centre circle (4): an elbow's end
+:func:`fit_elbow`                   both legs of a bend tangent to it (8): a whole elbow
 ================================== ======================================================
 """
 
@@ -59,6 +60,7 @@ __all__ = [
     "fit_coaxial_cylinders",
     "fit_cylinder_coaxial_cone",
     "fit_cylinder_tangent_torus",
+    "fit_elbow",
     "fit_intersecting_cylinders",
     "fit_plane_perpendicular",
     "fit_sphere_tangent_cylinder",
@@ -187,6 +189,16 @@ def _perpendicular(th: Sequence[Any], r0: Sequence[Any]) -> Any:
     return ca.vertcat(ca.dot(n_p, fc[:, 0]), ca.dot(n_p, fc[:, 2]))
 
 
+def _elbow(th: Sequence[Any], r0: Sequence[Any]) -> Any:
+    """Both legs of a bend tangent to it: :func:`_torus_tangent` for (leg 1, torus) and
+    (leg 2, torus), 8 equations."""
+    ca = casadi_module()
+    return ca.vertcat(
+        _torus_tangent((th[0], th[1]), (r0[0], r0[1])),
+        _torus_tangent((th[2], th[1]), (r0[2], r0[1])),
+    )
+
+
 @dataclass(frozen=True)
 class _Constraint:
     kinds: tuple[str, ...]
@@ -200,6 +212,7 @@ CONSTRAINTS: dict[str, _Constraint] = {
     "coaxial-cylinders": _Constraint(("cylinder", "cylinder"), 4, _coaxial(("cylinder",) * 2)),
     "cylinder-coaxial-cone": _Constraint(("cylinder", "cone"), 4, _coaxial(("cylinder", "cone"))),
     "cylinder-tangent-torus": _Constraint(("cylinder", "torus"), 4, _torus_tangent),
+    "elbow": _Constraint(("cylinder", "torus", "cylinder"), 8, _elbow),
     "intersecting-cylinders": _Constraint(("cylinder", "cylinder"), 1, _intersecting),
     "plane-perpendicular-cylinder": _Constraint(("plane", "cylinder"), 2, _perpendicular),
 }
@@ -520,4 +533,21 @@ def fit_cylinder_tangent_torus(
     :func:`fit_sphere_tangent_cylinder`."""
     return _constrained_fit(
         "cylinder-tangent-torus", (cylinder_points, torus_points), sigma, initial, strict
+    )
+
+
+def fit_elbow(
+    first_leg_points: ArrayLike,
+    bend_points: ArrayLike,
+    second_leg_points: ArrayLike,
+    *,
+    sigma: float | None = None,
+    initial: tuple[Cylinder, Torus, Cylinder] | None = None,
+    strict: bool = False,
+) -> ConstrainedFitResult:
+    """A whole elbow: two straight legs, each tangent to the bend between them
+    (:func:`fit_cylinder_tangent_torus` at both ends, one torus). Returns primitives
+    ``(Cylinder, Torus, Cylinder)``; arguments as :func:`fit_sphere_tangent_cylinder`."""
+    return _constrained_fit(
+        "elbow", (first_leg_points, bend_points, second_leg_points), sigma, initial, strict
     )

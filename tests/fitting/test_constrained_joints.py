@@ -11,10 +11,15 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from joint_cases import elbow_pair, reducer_pair
+from joint_cases import elbow_pair, elbow_triple, reducer_pair
 
 from tactile_opt.errors import InvalidInputError
-from tactile_opt.fitting import fit, fit_cylinder_coaxial_cone, fit_cylinder_tangent_torus
+from tactile_opt.fitting import (
+    fit,
+    fit_cylinder_coaxial_cone,
+    fit_cylinder_tangent_torus,
+    fit_elbow,
+)
 from tactile_opt.geometry.frames import axis_angle
 
 SIGMA = 1e-3
@@ -97,3 +102,20 @@ def test_joint_fits_take_exactly_their_groups() -> None:
         fit_cylinder_coaxial_cone(pc, pk, initial=(fit(pc, "cylinder").primitive,))
     with pytest.raises(InvalidInputError, match="points of group 1"):
         fit_cylinder_tangent_torus(pc, np.full((10, 3), np.nan))
+
+
+@settings(max_examples=6, deadline=None)
+@given(seed=SEEDS)
+def test_whole_elbow_fit_recovers_the_generating_triple(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    (_, tor, _), groups = elbow_triple(rng, 15, 30, SIGMA)
+    joint = fit_elbow(*groups, sigma=SIGMA)
+    assert joint.converged, joint.status
+    leg1, t2, leg2 = joint.primitives
+    cov = joint.covariances[1]
+    assert abs(t2.major_radius - tor.major_radius) <= N_STD * _std(cov, 6)
+    assert abs(t2.minor_radius - tor.minor_radius) <= N_STD * _std(cov, 7)
+    for leg in (leg1, leg2):  # both legs tangent to the one bend
+        q = t2.center - leg.point
+        assert abs(leg.radius - t2.minor_radius) < 1e-6 and abs(leg.axis @ t2.axis) < 1e-6
+        assert abs(np.linalg.norm(q - (q @ leg.axis) * leg.axis) - t2.major_radius) < 1e-6
