@@ -27,7 +27,7 @@ from tactile_opt.segmentation.identification import (
 )
 from tactile_opt.segmentation.map_state import MapState, MapUpdate
 from tactile_opt.segmentation.mapped import MappedPrimitive
-from tactile_opt.segmentation.relations import RELATIONS, Relation
+from tactile_opt.segmentation.relations import RELATIONS, Relation, RelationLink
 from tactile_opt.segmentation.settings import MapSettings
 
 __all__ = [
@@ -40,6 +40,7 @@ __all__ = [
     "OracleStatus",
     "PrimitiveIdentification",
     "Relation",
+    "RelationLink",
     "Segmentation",
     "TruthFreeStatus",
     "confidence_quantiles",
