@@ -34,14 +34,13 @@ from its recorded seed, so "fresh OS entropy" is never a default.
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from tactile_opt._ranges import Range, _integer, _real, _show
 from tactile_opt.errors import DegenerateError, InvalidInputError
 
 FloatArray = NDArray[np.float64]
@@ -57,64 +56,6 @@ MIN_LENGTH = 1e-12
 
 
 # -- ranges -------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Range:
-    """An interval of valid values (``None``: unbounded on that side).
-
-    Parameters
-    ----------
-    lo, hi : float or None
-        Bounds.
-    lo_open, hi_open : bool
-        Whether the bound itself is excluded.
-    integer : bool
-        Only integers are valid (never booleans, floats or strings).
-    """
-
-    lo: float | None = None
-    hi: float | None = None
-    lo_open: bool = False
-    hi_open: bool = False
-    integer: bool = False
-
-    def __str__(self) -> str:
-        kind = "an integer" if self.integer else "a number"
-        if self.lo is not None and self.hi is not None:
-            left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
-            return f"{kind} in {left}{self.lo:g}, {self.hi:g}{right}"
-        if self.lo is not None:
-            return f"{kind} {'>' if self.lo_open else '>='} {self.lo:g}"
-        if self.hi is not None:
-            return f"{kind} {'<' if self.hi_open else '<='} {self.hi:g}"
-        return kind if self.integer else "a finite number"
-
-    def __contains__(self, value: object) -> bool:
-        try:
-            self.check(value, "value")
-        except InvalidInputError:
-            return False
-        return True
-
-    def check(self, value: Any, name: str, error: type[InvalidInputError] = InvalidInputError):
-        """``value`` as a Python ``int`` (``integer``) or ``float`` if it lies in the range.
-
-        Raises
-        ------
-        InvalidInputError
-            (or ``error``) naming ``name`` and the range: a value outside it, NaN, ±inf, a
-            boolean, a string, ``None``, a complex number or any other non-number.
-        """
-        x = _integer(value) if self.integer else _real(value)
-        ok = x is not None and (self.integer or math.isfinite(x))
-        if ok and self.lo is not None:
-            ok = x > self.lo if self.lo_open else x >= self.lo
-        if ok and self.hi is not None:
-            ok = x < self.hi if self.hi_open else x <= self.hi
-        if not ok:
-            raise error(f"{name} must be {self}, got {_show(value)}")
-        return x
-
-
 #: Touch noise σ [m]: above 5 cm is a units mistake (millimetres given as metres).
 NOISE_RANGE = Range(0.0, 0.05)
 #: Relative identification tolerance: strictly between 0 and 1.
@@ -129,33 +70,6 @@ COUNT_RANGE = Range(1, None, integer=True)
 SEED_RANGE = Range(0, None, integer=True)
 #: Lengths that must be positive [m] (path limits, noise levels a fit assumes, radii).
 LENGTH_RANGE = Range(MIN_LENGTH, MAX_COORDINATE)
-
-
-def _show(value: Any) -> str:
-    text = repr(value)
-    text = text if len(text) <= 60 else text[:57] + "..."
-    number = isinstance(value, numbers.Number) and not isinstance(value, bool | np.bool_)
-    return text if number else f"{text} ({type(value).__name__})"
-
-
-def _real(value: Any) -> float | None:
-    """``value`` as a float if it is a real number (never a bool, string or complex)."""
-    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
-        value = value[()]
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
-        return None
-    try:
-        return float(value)
-    except OverflowError:  # an int beyond float range
-        return math.inf if value > 0 else -math.inf
-
-
-def _integer(value: Any) -> int | None:
-    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iu":
-        value = value[()]
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
-        return None
-    return int(value)
 
 
 # -- scalars ------------------------------------------------------------------------------------

@@ -12,12 +12,20 @@ import math
 
 import numpy as np
 
+from tactile_opt._validation import MAX_COORDINATE, Range, as_length
 from tactile_opt.environments.environment import Environment, SurfaceSpec
 from tactile_opt.environments.sections import AxialSection
 from tactile_opt.geometry import Cylinder, Plane, Sphere
 from tactile_opt.probing.workspace import LINK_LENGTHS, Workspace
 
 __all__ = ["generic", "junction", "junction_length", "lab_tank"]
+
+#: Divergence of the lateral bore from the main one [deg]: strictly between 0 and 90.
+_DIVERGENCE = Range(0.0, 90.0, lo_open=True, hi_open=True)
+#: Stroke of the prismatic link [m] (0: a fixed shoulder).
+_STROKE = Range(0.0, MAX_COORDINATE)
+#: Heights of a fixed shoulder along the axis [m].
+_HEIGHT = Range(-MAX_COORDINATE, MAX_COORDINATE)
 
 
 def junction_length(main_radius: float, lateral_radius: float, divergence: float) -> float:
@@ -41,8 +49,9 @@ def _two_bores(
     start: tuple[float, float, float],
     description: str,
 ) -> Environment:
-    big, small = main_diameter / 2.0, lateral_diameter / 2.0
-    alpha = math.radians(divergence_deg)
+    big = as_length(main_diameter, f"{name} main_diameter") / 2.0
+    small = as_length(lateral_diameter, f"{name} lateral_diameter") / 2.0
+    alpha = math.radians(_DIVERGENCE.check(divergence_deg, f"{name} divergence_deg"))
     lateral_axis = np.array([math.sin(alpha), 0.0, -math.cos(alpha)])
     lateral = Cylinder([0.0, 0.0, 0.0], lateral_axis, small)
     surfaces = (
@@ -84,7 +93,7 @@ def junction(
         shoulder=(0.0, 0.0, 0.0),
         link_lengths=LINK_LENGTHS,
         stroke_axis=(0.0, 0.0, -1.0),
-        stroke=stroke,
+        stroke=_STROKE.check(stroke, "junction stroke [m]"),
         yaw_axis=(0.0, 0.0, 1.0),
     )
     return _two_bores(
@@ -120,6 +129,7 @@ def lab_tank(
     The shoulder sits on the main axis 0.1 m below the kick-off point; the tip starts 0.15 m
     below the shoulder.
     """
+    shoulder_height = _HEIGHT.check(shoulder_height, "lab_tank shoulder_height [m]")
     ws = Workspace(
         shoulder=(0.0, 0.0, shoulder_height),
         link_lengths=LINK_LENGTHS,
@@ -153,6 +163,9 @@ def generic(
     wall point is within its reach (the farthest, the bottom of the cap, is 0.265 m away). The tip
     starts on the axis 0.1 m below the shoulder.
     """
+    radius = as_length(radius, "generic radius")
+    length = as_length(length, "generic length")
+    shoulder_height = _HEIGHT.check(shoulder_height, "generic shoulder_height [m]")
     body = Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], radius)
     surfaces = (
         # the cylinder starts at the sphere's equator, where the sphere takes over

@@ -12,14 +12,22 @@ and reloaded.
 from __future__ import annotations
 
 import dataclasses
-import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tactile_opt._validation import FloatArray, as_points, as_positive, as_vector3
+from tactile_opt._validation import (
+    MAX_COORDINATE,
+    FloatArray,
+    Range,
+    as_points,
+    as_positive,
+    as_seed,
+    as_vector3,
+)
 from tactile_opt.environments.expression import (
     Node,
     leaf_labels,
@@ -29,7 +37,6 @@ from tactile_opt.environments.expression import (
 from tactile_opt.environments.sections import AngularSection, AxialSection, Section, cap_label
 from tactile_opt.errors import (
     ConfigError,
-    InvalidInputError,
     OutsideFreeSpaceError,
     OutsideWorkspaceError,
 )
@@ -46,6 +53,10 @@ __all__ = ["Environment", "IrregularWall", "SurfaceSpec"]
 #: Points along the shoulder's stroke checked to lie in the free space.
 _STROKE_SAMPLES = 65
 _LABEL_OK = "letters, digits and '_' (not starting with a digit)"
+#: Irregularity fractions (of a wall's radius): finite, >= 0 (no strings, booleans or complex).
+_FRACTION = Range(0.0, None)
+#: Tip radii [m] an environment may be eroded by.
+_TIP_RADIUS = Range(0.0, MAX_COORDINATE)
 
 
 @dataclass(frozen=True)
@@ -71,18 +82,14 @@ class IrregularWall:
     reference_size: float | None = None  # [m]
 
     def __post_init__(self) -> None:
-        frac = float(self.fraction)
-        if not math.isfinite(frac) or frac < 0:
-            raise InvalidInputError(f"irregular fraction must be finite and >= 0, got {frac}")
+        frac = _FRACTION.check(self.fraction, "irregular fraction")
         object.__setattr__(self, "fraction", frac)
         object.__setattr__(
             self,
             "correlation_length",
             as_positive(self.correlation_length, "irregular correlation_length"),
         )
-        if not isinstance(self.seed, int | np.integer) or isinstance(self.seed, bool):
-            raise InvalidInputError(f"irregular seed must be an integer, got {self.seed!r}")
-        object.__setattr__(self, "seed", int(self.seed))
+        object.__setattr__(self, "seed", as_seed(self.seed, "irregular seed"))
         if self.reference_size is not None:
             object.__setattr__(
                 self, "reference_size", as_positive(self.reference_size, "reference_size")
@@ -230,7 +237,7 @@ class Environment:
     _solid: Any = field(init=False, repr=False, default=None)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "surfaces", tuple(self.surfaces))
+        self._check_types()
         if not self.surfaces:
             raise ConfigError(f"environment {self.name!r} has no surfaces")
         labels = [s.label for s in self.surfaces]
@@ -276,6 +283,28 @@ class Environment:
         if not self.workspace.contains(self.start[None, :])[0]:
             raise OutsideWorkspaceError(
                 f"environment {self.name!r}: start {self.start.tolist()} is outside the workspace"
+            )
+
+    def _check_types(self) -> None:
+        """The name and expression are strings, the surfaces a sequence of SurfaceSpecs."""
+        if not isinstance(self.name, str):
+            raise ConfigError(f"environment name must be a string, got {self.name!r}")
+        if isinstance(self.surfaces, str | bytes | Mapping) or not isinstance(
+            self.surfaces, Sequence
+        ):
+            raise ConfigError(
+                f"environment {self.name!r}: surfaces must be a sequence of SurfaceSpec, "
+                f"got {type(self.surfaces).__name__}"
+            )
+        object.__setattr__(self, "surfaces", tuple(self.surfaces))
+        for s in self.surfaces:
+            if not isinstance(s, SurfaceSpec):
+                raise ConfigError(
+                    f"environment {self.name!r}: surfaces must be SurfaceSpec, got {s!r}"
+                )
+        if not isinstance(self.free_space, str):
+            raise ConfigError(
+                f"environment {self.name!r}: free_space must be a string, got {self.free_space!r}"
             )
 
     def _check_shoulder(self) -> None:
@@ -396,6 +425,8 @@ class Environment:
         """Perturb walls (default: every curved wall) by a smooth random field of standard
         deviation ``fraction`` × the wall's radius (independent seeds per wall, spawned from
         ``seed``)."""
+        seed = as_seed(seed)
+        fraction = _FRACTION.check(fraction, "irregular fraction")
         chosen = (
             labels
             if labels is not None
@@ -436,9 +467,7 @@ class Environment:
         surfaces and section cuts stay where they are: they join pieces on shared faces, and
         moving them would open a gap (a phantom wall) between the pieces.
         """
-        r = float(tip_radius)
-        if not math.isfinite(r) or r < 0:
-            raise InvalidInputError(f"tip_radius must be finite and >= 0, got {r}")
+        r = _TIP_RADIUS.check(tip_radius, "tip_radius [m]")
         if r == 0.0:
             return self
         pol = polarities(self._tree)

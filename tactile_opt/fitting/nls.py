@@ -14,6 +14,7 @@ is in :mod:`~tactile_opt.fitting.convergence`.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from dataclasses import dataclass
@@ -32,6 +33,12 @@ from tactile_opt.errors import (
 from tactile_opt.fitting.convergence import GRADIENT_TOL, chi2_bound, relative_offset
 from tactile_opt.fitting.initialisation import FitContext
 from tactile_opt.fitting.parameterisations import kind_spec, minimal_from_primitive
+from tactile_opt.fitting.reduction import (
+    REDUCE_ABOVE,
+    SUBSAMPLE,
+    refine_on_all,
+    stratified_subsample,
+)
 from tactile_opt.fitting.result import FitResult
 from tactile_opt.fitting.screening import screen
 from tactile_opt.fitting.solvers import CompiledFit, SolveOutput, bucket_size, compiled_fit
@@ -311,13 +318,18 @@ def fit(
     prep = prepare_points(points, kind, weights)
     if sigma is not None:
         sigma = as_length(sigma, "sigma")
+    else:
+        _check_estimable(kind, prep.weights)
     strict = as_flag(strict, "strict")
-    cf = _compiled(kind, prep, method)
+    work = _reduced(prep)
+    cf = _compiled(kind, work, method)
     notes: list[str] = []
-    cands = _candidates(cf, prep, initial, method, notes)
+    cands = _candidates(cf, work, initial, method, notes)
     best = _best(cands)
     if best is not None:
-        best = _polished(cf, prep, best)
+        best = _polished(cf, work, best)
+    if best is not None and work is not prep:
+        best = _refined(cf, prep, best, notes)
     if best is None:
         reasons = "; ".join(sorted({c.note for c in cands if c.note})) or "non-finite cost"
         raise ConvergenceError(
@@ -329,6 +341,42 @@ def fit(
     if not result.converged:
         _log.debug("%s fit did not converge: %s", kind, result.status)
     return result
+
+
+def _check_estimable(kind: str, weights: FloatArray) -> None:
+    """σ is estimated from ``N − dof`` residual degrees of freedom: none is a typed error."""
+    dof = kind_spec(kind).dof
+    live = int(np.count_nonzero(weights > 0))
+    if live <= dof:
+        raise TooFewPointsError(
+            f"a {kind} fit of {live} points interpolates them (the kind has {dof} degrees of "
+            f"freedom): the noise σ cannot be estimated from zero residual degrees of freedom; "
+            f"give sigma= or at least {dof + 1} points"
+        )
+
+
+def _reduced(prep: PreparedPoints) -> PreparedPoints:
+    """``prep`` itself, or above :data:`~tactile_opt.fitting.reduction.REDUCE_ABOVE` points its
+    stratified subsample in the same frame (:mod:`~tactile_opt.fitting.reduction`)."""
+    if int(np.count_nonzero(prep.weights > 0)) <= REDUCE_ABOVE:
+        return prep
+    idx = stratified_subsample(prep.local, prep.weights, SUBSAMPLE)
+    return PreparedPoints(prep.points[idx], prep.weights[idx], prep.frame, prep.local[idx])
+
+
+def _refined(
+    cf: CompiledFit, prep: PreparedPoints, best: _Candidate, notes: list[str]
+) -> _Candidate:
+    """``best`` (a subsample's optimum) refined on all points of ``prep``."""
+    out, note = refine_on_all(cf, prep.local, prep.weights, best.out, best.r0)
+    spec = kind_spec(cf.kind)
+    try:
+        prim = spec.from_minimal(out.theta, spec.rotation(out.theta, best.r0), prep.frame)
+    except InvalidInputError as exc:  # keep the subsample's optimum, as not converged
+        notes.append(f"refinement on all points left the {cf.kind}s ({exc}): subsample fit")
+        return dataclasses.replace(best, out=dataclasses.replace(best.out, success=False))
+    notes.append(f"fitted on a stratified subsample of {SUBSAMPLE} points, {note}")
+    return _Candidate(out, best.r0, prim, "")
 
 
 def minimal_covariance(
@@ -385,12 +433,9 @@ def _make_result(
 ) -> FitResult:
     spec = kind_spec(cf.kind)
     theta, r0 = spec.recentred(best.out.theta, best.r0)
-    p = cf.pack(prep.local, prep.weights, r0, cf.bucket)
-    n = prep.local.shape[0]
     scale = prep.frame.scale
-    res_local = cf.residuals(theta, p, n)
-    jac = cf.jac(theta, p, n)
     w = prep.weights
+    res_local, jac = cf.values_all(theta, prep.local, w, r0)
     res = res_local * scale
     cost = float(w @ (res * res))
     live = int(np.count_nonzero(w > 0))

@@ -114,6 +114,28 @@ class CompiledFit:
         """Jacobian of the first ``n`` residuals in local units, shape (n, dof)."""
         return np.asarray(self.jacobian(theta, p), dtype=float)[:n]
 
+    # -- any number of points (linear in N) ---------------------------------------------------
+    def values_all(
+        self, theta: FloatArray, local_points: FloatArray, weights: FloatArray, r0: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """Signed local distances (N,) and their Jacobian (N, dof) at any number of points:
+        one call of the bucket functions when the points fit the bucket, else the vectorised
+        single-point evaluation (:mod:`~tactile_opt.fitting.pointwise`), or the bucket
+        functions chunk by chunk for a kind it cannot replay."""
+        from tactile_opt.fitting.pointwise import pointwise
+
+        n = local_points.shape[0]
+        replay = pointwise(self.kind) if n > self.bucket else None
+        if replay is not None:
+            return replay.evaluate(theta, local_points, r0)
+        d, jac = [], []
+        for i in range(0, max(n, 1), self.bucket):
+            m = min(self.bucket, n - i)
+            p = self.pack(local_points[i : i + m], weights[i : i + m], r0, self.bucket)
+            d.append(self.residuals(theta, p, m))
+            jac.append(self.jac(theta, p, m))
+        return np.concatenate(d), np.concatenate(jac, axis=0)
+
 
 #: SQP statuses accepted as convergence. With a positive-definite (Gauss–Newton) Hessian a
 #: vanishing QP step means the Lagrangian gradient vanishes: the iterate is a KKT point even

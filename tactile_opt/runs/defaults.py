@@ -12,11 +12,10 @@ defaults and ranges from here (pure Python: no numpy, so every layer may import 
 
 from __future__ import annotations
 
-import math
-import numbers
 from dataclasses import dataclass
 from typing import Any
 
+from tactile_opt._ranges import Range
 from tactile_opt.errors import InvalidInputError
 
 __all__ = [
@@ -73,63 +72,6 @@ CORRELATION_LENGTH = 0.05
 ELLIPTIC_WALL = "auto"
 #: Floor of the noise level the map assumes [m] (a map told σ = 0 would gate out every touch).
 MIN_SIGMA = 1e-4
-
-
-@dataclass(frozen=True)
-class Range:
-    """A closed or open interval of valid values (``None``: unbounded on that side).
-
-    Parameters
-    ----------
-    lo, hi : float or None
-        Bounds.
-    lo_open, hi_open : bool
-        Whether the bound itself is excluded.
-    integer : bool
-        Only integers are valid (booleans never are, and no value is converted from a string).
-    """
-
-    lo: float | None = None
-    hi: float | None = None
-    lo_open: bool = False
-    hi_open: bool = False
-    integer: bool = False
-
-    def __str__(self) -> str:
-        kind = "an integer" if self.integer else "a number"
-        if self.lo is not None and self.hi is not None:
-            left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
-            return f"{kind} in {left}{self.lo:g}, {self.hi:g}{right}"
-        if self.lo is not None:
-            return f"{kind} {'>' if self.lo_open else '>='} {self.lo:g}"
-        if self.hi is not None:
-            return f"{kind} {'<' if self.hi_open else '<='} {self.hi:g}"
-        return kind if self.integer else "a finite number"
-
-    def __contains__(self, value: object) -> bool:
-        if isinstance(value, bool) or not isinstance(value, numbers.Real):
-            return False
-        if self.integer and not isinstance(value, numbers.Integral):
-            return False
-        x = float(value)
-        if not math.isfinite(x):
-            return False
-        if self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo):
-            return False
-        return not (self.hi is not None and (x >= self.hi if self.hi_open else x > self.hi))
-
-    def check(self, value: Any, name: str, error: type[Exception] = InvalidInputError) -> Any:
-        """``value`` as a Python ``int`` or ``float`` if it lies in the range.
-
-        Raises
-        ------
-        InvalidInputError
-            (or ``error``) naming ``name`` and the range, for a value outside it, a NaN, a
-            boolean, a string or any other non-number.
-        """
-        if value not in self:
-            raise error(f"{name} must be {self}, got {value!r}")
-        return int(value) if self.integer else float(value)
 
 
 @dataclass(frozen=True)

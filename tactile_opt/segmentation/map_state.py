@@ -154,7 +154,7 @@ class MapState:
         seed: int = 0,
     ) -> None:
         settings = MapSettings(
-            sigma=sigma, kinds=tuple(kinds), tolerance=tolerance, gate=gate,
+            sigma=sigma, kinds=kinds, tolerance=tolerance, gate=gate,
             seed_size=seed_size, reach=reach, min_support=min_support,
             duplicate_distance=duplicate_distance, seed=seed,
         )

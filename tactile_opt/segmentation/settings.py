@@ -8,16 +8,31 @@ study can vary them (``dataclasses.replace``), never module globals patched at r
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
-from tactile_opt._validation import as_positive
-from tactile_opt.errors import InvalidInputError
+from tactile_opt._validation import (
+    MAX_COORDINATE,
+    Range,
+    as_count,
+    as_flag,
+    as_length,
+    as_names,
+    as_nonnegative,
+    as_positive,
+    as_seed,
+    as_tolerance,
+)
 from tactile_opt.fitting import DEFAULT_KINDS
 from tactile_opt.fitting.parameterisations import kind_spec
 
 __all__ = ["MapSettings"]
+
+#: The user's settings come first (the others are the map's constants).
+_N_USER = 9
+#: Distances [m] that may be zero (the duplicate distance).
+_DISTANCE = Range(0.0, MAX_COORDINATE)
 
 
 @dataclass(frozen=True)
@@ -27,8 +42,11 @@ class MapSettings:
     Raises
     ------
     InvalidInputError
-        A non-finite or non-positive ``sigma``, ``tolerance``, ``gate`` or ``reach``, no
-        kinds, ``seed_size < 4``, ``min_support < 1`` or a negative ``duplicate_distance``.
+        ``sigma`` or ``reach`` not a length in [1e-12, 1e9] m; ``tolerance`` not in (0, 1);
+        a non-positive ``gate``; ``kinds`` not a non-empty list or tuple of names;
+        ``seed_size`` not an integer >= 4, ``min_support`` not an integer >= 1; a negative
+        ``duplicate_distance``; ``seed`` not an integer >= 0; a constant of the wrong type
+        (strings, booleans and complex numbers are never numbers, floats never counts).
     UnknownNameError
         An unknown kind.
     """
@@ -91,35 +109,35 @@ class MapSettings:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "sigma", as_positive(self.sigma, "MapState sigma"))
-        kinds = tuple(self.kinds)
-        if not kinds:
-            raise InvalidInputError("MapState kinds must name at least one primitive kind")
+        set_(self, "sigma", as_length(self.sigma, "MapState sigma"))
+        kinds = as_names(self.kinds, "MapState kinds")
         for k in kinds:
             kind_spec(k)
         set_(self, "kinds", kinds)
-        set_(self, "tolerance", as_positive(self.tolerance, "MapState tolerance"))
+        set_(self, "tolerance", as_tolerance(self.tolerance, "MapState tolerance"))
         set_(self, "gate", as_positive(self.gate, "MapState gate"))
-        if int(self.seed_size) != self.seed_size or self.seed_size < 4:
-            raise InvalidInputError(
-                f"MapState seed_size must be an integer >= 4, got {self.seed_size}"
-            )
-        set_(self, "seed_size", int(self.seed_size))
+        set_(self, "seed_size", as_count(self.seed_size, "MapState seed_size", lo=4))
         if self.reach is not None:
-            set_(self, "reach", as_positive(self.reach, "MapState reach"))
-        if int(self.min_support) != self.min_support or self.min_support < 1:
-            raise InvalidInputError(
-                f"MapState min_support must be a positive integer, got {self.min_support}"
-            )
-        set_(self, "min_support", int(self.min_support))
-        dd = float(self.duplicate_distance)
-        if not np.isfinite(dd) or dd < 0:
-            raise InvalidInputError(
-                f"MapState duplicate_distance must be finite and >= 0, got "
-                f"{self.duplicate_distance}"
-            )
-        set_(self, "duplicate_distance", dd)
-        set_(self, "seed", int(self.seed))
+            set_(self, "reach", as_length(self.reach, "MapState reach"))
+        set_(self, "min_support", as_count(self.min_support, "MapState min_support"))
+        set_(self, "duplicate_distance", _DISTANCE.check(self.duplicate_distance,
+                                                          "MapState duplicate_distance [m]"))
+        set_(self, "seed", as_seed(self.seed, "MapState seed"))
+        self._check_constants()
+
+    def _check_constants(self) -> None:
+        """The named constants: real numbers >= 0, integer counts >= 0 and flags (by type)."""
+        for f in fields(self)[_N_USER:]:
+            value = getattr(self, f.name)
+            name = f"MapSettings {f.name}"
+            if f.type == "bool":
+                object.__setattr__(self, f.name, as_flag(value, name))
+            elif value is None and "None" in f.type:
+                continue
+            elif f.type.startswith("int"):
+                object.__setattr__(self, f.name, as_count(value, name, lo=0))
+            else:
+                object.__setattr__(self, f.name, as_nonnegative(value, name))
 
     @property
     def gate_width(self) -> float:

@@ -1,12 +1,13 @@
 """A sample of every class of bad input of issue 18, pinned with the error it must raise.
 
 Classes: seeds; argument types at the public boundary; values once accepted silently; complex
-arrays; overflow. The last tables pin defects the fuzzers found in other areas' code, as strict
-xfails naming the area: each turns into a failure (XPASS) once fixed, so its marker is removed.
+arrays; overflow. The last tables pin the defects the fuzzers found in the environments, the
+map's settings, StudyConfig and the fits' σ estimate (once strict xfails), each with its error.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 
@@ -14,14 +15,20 @@ import numpy as np
 import pytest
 from fuzz_cases import guarded
 
-from tactile_opt.environments import Environment, IrregularWall, junction, lab_tank
-from tactile_opt.errors import InvalidInputError, TactileOptError, UnknownNameError
+from tactile_opt.environments import Environment, IrregularWall, generic, junction, lab_tank
+from tactile_opt.errors import (
+    ConfigError,
+    InvalidInputError,
+    TactileOptError,
+    TooFewPointsError,
+    UnknownNameError,
+)
 from tactile_opt.exploration import explore
 from tactile_opt.exploration.best_cone import best_cone
 from tactile_opt.fitting import crb, fit, fit_best
 from tactile_opt.geometry import Cylinder, Sphere
 from tactile_opt.probing import GeometricProbe
-from tactile_opt.segmentation import MapState, segment
+from tactile_opt.segmentation import MapSettings, MapState, segment
 from tactile_opt.studies import StudyConfig
 
 ENV = lab_tank()
@@ -181,7 +188,7 @@ def test_huge_but_valid_values_give_finite_results() -> None:
     assert np.isfinite(cone.direction).all() and 0 <= cone.half_angle <= math.pi
 
 
-# -- defects found by the fuzzers in other areas' code (strict xfails naming the area) ------
+# -- defects the fuzzers found (once strict xfails), now typed errors ------------------------
 def _no_warning(fn, *args):
     """``fn(*args)`` with warnings turned into errors (a ComplexWarning is no typed error)."""
     with warnings.catch_warnings():
@@ -192,39 +199,57 @@ def _no_warning(fn, *args):
             raise AssertionError(f"warned: {exc}") from None
 
 
-ENVIRONMENTS = "environments area (issue 18.3): raw exception or bool taken for a number"
-SEGMENTATION = "segmentation area (issue 18.1): MapState settings not validated"
-STUDY_CONFIG = "front door / StudyConfig ranges: an int beyond float range raises OverflowError"
-FITS = "fits area: sigma estimated from zero residual degrees of freedom is NaN"
+DIAMETER = r"junction main_diameter must be a number, got"
+FRACTION = r"irregular fraction must be a number >= 0, got"
+TIP = r"tip_radius \[m\] must be a number in \[0, 1e\+09\], got"
 
 
 @pytest.mark.parametrize(
-    "call",
+    ("call", "message"),
     [
-        pytest.param(lambda: junction(main_diameter="abc"), id="junction-str"),
-        pytest.param(lambda: junction(main_diameter=10**400), id="junction-huge-int"),
-        pytest.param(lambda: junction(main_diameter=True), id="junction-bool"),
-        pytest.param(lambda: junction(divergence_deg="abc"), id="junction-divergence-str"),
-        pytest.param(lambda: IrregularWall("abc"), id="irregular-str"),
-        pytest.param(lambda: IrregularWall(1j), id="irregular-complex"),
-        pytest.param(lambda: IrregularWall(True), id="irregular-bool"),
-        pytest.param(lambda: ENV.with_irregular_walls(0.01, seed=-1), id="irregular-seed"),
-        pytest.param(lambda: ENV.with_irregular_walls(0.01, seed=math.nan), id="irregular-nan"),
-        pytest.param(lambda: ENV.eroded("abc"), id="eroded-str"),
-        pytest.param(lambda: ENV.eroded(10**400), id="eroded-huge-int"),
-        pytest.param(
-            lambda: _no_warning(ENV.with_irregular_walls, np.complex128(0.01)),
-            id="irregular-walls-complex",
-        ),
-        pytest.param(lambda: _no_warning(ENV.eroded, np.complex128(0.001)), id="eroded-complex"),
-        pytest.param(
-            lambda: Environment("x", [math.nan], "a", ENV.workspace, ENV.start), id="surfaces"
-        ),
+        pytest.param(lambda: junction(main_diameter="abc"), DIAMETER + " 'abc'", id="junction-str"),
+        pytest.param(lambda: junction(main_diameter=10**400),
+                     "junction main_diameter must be finite and > 0, got inf",
+                     id="junction-huge-int"),
+        pytest.param(lambda: junction(main_diameter=True), DIAMETER + " True",
+                     id="junction-bool"),
+        pytest.param(lambda: junction(divergence_deg="abc"),
+                     r"junction divergence_deg must be a number in \(0, 90\), got 'abc'",
+                     id="junction-divergence-str"),
+        pytest.param(lambda: junction(stroke=-1.0), r"junction stroke \[m\] must be",
+                     id="junction-stroke"),
+        pytest.param(lambda: lab_tank(divergence_deg=90.0), "lab_tank divergence_deg must be",
+                     id="lab-tank-divergence"),
+        pytest.param(lambda: generic(radius=math.nan), "generic radius must be finite",
+                     id="generic-nan"),
+        pytest.param(lambda: IrregularWall("abc"), FRACTION + " 'abc'", id="irregular-str"),
+        pytest.param(lambda: IrregularWall(1j), FRACTION + " 1j", id="irregular-complex"),
+        pytest.param(lambda: IrregularWall(True), FRACTION + " True", id="irregular-bool"),
+        pytest.param(lambda: IrregularWall(0.01, seed=-1), "irregular seed must be an integer",
+                     id="irregular-wall-seed"),
+        pytest.param(lambda: ENV.with_irregular_walls(0.01, seed=-1),
+                     "seed must be an integer >= 0, got -1", id="irregular-seed"),
+        pytest.param(lambda: ENV.with_irregular_walls(0.01, seed=math.nan),
+                     "seed must be an integer >= 0, got nan", id="irregular-nan"),
+        pytest.param(lambda: ENV.eroded("abc"), TIP + " 'abc'", id="eroded-str"),
+        pytest.param(lambda: ENV.eroded(10**400), TIP, id="eroded-huge-int"),
+        pytest.param(lambda: _no_warning(ENV.with_irregular_walls, np.complex128(0.01)),
+                     FRACTION, id="irregular-walls-complex"),
+        pytest.param(lambda: _no_warning(ENV.eroded, np.complex128(0.001)), TIP,
+                     id="eroded-complex"),
+        pytest.param(lambda: Environment("x", [math.nan], "a", ENV.workspace, ENV.start),
+                     "surfaces must be SurfaceSpec, got nan", id="surfaces"),
+        pytest.param(lambda: Environment("x", "abc", "a", ENV.workspace, ENV.start),
+                     "surfaces must be a sequence of SurfaceSpec", id="surfaces-str"),
+        pytest.param(lambda: Environment(5, ENV.surfaces, ENV.free_space, ENV.workspace,
+                                         ENV.start),
+                     "environment name must be a string", id="name"),
+        pytest.param(lambda: Environment("x", ENV.surfaces, 5, ENV.workspace, ENV.start),
+                     "free_space must be a string, got 5", id="free-space-type"),
     ],
 )  # fmt: skip
-@pytest.mark.xfail(strict=True, reason=ENVIRONMENTS)
-def test_environments_defects(call) -> None:
-    with pytest.raises(InvalidInputError):
+def test_environment_arguments(call, message) -> None:
+    with pytest.raises(InvalidInputError, match=message):
         call()
 
 
@@ -235,22 +260,53 @@ def test_deeply_nested_free_space_is_a_typed_error() -> None:
 
 
 @pytest.mark.parametrize(
-    "kwargs",
-    [{"kinds": math.nan}, {"seed_size": "abc"}, {"seed_size": 4.5 + 0j}, {"min_support": True},
-     {"seed_size": 8.0}, {"duplicate_distance": 1j}, {"seed": -1}, {"seed": "x"}],
+    ("kwargs", "message"),
+    [({"kinds": math.nan}, "MapState kinds must be a list or tuple of names, got nan"),
+     ({"kinds": []}, "MapState kinds must name at least one entry"),
+     ({"kinds": ["sphere", 5]}, "MapState kinds entries must be non-empty strings"),
+     ({"seed_size": "abc"}, "MapState seed_size must be an integer >= 4, got 'abc'"),
+     ({"seed_size": 4.5 + 0j}, "MapState seed_size must be an integer >= 4"),
+     ({"seed_size": 8.0}, "MapState seed_size must be an integer >= 4, got 8.0"),
+     ({"seed_size": 3}, "MapState seed_size must be an integer >= 4, got 3"),
+     ({"min_support": True}, "MapState min_support must be an integer >= 1, got True"),
+     ({"duplicate_distance": 1j}, r"MapState duplicate_distance \[m\] must be a number in"),
+     ({"duplicate_distance": -1e-6}, r"MapState duplicate_distance \[m\] must be"),
+     ({"seed": -1}, "MapState seed must be an integer >= 0, got -1"),
+     ({"seed": "x"}, "MapState seed must be an integer >= 0, got 'x'"),
+     ({"tolerance": 1.5}, r"MapState tolerance must be a number in \(0, 1\), got 1.5"),
+     ({"gate": "3"}, "MapState gate must be a number, got '3'"),
+     ({"reach": 1e300}, "MapState reach must be at most 1e\\+09 m"),
+     ({"sigma": 1e-300}, "MapState sigma must be at least 1e-12 m"),
+     ({"sigma": True}, "MapState sigma must be a number, got True")],
 )  # fmt: skip
-@pytest.mark.xfail(strict=True, reason=SEGMENTATION)
-def test_segmentation_defects(kwargs) -> None:
-    with pytest.raises(InvalidInputError):
-        MapState(0.001, **kwargs)
+def test_map_settings_are_validated(kwargs, message) -> None:
+    kwargs = {"sigma": 0.001, **kwargs}
+    with pytest.raises(InvalidInputError, match=message):
+        MapState(**kwargs)
 
 
-@pytest.mark.xfail(strict=True, reason=SEGMENTATION + " (sigma whose square underflows)")
-def test_segmentation_tiny_sigma_defect() -> None:
-    world = MapState(1e-300)
-    with pytest.raises(InvalidInputError):
-        for p in Cylinder([0, 0, 0], [0, 0, 1], 0.1).sample(np.random.default_rng(0), 12):
-            world.add(p)
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [("update_rounds", 8.0, "MapSettings update_rounds must be an integer >= 0, got 8.0"),
+     ("trial_unambiguous", 1, "MapSettings trial_unambiguous must be True or False, got 1"),
+     ("merge_release", "0.1", "MapSettings merge_release must be a number, got '0.1'"),
+     ("trial_std", math.inf, "MapSettings trial_std must be finite and >= 0, got inf"),
+     ("group_support", -1, "MapSettings group_support must be an integer >= 0, got -1")],
+)  # fmt: skip
+def test_map_constants_are_validated(field, value, message) -> None:
+    with pytest.raises(InvalidInputError, match=message):
+        dataclasses.replace(MapSettings(0.001), **{field: value})
+    assert dataclasses.replace(MapSettings(0.001), group_support=None).group_support is None
+
+
+def test_a_tiny_sigma_is_refused_before_any_point() -> None:
+    # sigma**2 once underflowed to 0 in the map's gates (a ZeroDivisionError at the 12th point)
+    with pytest.raises(InvalidInputError, match="MapState sigma must be at least 1e-12 m"):
+        MapState(1e-300)
+    world = MapState(1e-12)  # the smallest valid sigma maps points without an error
+    for p in Cylinder([0, 0, 0], [0, 0, 1], 0.1).sample(np.random.default_rng(0), 12):
+        world.add(p)
+    assert world.n_points == 12
 
 
 @pytest.mark.parametrize(
@@ -264,14 +320,19 @@ def test_strategy_options_are_validated(strategy, options) -> None:
 
 
 @pytest.mark.parametrize(
-    "fields",
-    [{"noises": [10**400]}, {"irregularities": [-(10**400)]}, {"max_path": 10**400},
-     {"tolerance": 10**400}],
+    ("fields", "message"),
+    [({"noises": [10**400]}, r"StudyConfig.noises entries must be a number in \[0, 0.05\]"),
+     ({"irregularities": [-(10**400)]}, "StudyConfig.irregularities entries must be a number"),
+     ({"max_path": 10**400}, "StudyConfig.max_path must be a number > 0, got 1000"),
+     ({"tolerance": 10**400}, r"StudyConfig.tolerance must be a number in \(0, 1\)"),
+     ({"trials": 2**70 + 0.5}, "StudyConfig.trials must be an integer >= 1")],
 )  # fmt: skip
-@pytest.mark.xfail(strict=True, reason=STUDY_CONFIG)
-def test_study_config_defects(fields) -> None:
-    with pytest.raises(InvalidInputError):
+def test_study_config_ints_beyond_float_range(fields, message) -> None:
+    with pytest.raises(ConfigError, match=message):
         StudyConfig(name="x", environments=("lab_tank",), strategies=("usd",), **fields)
+
+
+ZERO_DOF = "the noise σ cannot be estimated from zero residual degrees of freedom"
 
 
 @pytest.mark.parametrize(
@@ -279,10 +340,9 @@ def test_study_config_defects(fields) -> None:
     [([[0, 0, 0], [1, 0, 0], [0, 1, 0.1]], "plane"),
      ([[1, 0, 0], [0, 1, 0], [0, 0, 1], [-1, 0, 0.1]], "sphere")],
 )  # fmt: skip
-@pytest.mark.xfail(strict=True, reason=FITS)
-def test_fit_defects(points, kind) -> None:
-    try:
-        res = fit(points, kind)
-    except TactileOptError:
-        return  # a typed error is an acceptable answer
-    assert math.isfinite(res.sigma)
+def test_sigma_from_zero_residual_dof_is_a_typed_error(points, kind) -> None:
+    # the estimate sqrt(cost / (N - dof)) was once NaN (0 / 0); a given sigma still fits
+    with pytest.raises(TooFewPointsError, match=ZERO_DOF):
+        fit(points, kind)
+    res = fit(points, kind, sigma=1e-3)
+    assert math.isfinite(res.sigma) and res.sigma == 1e-3 and np.all(np.isfinite(res.residuals))
