@@ -14,8 +14,9 @@ the automatic starts, the screening and every solver iteration evaluate all poin
 
    with the residuals and Jacobian of all points evaluated by
    :meth:`~tactile_opt.fitting.solvers.CompiledFit.values_all` (a vectorised replay of the
-   kind's single-point expression): time and memory linear in N, no solver built for N. Near the optimum the steps converge quadratically for small
-   residuals, so a few passes over the points suffice.
+   kind's single-point expression): time and memory linear in N, no solver built for N.
+   Near the optimum the steps converge quadratically for small residuals, so a few passes
+   over the points suffice.
 
 The residuals, the χ² test, the relative offset and the covariance ``σ² (JᵀWJ)⁻¹`` of the
 result are computed on all N points, as for a small set. ``benchmarks/bench_scaling.py``
