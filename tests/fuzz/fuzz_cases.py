@@ -96,16 +96,6 @@ def guarded(
     return out
 
 
-#: Raw exceptions the environment constructors still raise on junk numbers, seeds and nesting
-#: (environments area, issue 18.3; pinned in ``test_pinned_errors.py``: drop this when those
-#: strict xfails pass).
-ENVIRONMENTS_KNOWN: tuple[type[Exception], ...] = (
-    TypeError, ValueError, OverflowError, AttributeError, RecursionError,
-)  # fmt: skip
-#: Warnings they still emit (a NumPy complex scalar cast to float).
-ENVIRONMENTS_KNOWN_WARNINGS: tuple[type[Warning], ...] = (np.exceptions.ComplexWarning,)
-
-
 def assert_finite(
     value: Any, where: str = "result", depth: int = 0, skip: frozenset[str] = frozenset()
 ) -> None:

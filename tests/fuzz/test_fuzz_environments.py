@@ -4,11 +4,10 @@ values, never a hang."""
 from __future__ import annotations
 
 import functools
+import inspect
 
 import numpy as np
 from fuzz_cases import (
-    ENVIRONMENTS_KNOWN,
-    ENVIRONMENTS_KNOWN_WARNINGS,
     budget,
     guarded,
     point_sets,
@@ -59,18 +58,20 @@ def test_primitives(call, points, params) -> None:
             guarded(query, points)
 
 
+@st.composite
+def maker_arguments(draw: st.DrawFn) -> tuple[str, dict]:
+    """A built-in maker and up to two of its own keyword arguments, as scalars of any kind."""
+    maker = draw(st.sampled_from(sorted(MAKERS)))
+    own = sorted(inspect.signature(MAKERS[maker]).parameters)
+    names = draw(st.lists(st.sampled_from(own), max_size=2, unique=True))
+    return maker, {n: draw(scalars(st.floats(0.05, 0.4))) for n in names}
+
+
 @settings(max_examples=budget(12))
-@given(
-    maker=st.sampled_from(sorted(MAKERS)),
-    names=st.lists(
-        st.sampled_from(("main_diameter", "lateral_diameter", "divergence_deg", "stroke",
-                         "shoulder_height", "radius", "length")), max_size=2, unique=True),
-    values=st.lists(scalars(st.floats(0.05, 0.4)), min_size=2, max_size=2),
-)  # fmt: skip
-def test_builtin_environments(maker, names, values) -> None:
-    out = guarded(
-        MAKERS[maker], **dict(zip(names, values, strict=False)), tolerate=ENVIRONMENTS_KNOWN
-    )
+@given(arguments=maker_arguments())
+def test_builtin_environments(arguments) -> None:
+    maker, kwargs = arguments
+    out = guarded(MAKERS[maker], **kwargs)
     if isinstance(out, Environment):
         assert np.all(np.isfinite(out.start))
 
@@ -87,15 +88,11 @@ def test_builtin_environments(maker, names, values) -> None:
 )
 def test_environment_variants(env, fraction, correlation, seed, eccentricity, tip, points):
     base = _env(env)
-    known = ENVIRONMENTS_KNOWN
     for variant in (
-        guarded(
-            base.with_irregular_walls, fraction, correlation_length=correlation, seed=seed,
-            tolerate=known, tolerate_warnings=ENVIRONMENTS_KNOWN_WARNINGS,
-        ),
-        guarded(base.with_elliptic_bore, base.walls[0].label, eccentricity, tolerate=known),
-        guarded(base.eroded, tip, tolerate=known, tolerate_warnings=ENVIRONMENTS_KNOWN_WARNINGS),
-    ):  # fmt: skip
+        guarded(base.with_irregular_walls, fraction, correlation_length=correlation, seed=seed),
+        guarded(base.with_elliptic_bore, base.walls[0].label, eccentricity),
+        guarded(base.eroded, tip),
+    ):
         if isinstance(variant, Environment):
             guarded(variant.contains, points)
             guarded(variant.signed_distance, points)
@@ -109,10 +106,7 @@ def test_environment_variants(env, fraction, correlation, seed, eccentricity, ti
     reference=st.one_of(st.none(), scalars(st.floats(0.01, 1.0))),
 )
 def test_irregular_wall(fraction, correlation, seed, reference) -> None:
-    guarded(
-        IrregularWall, fraction, correlation, seed, reference, tolerate=ENVIRONMENTS_KNOWN,
-        tolerate_warnings=ENVIRONMENTS_KNOWN_WARNINGS,
-    )  # fmt: skip
+    guarded(IrregularWall, fraction, correlation, seed, reference)
 
 
 @settings(max_examples=budget(30))
@@ -126,4 +120,4 @@ def test_irregular_wall(fraction, correlation, seed, reference) -> None:
 def test_environment_constructor(name, surfaces, free_space, start) -> None:
     base = _env("junction")
     real = base.surfaces if surfaces is None else surfaces
-    guarded(Environment, name, real, free_space, base.workspace, start, tolerate=ENVIRONMENTS_KNOWN)
+    guarded(Environment, name, real, free_space, base.workspace, start)

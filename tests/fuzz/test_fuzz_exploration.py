@@ -52,12 +52,6 @@ BAD = {
 }  # fmt: skip
 
 
-#: Raw exceptions some strategies' options still raise on junk values (strategy options,
-#: front-door area, issue 18.1; pinned in ``test_pinned_errors.py``: drop this when those strict
-#: xfails pass).
-OPTIONS_KNOWN: tuple[type[Exception], ...] = (TypeError, ValueError)
-
-
 @st.composite
 def explore_arguments(draw: st.DrawFn) -> tuple[dict, bool]:
     """Valid arguments with up to two of them replaced by junk; and whether the strategy
@@ -72,9 +66,8 @@ def explore_arguments(draw: st.DrawFn) -> tuple[dict, bool]:
 @settings(max_examples=budget(30))
 @given(env=st.sampled_from(("junction", "generic", "lab_tank")), arguments=explore_arguments())
 def test_explore(env, arguments) -> None:
-    kwargs, junk_options = arguments
-    known = OPTIONS_KNOWN if junk_options else ()
-    guarded(explore, _env(env), limit=120.0, tolerate=known, **kwargs)
+    kwargs, _ = arguments
+    guarded(explore, _env(env), limit=120.0, **kwargs)
 
 
 allowed = st.one_of(

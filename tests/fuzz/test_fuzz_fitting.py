@@ -30,15 +30,13 @@ FIT_FIELDS = frozenset({"sigma", "minimal_covariance", "std"})
 
 
 def check_fit(res: FitResult) -> None:
-    """Finite, except the documented infinite covariance of a singular information matrix,
-    and the NaN sigma of a fit with as many points as parameters (a known defect, pinned as a
-    strict xfail in ``test_pinned_errors.py``)."""
+    """Finite, except the documented infinite covariance of a singular information matrix
+    (σ too: a fit with as many points as parameters and no σ is a TooFewPointsError)."""
     singular = not res.converged and "covariance is inf" in res.status
     if not singular:
         assert np.all(np.isfinite(res.minimal_covariance)), res.status
         assert all(np.isfinite(v) for v in res.std.values()), res.std
-    exact = res.sigma_estimated and len(res.residuals) == len(res.minimal_params)
-    assert np.isfinite(res.sigma) or exact, (res.sigma, res.status)
+    assert np.isfinite(res.sigma), (res.sigma, res.status)
 
 
 @settings(max_examples=budget(40))

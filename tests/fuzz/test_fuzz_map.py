@@ -13,14 +13,6 @@ from tactile_opt.segmentation import MapState, segment
 from tactile_opt.studies import StudyConfig
 
 _WALL = Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.1)
-#: Raw exceptions MapState's settings still raise on junk (segmentation area, issue 18.1; pinned
-#: in ``test_pinned_errors.py``: drop this when those strict xfails pass).
-SEGMENTATION_KNOWN: tuple[type[Exception], ...] = (
-    TypeError, ValueError, OverflowError, ZeroDivisionError,
-)  # fmt: skip
-#: Raw exceptions StudyConfig still raises: an integer beyond float range in a list of levels
-#: (front door: StudyConfig's ranges; pinned in ``test_pinned_errors.py``).
-STUDY_CONFIG_KNOWN: tuple[type[Exception], ...] = (OverflowError,)
 #: Fields that may be infinite by design (a singular information matrix, reported in status).
 _MAP_FIELDS = frozenset({"std", "covariance", "minimal_covariance", "sigma"})
 
@@ -45,19 +37,13 @@ SETTINGS = {
 
 
 @st.composite
-def map_settings(draw: st.DrawFn) -> tuple[dict, bool]:
-    """Some settings, one of them sometimes junk; and whether one is."""
+def map_settings(draw: st.DrawFn) -> dict:
+    """Some settings, one of them sometimes junk."""
     names = draw(st.lists(st.sampled_from(sorted(SETTINGS)), max_size=3, unique=True))
     out = {n: draw(SETTINGS[n]) for n in names}
-    junk = bool(names) and draw(st.booleans())
-    if junk:
+    if names and draw(st.booleans()):
         out[names[0]] = draw(scalars())
-    return out, junk
-
-
-def _odd_sigma(sigma) -> bool:
-    """A sigma MapState does not refuse but its fits divide by (its square underflows)."""
-    return isinstance(sigma, float) and 0 < sigma < 1e-100
+    return out
 
 
 sigmas = scalars(st.floats(1e-4, 0.01))
@@ -69,10 +55,7 @@ KINDS = st.one_of(
 @settings(max_examples=budget(25))
 @given(points=points, sigma=sigmas, kinds=st.one_of(KINDS, scalars()), options=map_settings())
 def test_segment(points, sigma, kinds, options) -> None:
-    options, junk = options
-    junk = junk or not isinstance(kinds, tuple | list) or _odd_sigma(sigma)
-    known = SEGMENTATION_KNOWN if junk else ()
-    guarded(segment, points, sigma, kinds, skip=_MAP_FIELDS, tolerate=known, **options)
+    guarded(segment, points, sigma, kinds, skip=_MAP_FIELDS, **options)
 
 
 @settings(max_examples=budget(25))
@@ -83,13 +66,11 @@ def test_segment(points, sigma, kinds, options) -> None:
     wall=st.integers(0, 99),
 )
 def test_map_state_add(sigma, options, touches, wall) -> None:
-    options, junk = options
-    known = SEGMENTATION_KNOWN if junk or _odd_sigma(sigma) else ()
-    world = guarded(MapState, sigma, tolerate=known, **options)
+    world = guarded(MapState, sigma, **options)
     if not isinstance(world, MapState):
         return
     for i, p in enumerate([*touches, *_wall_points(wall, 12)]):
-        guarded(world.add, p, skip=_MAP_FIELDS, tolerate=known)
+        guarded(world.add, p, skip=_MAP_FIELDS)
         if i % 5 == 4:
             for prim in world.primitives:
                 assert np.all(np.isfinite(prim.primitive.to_params()))
@@ -119,7 +100,7 @@ FIELDS = {
 @given(st.fixed_dictionaries({}, optional=FIELDS))
 def test_study_config(fields) -> None:
     fields = {"name": "fuzz", "environments": ("lab_tank",), "strategies": ("usd",), **fields}
-    out = guarded(StudyConfig, **fields, tolerate=STUDY_CONFIG_KNOWN)
+    out = guarded(StudyConfig, **fields)
     if isinstance(out, StudyConfig):
         assert out.n_cases >= 1 and 0 < out.tolerance < 1
         assert StudyConfig.from_mapping(out.to_dict()) == out
