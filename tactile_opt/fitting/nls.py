@@ -280,7 +280,8 @@ def fit(
         "cylinder", "cone", "torus", "elliptic_cylinder".
     sigma : float, optional
         Noise standard deviation of a unit-weight point [m]; estimated from the residuals if
-        omitted. Scales the covariance and enables the χ² test of ``converged``.
+        omitted, as ``√(Σ w r² / (N − dof))`` (so then at least ``dof + 1`` points are
+        needed). Scales the covariance and enables the χ² test of ``converged``.
     weights : (N,) array_like, optional
         Non-negative weights (relative inverse variances; zero drops a point).
     initial : FitResult or Primitive, optional
@@ -293,6 +294,10 @@ def fit(
     method : {"gauss-newton", "ipopt"}
         Solver (see :mod:`~tactile_opt.fitting.solvers`).
 
+    Above :data:`~tactile_opt.fitting.reduction.REDUCE_ABOVE` points the fit is first made on
+    a stratified subsample and then refined on all points (:mod:`~tactile_opt.fitting.reduction`:
+    linear in N); the residuals, σ, the checks and the covariance are of all points.
+
     Returns
     -------
     FitResult
@@ -302,7 +307,9 @@ def fit(
     Raises
     ------
     UnknownNameError, InvalidInputError, TooFewPointsError, DegenerateError
-        Bad input (see :func:`prepare_points`).
+        Bad input (see :func:`prepare_points`); also TooFewPointsError when ``sigma`` is
+        omitted and there are only ``dof`` points (the fit interpolates them: zero residual
+        degrees of freedom leave σ undefined, never a NaN).
     ConvergenceError
         ``strict`` and the fit did not converge, or no start produced a valid primitive.
 

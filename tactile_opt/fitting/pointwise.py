@@ -28,8 +28,8 @@ from tactile_opt.fitting.residuals import distance_expr
 
 __all__ = ["CHUNK", "Pointwise", "pointwise"]
 
-#: Points per vectorised pass (arrays of 32 KiB: in cache, and no page faults per operation).
-CHUNK = 4096
+#: Points per vectorised pass (arrays of 64 KiB: in cache, and no page faults per operation).
+CHUNK = 8192
 
 
 def _ops(ca: Any) -> tuple[dict[int, Any], dict[int, Any]]:

@@ -49,6 +49,10 @@ SUBSAMPLE = 1024
 MAX_REFINE = 30
 #: A refinement step smaller than this (relative to ``1 + |θ|``) ends the refinement.
 STEP_TOL = 1e-10
+#: An undamped Gauss–Newton step this small (relative) is the last one, taken without another
+#: pass over the points: the convergence is quadratic there, and the result's relative offset
+#: (computed on all points, :mod:`~tactile_opt.fitting.convergence`) checks the end point.
+FINAL_STEP = 1e-6
 
 
 def stratified_subsample(local: FloatArray, weights: FloatArray, size: int) -> np.ndarray:
@@ -77,12 +81,14 @@ def stratified_subsample(local: FloatArray, weights: FloatArray, size: int) -> n
     if live.size <= size:
         return live
     q = local[live]
-    lo, span = q.min(axis=0), np.ptp(q, axis=0)
+    lo = q.min(axis=0)
+    span = q.max(axis=0) - lo
     per_axis = max(1, math.ceil(size ** (1.0 / 3.0)))
     with np.errstate(invalid="ignore", divide="ignore"):
         cell = np.where(span > 0, (q - lo) / np.where(span > 0, span, 1.0), 0.0)
     cell = np.minimum((cell * per_axis).astype(np.int64), per_axis - 1)
-    order = np.lexsort((cell[:, 2], cell[:, 1], cell[:, 0]))
+    key = (cell[:, 0] * per_axis + cell[:, 1]) * per_axis + cell[:, 2]
+    order = np.argsort(key, kind="stable")  # cell by cell (raster order), input order inside
     picks = ((np.arange(size) + 0.5) * (live.size / size)).astype(np.int64)
     return np.sort(live[order[picks]])
 
@@ -107,9 +113,10 @@ def refine_on_all(
     """Levenberg–Marquardt refinement of ``start`` on all points, and a note for the status.
 
     A step is kept only where it lowers the cost (damping divided by 3, else multiplied by
-    4); the refinement ends when a kept step is below :data:`STEP_TOL` relative to
-    ``1 + |θ|``, when no damping lowers the cost (the start is a minimum to rounding), or
-    after :data:`MAX_REFINE` steps. ``success`` is the subsample solve's and the
+    4); the refinement ends when the next step is below :data:`STEP_TOL` relative to
+    ``1 + |θ|`` (or, undamped, below :data:`FINAL_STEP`: then it is taken unchecked), when no
+    damping lowers the cost (the start is a minimum to rounding), or after
+    :data:`MAX_REFINE` steps. ``success`` is the subsample solve's and the
     refinement's (a step that ended small or a minimum to rounding).
     """
     theta = np.asarray(start.theta, dtype=float)
@@ -123,8 +130,12 @@ def refine_on_all(
             step = -np.linalg.solve(info + damping * np.diag(diag), grad)
         except np.linalg.LinAlgError:
             step = -np.linalg.lstsq(info, grad, rcond=None)[0]
-        if float(np.max(np.abs(step))) <= STEP_TOL * (1.0 + float(np.max(np.abs(theta)))):
+        size = float(np.max(np.abs(step))) / (1.0 + float(np.max(np.abs(theta))))
+        if size <= STEP_TOL:
             done = True  # the remaining step is rounding: a minimum
+            break
+        if size <= FINAL_STEP and damping == 0.0:
+            theta, done = theta + step, True  # checked by the result's offset on all points
             break
         trial = theta + step
         c_t, i_t, g_t = normal_equations(cf, trial, local, weights, r0)

@@ -59,7 +59,7 @@ class FitResult:
         The minimised objective ``Σ w r²`` [m²].
     sigma : float
         Noise standard deviation used for the covariance [m]: the given one, or the estimate
-        ``√(Σ w r² / (N − dof))``.
+        ``√(Σ w r² / (N − dof))`` (always finite: without a given σ, ``fit`` needs N > dof).
     sigma_estimated : bool
         Whether ``sigma`` was estimated from the residuals.
     minimal_params : (dof,) ndarray
@@ -130,6 +130,8 @@ class FitResult:
                     f"FitResult {name} must have shape {shape}, got {arr.shape}"
                 )
             object.__setattr__(self, name, frozen(arr))
+        if not (isinstance(self.sigma, float) and np.isfinite(self.sigma) and self.sigma >= 0):
+            raise InvalidInputError(f"FitResult sigma must be finite and >= 0, got {self.sigma}")
         res = np.array(self.residuals, dtype=float)
         if res.ndim != 1:
             raise InvalidInputError(f"FitResult residuals must be 1-D, got shape {res.shape}")
