@@ -32,31 +32,32 @@ NOISE = 1e-3  # [m]
 RESULTS = Path(__file__).parent / "results" / "scaling.md"
 
 
+def _random_pose(rng: np.random.Generator) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    """A radius 0.05-0.3 m, an origin in the 2 m cube, a random direction and a frame of its
+    normal plane (two unit vectors)."""
+    radius = rng.uniform(0.05, 0.3)
+    origin = rng.uniform(-1.0, 1.0, 3)
+    direction = rng.normal(size=3)
+    direction /= np.linalg.norm(direction)
+    return radius, origin, direction, np.array(orthonormal_frame(direction)[:2])
+
+
 def sphere_patch(rng: np.random.Generator, n: int) -> tuple[np.ndarray, float]:
     """``n`` noisy points on a cap (half-angle 60-90°) of a random sphere; its radius [m]."""
-    radius = rng.uniform(0.05, 0.3)
-    centre = rng.uniform(-1.0, 1.0, 3)
-    pole = rng.normal(size=3)
-    pole /= np.linalg.norm(pole)
+    radius, centre, pole, (u, v) = _random_pose(rng)
     cap = np.deg2rad(rng.uniform(60.0, 90.0))
-    u, v = orthonormal_frame(pole)[:2]
     cos_t = rng.uniform(np.cos(cap), 1.0, n)
     phi = rng.uniform(0.0, 2.0 * np.pi, n)
-    sin_t = np.sqrt(1.0 - cos_t**2)
-    normal = (cos_t[:, None] * pole + sin_t[:, None] * (np.cos(phi)[:, None] * u
-              + np.sin(phi)[:, None] * v))
+    ring = np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v
+    normal = cos_t[:, None] * pole + np.sqrt(1.0 - cos_t**2)[:, None] * ring
     r = radius + rng.normal(0.0, NOISE, n)
     return centre + r[:, None] * normal, radius
 
 
 def cylinder_patch(rng: np.random.Generator, n: int) -> tuple[np.ndarray, float]:
     """``n`` noisy points on a random cylinder (a 120-360° sector, length 2-4 radii)."""
-    radius = rng.uniform(0.05, 0.3)
-    point = rng.uniform(-1.0, 1.0, 3)
-    axis = rng.normal(size=3)
-    axis /= np.linalg.norm(axis)
+    radius, point, axis, (u, v) = _random_pose(rng)
     sector = np.deg2rad(rng.uniform(120.0, 360.0))
-    u, v = orthonormal_frame(axis)[:2]
     phi = rng.uniform(0.0, sector, n)
     t = rng.uniform(0.0, rng.uniform(2.0, 4.0) * radius, n)
     normal = np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v
