@@ -13,6 +13,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from tactile_opt._validation import (
+    COUNT_RANGE,
     MAX_COORDINATE,
     Range,
     as_count,
@@ -24,6 +25,7 @@ from tactile_opt._validation import (
     as_seed,
     as_tolerance,
 )
+from tactile_opt.errors import InvalidInputError
 from tactile_opt.fitting import DEFAULT_KINDS
 from tactile_opt.fitting.parameterisations import kind_spec
 
@@ -110,6 +112,8 @@ class MapSettings:
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         set_(self, "sigma", as_length(self.sigma, "MapState sigma"))
+        if isinstance(self.kinds, list | tuple) and not self.kinds:
+            raise InvalidInputError("MapState kinds must name at least one primitive kind")
         kinds = as_names(self.kinds, "MapState kinds")
         for k in kinds:
             kind_spec(k)
@@ -119,6 +123,10 @@ class MapSettings:
         set_(self, "seed_size", as_count(self.seed_size, "MapState seed_size", lo=4))
         if self.reach is not None:
             set_(self, "reach", as_length(self.reach, "MapState reach"))
+        if self.min_support not in COUNT_RANGE:
+            raise InvalidInputError(
+                f"MapState min_support must be a positive integer, got {self.min_support!r}"
+            )
         set_(self, "min_support", as_count(self.min_support, "MapState min_support"))
         set_(self, "duplicate_distance", _DISTANCE.check(self.duplicate_distance,
                                                           "MapState duplicate_distance [m]"))
