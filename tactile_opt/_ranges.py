@@ -86,7 +86,10 @@ class Range:
 
 
 def _show(value: Any) -> str:
-    text = repr(value)
+    try:
+        text = repr(value)
+    except ValueError:  # an int beyond Python's digit limit for str()
+        text = f"<an integer of {value.bit_length()} bits>"
     text = text if len(text) <= 60 else text[:57] + "..."
     number = isinstance(value, numbers.Number) and not isinstance(value, bool)
     return text if number else f"{text} ({type(value).__name__})"
