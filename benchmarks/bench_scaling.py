@@ -18,6 +18,7 @@ under 2 s.
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import time
 from pathlib import Path
@@ -97,12 +98,16 @@ def run(repeats: int, seed: int) -> dict[str, dict[int, dict[str, float]]]:
     return out
 
 
-def write(table: dict[str, dict[int, dict[str, float]]], repeats: int, seed: int) -> None:
+def write(
+    table: dict[str, dict[int, dict[str, float]]], repeats: int, seed: int,
+    load: tuple[float, float, float],
+) -> None:
     lo, hi = SIZES[0], SIZES[-1]
     lines = [
         "## Fit scaling with the number of points\n",
         f"Command: `python benchmarks/bench_scaling.py --repeats {repeats} --seed {seed}` "
-        f"({platform.processor() or platform.machine()}, shared 2-core machine). Sphere and "
+        f"({platform.processor() or platform.machine()}, shared 2-core machine; load average "
+        f"{load[0]:.1f} at the start, {os.getloadavg()[0]:.1f} at the end). Sphere and "
         "cylinder fits (automatic initialisation) of fresh random draws: random radius "
         "0.05-0.3 m and pose, sphere caps of 60-90° half-angle, cylinder sectors of 120-360° "
         "and 2-4 radii long, 1 mm Gaussian noise. Median wall time of one `fit` over "
@@ -141,7 +146,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--seed", type=int, default=2026)
     args = parser.parse_args()
-    write(run(args.repeats, args.seed), args.repeats, args.seed)
+    load = os.getloadavg()
+    write(run(args.repeats, args.seed), args.repeats, args.seed, load)
     print(f"wrote {RESULTS}")
 
 

@@ -80,15 +80,15 @@ def stratified_subsample(local: FloatArray, weights: FloatArray, size: int) -> n
     live = np.flatnonzero(weights > 0)
     if live.size <= size:
         return live
-    q = local[live]
-    lo = q.min(axis=0)
-    span = q.max(axis=0) - lo
     per_axis = max(1, math.ceil(size ** (1.0 / 3.0)))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cell = np.where(span > 0, (q - lo) / np.where(span > 0, span, 1.0), 0.0)
-    cell = np.minimum((cell * per_axis).astype(np.int64), per_axis - 1)
-    key = (cell[:, 0] * per_axis + cell[:, 1]) * per_axis + cell[:, 2]
-    order = np.argsort(key, kind="stable")  # cell by cell (raster order), input order inside
+    key = np.zeros(live.size, dtype=np.int64)
+    for axis in range(3):  # one contiguous coordinate at a time (strided reductions are slow)
+        q = np.ascontiguousarray(local[live, axis])
+        lo, span = float(q.min()), float(q.max() - q.min())
+        cell = ((q - lo) * (per_axis / span)).astype(np.int64) if span > 0 else np.zeros_like(key)
+        key = key * per_axis + np.minimum(cell, per_axis - 1)
+    dtype = np.int16 if per_axis**3 < 2**15 else np.int64  # 16 bits: a linear radix sort
+    order = np.argsort(key.astype(dtype), kind="stable")  # cell by cell, input order inside
     picks = ((np.arange(size) + 0.5) * (live.size / size)).astype(np.int64)
     return np.sort(live[order[picks]])
 
