@@ -43,8 +43,10 @@ __all__ = [
 
 #: Point sets with more positively weighted points than this are reduced first.
 REDUCE_ABOVE = 2048
-#: Size of the stratified subsample (a solver bucket: 8·2⁷).
-SUBSAMPLE = 1024
+#: Size of the stratified subsample (a solver bucket, 8·2⁶: its solves cost half those of 1024
+#: points, and its optimum is close enough for the refinement on all points to converge in a
+#: few steps).
+SUBSAMPLE = 512
 #: Largest number of refinement steps on all points.
 MAX_REFINE = 30
 #: A refinement step smaller than this (relative to ``1 + |θ|``) ends the refinement.
