@@ -28,9 +28,11 @@ def quadratic_roots(a: FloatArray, b_half: FloatArray, c: FloatArray) -> FloatAr
     a_s, b_s, c_s = a / scale, b / scale, c / scale
     disc = b_s * b_s - a_s * c_s
     # a discriminant within rounding of zero is a double root (a tangent, or a cone's apex
-    # crossed along its axis), not a miss
+    # crossed along its axis), not a miss; on either side of zero, since a rounded positive
+    # discriminant would split the double root by sqrt(rounding) (1e-8 of the scale: a ray
+    # down a cone's axis then stopped 2e-8 m short of the apex)
     rounding = 8.0 * np.finfo(float).eps * (b_s * b_s + np.abs(a_s * c_s))
-    disc = np.where((disc < 0) & (disc >= -rounding), 0.0, disc)
+    disc = np.where(np.abs(disc) <= rounding, 0.0, disc)
     quad = np.abs(a_s) > 1e-14
     ok = quad & (disc >= 0)
     sq = np.sqrt(np.where(ok, disc, 0.0))

@@ -92,6 +92,9 @@ def _check_first_along(solid, path_points, s_hit, s_max, step_scale):
 # found by --hypothesis-seed=38: a start on the seam of the sphere and the cylinder (5e-14 m
 # outside both), the crossing at t = 5e-14 is merged with the start
 @example(name="generic", origin=np.array([1e-07, 0.1, 0.0]), direction=np.array([0.0, -1.0, 0.0]))
+# found by a default-profile run: down the spike's axis onto its apex, a double root that a
+# rounded positive discriminant split by 2e-8 m
+@example(name="elliptic", origin=np.array([0.0, 0.0, 0.125]), direction=np.array([0.0, 0.0, -1.0]))
 def test_ray_hit_is_on_the_wall_and_first(name, origin, direction):
     solid = SOLIDS[name]
     assume(not _lies_in_a_wall(solid, origin + np.linspace(0, 3, 16)[:, None] * direction))
