@@ -19,17 +19,28 @@ from tactile_opt.fitting.intersections import (
     intersect_cylinders,
     intersection_curves,
 )
-from tactile_opt.fitting.model_choice import DEFAULT_KINDS, ModelChoice, RankedFit, bic, fit_best
+from tactile_opt.fitting.model_choice import (
+    ADEQUACY_ALPHA,
+    DEFAULT_KINDS,
+    ModelChoice,
+    RankedFit,
+    adequate,
+    bic,
+    fit_best,
+    registered_kinds,
+)
 from tactile_opt.fitting.nls import fit
 from tactile_opt.fitting.result import FitResult
 
 __all__ = [
+    "ADEQUACY_ALPHA",
     "DEFAULT_KINDS",
     "ConstrainedFitResult",
     "CramerRaoBound",
     "FitResult",
     "ModelChoice",
     "RankedFit",
+    "adequate",
     "bic",
     "crb",
     "fit",
@@ -42,4 +53,5 @@ __all__ = [
     "intersect_cylinder_sphere",
     "intersect_cylinders",
     "intersection_curves",
+    "registered_kinds",
 ]

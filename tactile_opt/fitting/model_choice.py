@@ -1,15 +1,28 @@
 r"""Choosing the primitive kind of a point set: :func:`fit_best`.
 
-Each candidate kind is fitted and scored by the Bayesian information criterion on the
-geometric residuals. With a known noise level σ (the usual case: the touch sensor's noise)
+Every candidate kind (by default every kind of the registry,
+:data:`tactile_opt.kinds.KINDS`) is fitted and judged in two steps, both calibrated on the
+touch noise σ [m]:
 
-.. math:: \mathrm{BIC} = \frac{\sum_i w_i d_i^2}{σ^2} + k \ln N,
+1. **Adequacy** (χ² test): a fit is *adequate* when its residuals are what noise σ produces,
 
-and with σ unknown ``BIC = N ln(Σ w d² / N) + k ln N``; ``k`` is the kind's number of
-degrees of freedom (plane 3, sphere 4, cylinder 5, cone 6, torus 7) and ``N`` the number of
-points. An extra parameter must lower the χ² by more than ``ln N`` (≈ 2.5–4.4 for 12–80
-touches), so noise alone does not turn a plane into a huge sphere or a cylinder into a cone
-with a tiny angle. The lowest score wins; unconverged fits rank after converged ones.
+   .. math:: χ^2 = \frac{\sum_i w_i d_i^2}{σ^2} \le χ^2_{1-α}(N - k),
+
+   at level ``1 − α`` (:data:`ADEQUACY_ALPHA`), ``k`` the kind's degrees of freedom (plane 3,
+   sphere 4, cylinder 5, cone 6, torus 7, elliptic cylinder 7) and ``N`` the number of points.
+   A fit with no residual degree of freedom (``N <= k``) cannot be tested and is not adequate.
+2. **Information criterion** (BIC): among the adequate fits the lowest
+
+   .. math:: \mathrm{BIC} = χ^2 + k \ln N
+
+   wins. An extra parameter must lower the χ² by more than ``ln N`` (≈ 2.5–4.4 for 12–80
+   touches), so noise alone does not turn a plane into a huge sphere, a cylinder into a cone
+   with a tiny angle or into an elliptic cylinder of tiny ovality.
+
+The ranking is lexicographic: converged before unconverged, adequate before inadequate, then
+by BIC. With σ unknown the χ² test is impossible (every fit counts as adequate) and the BIC is
+the profile likelihood ``N ln(Σ w d² / N) + k ln N``. Candidate kinds are looked up in the
+registry: an unknown name is an :class:`~tactile_opt.errors.UnknownNameError`.
 """
 
 from __future__ import annotations
@@ -22,15 +35,34 @@ from numpy.typing import ArrayLike
 
 from tactile_opt._validation import as_instance, as_length, as_names, as_points
 from tactile_opt.errors import ConvergenceError, DegenerateError, TooFewPointsError
+from tactile_opt.fitting.convergence import chi2_bound
 from tactile_opt.fitting.nls import fit
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.fitting.result import FitResult
 from tactile_opt.geometry import Primitive
+from tactile_opt.kinds.registry import KINDS
 
-__all__ = ["DEFAULT_KINDS", "ModelChoice", "RankedFit", "bic", "fit_best"]
+__all__ = [
+    "ADEQUACY_ALPHA",
+    "DEFAULT_KINDS",
+    "ModelChoice",
+    "RankedFit",
+    "adequate",
+    "bic",
+    "fit_best",
+    "registered_kinds",
+]
 
-#: Kinds tried by :func:`fit_best` unless told otherwise.
+#: Kinds the segmentation's model choice tries by default (the map's candidate kinds; the
+#: replacement pass of the segmentation may also fit larger registered kinds to a union).
 DEFAULT_KINDS = ("plane", "sphere", "cylinder", "cone", "torus")
+#: Level of the χ² adequacy test of :func:`fit_best`.
+ADEQUACY_ALPHA = 1e-3
+
+
+def registered_kinds() -> tuple[str, ...]:
+    """Every kind of the registry, in registration order (the default of :func:`fit_best`)."""
+    return tuple(KINDS)
 
 
 def bic(result: FitResult, sigma: float | None = None) -> float:
@@ -43,6 +75,18 @@ def bic(result: FitResult, sigma: float | None = None) -> float:
     return float(n * np.log(max(result.cost / n, 1e-300)) + k * np.log(n))
 
 
+def adequate(result: FitResult, sigma: float | None, alpha: float = ADEQUACY_ALPHA) -> bool:
+    """Whether a fit passes the χ² adequacy test against noise ``sigma`` [m] at level
+    ``1 − alpha`` (module docstring); True when ``sigma`` is None (nothing to test against),
+    False with no residual degree of freedom or a non-finite cost."""
+    if sigma is None:
+        return True
+    redundancy = result.n_points - result.dof
+    if redundancy < 1 or not np.isfinite(result.cost):
+        return False
+    return bool(result.cost / sigma**2 <= chi2_bound(redundancy, alpha))
+
+
 @dataclass(frozen=True)
 class RankedFit:
     """One candidate of a model choice."""
@@ -50,6 +94,7 @@ class RankedFit:
     kind: str
     score: float  # BIC, lower is better
     result: FitResult
+    adequate: bool = True  # passes the χ² test against σ (always True with σ unknown)
 
 
 @dataclass(frozen=True)
@@ -61,7 +106,7 @@ class ModelChoice:
     best : FitResult
         The winning fit.
     ranking : tuple of RankedFit
-        Every successful candidate, best first.
+        Every successful candidate, best first (converged, adequate, then by BIC).
     skipped : dict
         Kind → reason for candidates that could not be fitted (too few points, degenerate).
     """
@@ -75,29 +120,39 @@ class ModelChoice:
         """Kind of the winner."""
         return self.best.kind
 
+    @property
+    def adequate(self) -> bool:
+        """Whether the winner passes the χ² adequacy test (some kind explains the points)."""
+        return self.ranking[0].adequate
+
 
 def fit_best(
     points: ArrayLike,
-    kinds: Sequence[str] = DEFAULT_KINDS,
+    kinds: Sequence[str] | None = None,
     *,
     sigma: float | None = None,
     weights: ArrayLike | None = None,
     initial: Mapping[str, FitResult | Primitive] | None = None,
+    alpha: float = ADEQUACY_ALPHA,
 ) -> ModelChoice:
-    """Fit every kind in ``kinds`` and keep the one with the lowest BIC.
+    """Fit every kind in ``kinds`` and keep the adequate one with the lowest BIC.
 
     Parameters
     ----------
     points : (N, 3) array_like
         Touch points [m].
-    kinds : sequence of str
-        Candidate kinds (unknown names raise :class:`~tactile_opt.errors.UnknownNameError`).
+    kinds : sequence of str, optional
+        Candidate kinds (default: every registered kind, :func:`registered_kinds`; unknown
+        names raise :class:`~tactile_opt.errors.UnknownNameError`).
     sigma : float, optional
-        Noise standard deviation [m]; strongly recommended (the criterion is then a χ²).
+        Noise standard deviation [m]; strongly recommended (the criterion is then the χ²
+        test plus the BIC).
     weights : (N,) array_like, optional
         Point weights, as in :func:`~tactile_opt.fitting.fit`.
     initial : mapping, optional
         Warm starts by kind (e.g. the previous choice's fits).
+    alpha : float
+        Level of the χ² adequacy test.
 
     Raises
     ------
@@ -109,13 +164,15 @@ def fit_best(
     pts = as_points(points)
     if sigma is not None:
         sigma = as_length(sigma, "sigma")
+    if kinds is None:
+        kinds = registered_kinds()
     if isinstance(kinds, list | tuple) and not kinds:
         raise TooFewPointsError("fit_best needs at least one candidate kind, got none")
     kinds = as_names(kinds, "fit_best kinds")
     for k in kinds:
         kind_spec(k)
     initial = dict(as_instance(initial, Mapping, "fit_best initial") or {})
-    ranked: list[tuple[bool, float, RankedFit]] = []
+    ranked: list[tuple[bool, bool, float, RankedFit]] = []
     skipped: dict[str, str] = {}
     for k in kinds:
         try:
@@ -123,13 +180,13 @@ def fit_best(
         except (TooFewPointsError, DegenerateError, ConvergenceError) as exc:
             skipped[k] = str(exc)
             continue
-        score = bic(res, sigma)
-        ranked.append((not res.converged, score, RankedFit(k, score, res)))
+        score, ok = bic(res, sigma), adequate(res, sigma, alpha)
+        ranked.append((not res.converged, not ok, score, RankedFit(k, score, res, ok)))
     if not ranked:
         reasons = "; ".join(f"{k}: {why}" for k, why in skipped.items())
         if all("at least" in why for why in skipped.values()):
             raise TooFewPointsError(f"no candidate kind could be fitted: {reasons}")
         raise DegenerateError(f"no candidate kind could be fitted: {reasons}")
-    ranked.sort(key=lambda t: (t[0], t[1]))
-    ranking = tuple(t[2] for t in ranked)
+    ranked.sort(key=lambda t: t[:3])
+    ranking = tuple(t[3] for t in ranked)
     return ModelChoice(ranking[0].result, ranking, skipped)

@@ -1,10 +1,10 @@
 """The elliptic cylinder: an oval bore (numpy only).
 
-Ground truth of the eccentricity study and a fittable kind
-(:mod:`tactile_opt.kinds.elliptic_cylinder`); it is *not* among the candidate kinds the
-segmentation tries by default (``tactile_opt.fitting.DEFAULT_KINDS``): as in the paper, the
-study asks how often an elliptic bore is identified as a circular cylinder, and using the
-elliptic kind in model choice and segmentation is a later step.
+Ground truth of the eccentricity study and a mapped kind
+(:mod:`tactile_opt.kinds.elliptic_cylinder`): model choice tries it, and the segmentation's
+replacement pass turns cylinder pieces of an oval bore into one. The study scores a bore as
+identified when it is mapped as an elliptic cylinder with both semi-axes within tolerance or,
+as the paper scores it, as the circular cylinder of its mean radius.
 """
 
 from __future__ import annotations

@@ -169,6 +169,12 @@ class PrimitiveKind(abc.ABC):
         derived quantities for some kinds (an elliptic cylinder's ovality)."""
         return primitive.dimensions()
 
+    def stand_ins(self, truth: Primitive) -> tuple[Primitive, ...]:
+        """Simpler walls that also identify the wall ``truth`` when matched within tolerance
+        (the oracle tries the truth itself first, then these); none by default. An oval
+        bore is also identified, as the paper scores it, by the cylinder of its mean radius."""
+        return ()
+
     def dimension_errors(self, fitted: Primitive, truth: Primitive) -> dict[str, float]:
         """Relative error of each dimension of ``fitted`` against ``truth`` (same kind)."""
         td, fd = truth.dimensions(), fitted.dimensions()

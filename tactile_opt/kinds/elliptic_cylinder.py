@@ -21,9 +21,11 @@ up to e = 0.8; far inside a very flat ellipse (0.5 b, e = 0.95) the steps stop s
 :meth:`~EllipticCylinderKind.measures` adds the ovality ``(a − b)/((a + b)/2)`` and the mean
 radius; the orientation is the fitted ``major_direction``. At zero ovality the orientation is
 undetermined (a circular bore): the information matrix is singular and the covariance
-infinite — fit a cylinder there. This kind is registered and fittable but **not** among the
-candidate kinds the segmentation tries by default (``DEFAULT_KINDS``): integrating it into model
-choice and segmentation is a later step.
+infinite — fit a cylinder there. This kind is not among the seed kinds of the segmentation
+(``DEFAULT_KINDS``): an oval bore is first mapped as cylinder pieces, which the replacement
+pass (:mod:`~tactile_opt.segmentation.replacement`) turns into one elliptic cylinder. The oracle
+also accepts the cylinder of the mean radius for it (:meth:`EllipticCylinderKind.stand_ins`,
+the paper's scoring).
 """
 
 from __future__ import annotations
@@ -185,6 +187,12 @@ class EllipticCylinderKind(PrimitiveKind):
             "ovality": primitive.ovality,
             "mean_radius": primitive.mean_radius,
         }
+
+    def stand_ins(self, truth: Primitive) -> tuple[Primitive, ...]:
+        """The circular cylinder of the mean radius ``(a + b) / 2`` on the same axis (the
+        paper's scoring of an elliptic bore: identified as a cylinder)."""
+        assert isinstance(truth, EllipticCylinder)
+        return (Cylinder(truth.point, truth.axis, truth.mean_radius),)
 
     def random_patch(self, rng: np.random.Generator, n: int) -> tuple[EllipticCylinder, FloatArray]:
         """Mean radius U(0.05, 0.2) m, eccentricity U(0.3, 0.8), an arc of U(120°, 360°) of

@@ -145,10 +145,13 @@ def prober_kind(name: str) -> ProberKind:
 
 def build_environment(spec: EnvironmentSpec, seed: int) -> Environment:
     """The environment of ``spec``: the named one, with irregular walls (drawn from the run's
-    wall stream) and an elliptic bore as the spec says. With an eccentricity > 0 the result is
-    an :class:`EvaluatedEnvironment` judged against the circular cylinder of the ellipse's mean
-    radius (the original bore). A fitting family named without ``@DRAW`` is drawn with the
-    run's seed (``tactile-opt env show FAMILY --seed SEED`` shows the same draw)."""
+    wall stream) and an elliptic bore as the spec says. With an eccentricity > 0 the bore's
+    ground truth is the elliptic cylinder itself (of the original bore's mean radius): the
+    oracle accepts an elliptic cylinder with both semi-axes within tolerance or, as the paper
+    scores it, the cylinder of the mean radius
+    (:meth:`~tactile_opt.kinds.base.PrimitiveKind.stand_ins`). A fitting family named without
+    ``@DRAW`` is drawn with the run's seed (``tactile-opt env show FAMILY --seed SEED`` shows
+    the same draw)."""
     from tactile_opt.environments import get
     from tactile_opt.geometry import Cylinder
 
@@ -165,9 +168,7 @@ def build_environment(spec: EnvironmentSpec, seed: int) -> Environment:
         circle = env.surface_spec(label).primitive
         if not isinstance(circle, Cylinder):
             raise ConfigError(f"wall {label!r} of {env.name!r} is a {circle.kind}, not a cylinder")
-        env = EvaluatedEnvironment.wrap(
-            env.with_elliptic_bore(label, spec.eccentricity), {label: circle}
-        )
+        env = env.with_elliptic_bore(label, spec.eccentricity)
     return env
 
 
@@ -193,13 +194,12 @@ def map_sigma(spec: RunSpec, env: Environment) -> float:
     deviation from ideal primitives.
 
     ``sqrt(max(noise, MIN_SIGMA)² + Σ dev²)`` with, for irregular walls,
-    ``dev = irregularity × r`` (r the largest wall radius of ``env``'s ground truth) and, for an
-    elliptic bore, ``dev = (a - b) / (2√2)``, the rms distance of the ellipse from its mean
-    circle. A robot mapping a rough bore is configured with the roughness it expects; with the
-    touch noise alone the map's 3σ gates would split any wall rougher than a millimetre into
-    fragments.
+    ``dev = irregularity × r`` (r the largest wall radius of ``env``'s ground truth). A robot
+    mapping a rough bore is configured with the roughness it expects; with the touch noise alone
+    the map's 3σ gates would split any wall rougher than a millimetre into fragments. An
+    elliptic bore adds nothing: the map has a kind for it (the segmentation's replacement pass
+    turns the cylinders it is first mapped as into an elliptic cylinder).
     """
-    from tactile_opt.geometry import EllipticCylinder
 
     dev2 = 0.0
     radii = [
@@ -207,11 +207,6 @@ def map_sigma(spec: RunSpec, env: Environment) -> float:
     ]
     if spec.environment.irregularity > 0 and radii:
         dev2 += (spec.environment.irregularity * max(radii)) ** 2
-    if spec.environment.eccentricity > 0:
-        for surface in env.surfaces:
-            if isinstance(surface.primitive, EllipticCylinder):
-                half = surface.primitive.semi_major - surface.primitive.semi_minor
-                dev2 += (0.5 * half) ** 2 / 2.0
     return float(np.sqrt(max(spec.noise, d.MIN_SIGMA) ** 2 + dev2))
 
 
@@ -249,9 +244,15 @@ class Built:
     @property
     def elliptic_label(self) -> str | None:
         """The wall an eccentricity makes elliptic (also at e = 0), if the environment has one."""
+        from tactile_opt.geometry import EllipticCylinder
+
         if isinstance(self.judged, EvaluatedEnvironment):
             (label,) = self.judged.evaluation_truth
             return str(label)
+        if self.spec.environment.eccentricity > 0:
+            for surface in self.judged.walls:
+                if isinstance(surface.primitive, EllipticCylinder):
+                    return surface.label
         try:
             return elliptic_wall_label(self.judged, self.spec.environment.elliptic_wall)
         except ConfigError:

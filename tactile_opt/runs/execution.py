@@ -67,9 +67,9 @@ class RunOutcome:
         :meth:`RunRecord.summary` without the compute time, plus ``touches_to_identify``,
         ``motions``, ``n_primitives``, ``primitive_kinds``, per-wall ``walls`` verdicts
         (:func:`wall_report`), the prober's figures and, where the environment has a wall an
-        eccentricity would make elliptic (also at e = 0), ``elliptic_wall`` and
-        ``cylinder_identified``: that wall matched by a cylinder of the mean radius within
-        tolerance.
+        eccentricity would make elliptic (also at e = 0), :func:`bore_metrics` (``elliptic_wall``,
+        ``bore_identified``, ``cylinder_identified``, ``bore_kind``, ``ovality``,
+        ``ovality_true``).
         """
         record = self.record
         metrics = record.summary()
@@ -87,8 +87,7 @@ class RunOutcome:
         metrics.update(self.prober_metrics)
         label = self.built.elliptic_label
         if label in walls:
-            metrics["elliptic_wall"] = label
-            metrics["cylinder_identified"] = bool(walls[label]["identified"])
+            metrics.update(bore_metrics(record, self.truth[label], walls, label))
         return metrics
 
     def result(self) -> dict[str, Any]:
@@ -108,28 +107,57 @@ class RunOutcome:
 
 
 def wall_report(record: RunRecord, truth: Mapping[str, Primitive]) -> dict[str, Any]:
-    """Per ground-truth wall: ``matched``, ``max_error`` (the worst relative error of its
-    dimensions; for a plane the angle between the normals [rad]) and ``identified`` (within
-    the record's tolerance)."""
-    from tactile_opt.geometry.frames import axis_angle
-
+    """Per ground-truth wall: ``matched``, ``matched_kind``, ``max_error`` (the worst error of
+    the kind's identification rule, :meth:`~tactile_opt.kinds.base.PrimitiveKind.dimension_errors`:
+    relative for dimensions, the angle between the normals for a plane [rad]; against the
+    stand-in of the match's kind for an oval bore matched by a cylinder) and ``identified``
+    (within the record's tolerance)."""
     out: dict[str, Any] = {}
     for label, true in truth.items():
         match = next((p for p in record.primitives if p.closest_label == label), None)
         entry: dict[str, Any] = {"kind": true.kind, "matched": match is not None}
-        if match is not None:
-            if true.kind == "plane":
-                err = float(axis_angle(match.primitive().normal, true.normal))
-            else:
-                td = true.dimensions()
-                err = max(abs(match.dimensions[k] - v) / abs(v) for k, v in td.items())
-            entry["max_error"] = float(err)
-            entry["identified"] = bool(err <= record.tolerance)
-        else:
-            entry["max_error"] = None
-            entry["identified"] = False
+        errors = None if match is None else _wall_errors(match.primitive(), true)
+        entry["matched_kind"] = None if match is None else match.kind
+        entry["max_error"] = None if not errors else float(max(errors.values()))
+        entry["identified"] = bool(errors) and entry["max_error"] <= record.tolerance
         out[label] = entry
     return out
+
+
+def _wall_errors(fitted: Primitive, true: Primitive) -> dict[str, float] | None:
+    """The identification errors of ``fitted`` against ``true`` or the stand-in of its kind
+    (:meth:`~tactile_opt.kinds.base.PrimitiveKind.stand_ins`); None if no kind matches."""
+    from tactile_opt.kinds import kind_of
+
+    for wall in (true, *kind_of(true).stand_ins(true)):
+        if wall.kind == fitted.kind:
+            return kind_of(wall).dimension_errors(fitted, wall)
+    return None
+
+
+def bore_metrics(
+    record: RunRecord, truth: Primitive, walls: Mapping[str, Any], label: str
+) -> dict[str, Any]:
+    """The elliptic (or would-be elliptic) bore ``label``: ``bore_identified`` (as an elliptic
+    cylinder with both semi-axes within tolerance, or as the cylinder of its mean radius),
+    ``cylinder_identified`` (the latter), ``bore_kind`` (the kind matched), ``ovality_true``
+    and ``ovality`` (the mapped one, ``(a − b)/mean``; 0 for a cylinder, None if unmatched)."""
+    from tactile_opt.kinds import kind_of
+
+    entry = walls[label]
+    match = next((p for p in record.primitives if p.closest_label == label), None)
+    ovality = None
+    if match is not None:
+        prim = match.primitive()
+        ovality = float(kind_of(prim).measures(prim).get("ovality", 0.0))
+    return {
+        "elliptic_wall": label,
+        "bore_identified": bool(entry["identified"]),
+        "cylinder_identified": bool(entry["identified"]) and entry["matched_kind"] == "cylinder",
+        "bore_kind": entry["matched_kind"],
+        "ovality_true": float(kind_of(truth).measures(truth).get("ovality", 0.0)),
+        "ovality": ovality,
+    }
 
 
 def _arm_metrics(prober: Any) -> dict[str, Any]:

@@ -8,15 +8,18 @@
    are split off cylinders (:func:`~tactile_opt.segmentation.sphere_cylinder.tangent_sides`);
 3. ``merge``: every pair one surface explains is merged
    (:func:`~tactile_opt.segmentation.merging.merge_all`);
-4. ``hand over``: a region the other primitives explain is dissolved into them;
-5. ``simplify``: Occam's rule on each region's own points;
-6. ``re-choose duplicates``: duplicate and small cylinders are re-chosen with simpler kinds
+4. ``replace by larger``: two adjacent regions one larger model explains at the noise level
+   are replaced by it (a cylinder chain by a torus, spheres by a cone, cylinders on an oval
+   bore by an elliptic cylinder; :func:`~tactile_opt.segmentation.replacement.replace_by_larger`);
+5. ``hand over``: a region the other primitives explain is dissolved into them;
+6. ``simplify``: Occam's rule on each region's own points;
+7. ``re-choose duplicates``: duplicate and small cylinders are re-chosen with simpler kinds
    (:func:`~tactile_opt.segmentation.sphere_cylinder.rechoose_duplicates`);
-7. ``re-seed``: seeds around the points this round released (all unexplained points in
+8. ``re-seed``: seeds around the points this round released (all unexplained points in
    batch mode);
-8. ``consensus seeds``: sample-consensus seeds among the unexplained points
+9. ``consensus seeds``: sample-consensus seeds among the unexplained points
    (:mod:`~tactile_opt.segmentation.sampling`);
-9. ``drop unsupported``: small cylinders resting on other walls' touches are dissolved
+10. ``drop unsupported``: small cylinders resting on other walls' touches are dissolved
    (:func:`~tactile_opt.segmentation.sphere_cylinder.drop_unsupported`).
 
 :func:`grow_all` is the batch fit and grow of every stored point (seeds in order of
@@ -36,6 +39,7 @@ from tactile_opt.fitting import FitResult, fit
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.segmentation.merging import merge_all
 from tactile_opt.segmentation.regions import RegionSet
+from tactile_opt.segmentation.replacement import replace_by_larger
 from tactile_opt.segmentation.sampling import MAX_DOF, sample_consensus
 from tactile_opt.segmentation.seeds import (
     SEED_ALPHA,
@@ -424,6 +428,7 @@ PASSES: tuple[ConsolidationPass, ...] = (
     ConsolidationPass("reassign", _plain(reassign)),
     ConsolidationPass("tangent sides", _plain(tangent_sides)),
     ConsolidationPass("merge", _plain(merge_all)),
+    ConsolidationPass("replace by larger", _plain(replace_by_larger)),
     ConsolidationPass("hand over", _plain(hand_over)),
     ConsolidationPass("simplify", _plain(simplify)),
     ConsolidationPass("re-choose duplicates", _plain(rechoose_duplicates)),

@@ -49,6 +49,7 @@ from tactile_opt._validation import FloatArray, as_positive
 from tactile_opt.errors import InvalidInputError
 from tactile_opt.geometry import Primitive
 from tactile_opt.geometry.frames import axis_angle
+from tactile_opt.kinds.registry import kind_of
 from tactile_opt.segmentation.mapped import MappedPrimitive
 
 __all__ = [
@@ -223,14 +224,25 @@ def truth_free_status(
 
 
 def _errors(fitted: Primitive, truth: Primitive) -> dict[str, float]:
-    if truth.kind == "plane":
-        return {"normal": axis_angle(fitted.normal, truth.normal)}  # type: ignore[attr-defined]
-    td, fd = truth.dimensions(), fitted.dimensions()
-    return {k: abs(fd[k] - v) / abs(v) for k, v in td.items()}
+    return kind_of(truth).dimension_errors(fitted, truth)
 
 
 def _axis(p: Primitive) -> FloatArray | None:
-    return getattr(p, "axis", None)
+    return kind_of(p).axis(p)
+
+
+def _on_wall(
+    mp: MappedPrimitive, truth: Primitive, wall: Primitive, pts: FloatArray, sigma: float
+) -> bool:
+    """Whether ``mp`` is of ``wall``'s kind (the truth or a stand-in), its points lie on the
+    true wall ``truth`` and its axis agrees with ``wall``'s."""
+    if mp.kind != wall.kind:
+        return False
+    d = np.abs(truth.signed_distance(pts[mp.indices]))
+    if float(np.median(d)) > MATCH_GATE * sigma:
+        return False
+    ta, fa = _axis(wall), _axis(mp.primitive)
+    return not (ta is not None and fa is not None and axis_angle(ta, fa) > MAX_AXIS_ANGLE)
 
 
 def oracle_status(
@@ -238,33 +250,31 @@ def oracle_status(
 ) -> OracleStatus:
     """Oracle status of a map against the environment's ground truth (``env.ground_truth``).
 
-    Each wall is matched to the best-supported mapped primitive of its kind that lies on it
-    (see the module docstring); a primitive matches at most one wall.
+    Each wall is matched to the best-supported mapped primitive that lies on it, of its kind
+    or of the kind of one of its stand-ins
+    (:meth:`~tactile_opt.kinds.base.PrimitiveKind.stand_ins`: an elliptic bore is also
+    matched by the cylinder of its mean radius); a primitive matches at most one wall. The
+    errors are those of the matched primitive against the truth or the stand-in it matched.
     """
     tol = as_positive(tolerance, "tolerance")
     if not ground_truth:
         raise InvalidInputError("oracle_status needs at least one ground-truth wall")
     pts = m.points
-    prims = m.primitives
     taken: set[int] = set()
     per: dict[str, tuple[int | None, dict[str, float]]] = {}
     for label, truth in ground_truth.items():
-        best: MappedPrimitive | None = None
-        for mp in prims:
-            if mp.kind != truth.kind or mp.id in taken:
+        walls = (truth, *kind_of(truth).stand_ins(truth))
+        best: tuple[MappedPrimitive, Primitive] | None = None
+        for mp in m.primitives:
+            if mp.id in taken:
                 continue
-            d = np.abs(truth.signed_distance(pts[mp.indices]))
-            if float(np.median(d)) > MATCH_GATE * m.sigma:
-                continue
-            ta, fa = _axis(truth), _axis(mp.primitive)
-            if ta is not None and fa is not None and axis_angle(ta, fa) > MAX_AXIS_ANGLE:
-                continue
-            if best is None or mp.n_points > best.n_points:
-                best = mp
+            wall = next((w for w in walls if _on_wall(mp, truth, w, pts, m.sigma)), None)
+            if wall is not None and (best is None or mp.n_points > best[0].n_points):
+                best = (mp, wall)
         if best is None:
             per[label] = (None, {})
         else:
-            taken.add(best.id)
-            per[label] = (best.id, _errors(best.primitive, truth))
+            taken.add(best[0].id)
+            per[label] = (best[0].id, _errors(best[0].primitive, best[1]))
     ok = all(i is not None and all(e <= tol for e in err.values()) for i, err in per.values())
     return OracleStatus(bool(ok), per)

@@ -235,8 +235,9 @@ class RegionSet:
         try:
             if n >= s.reselect_growth * region.selected_at:
                 region.selected_at = n
+                kinds = s.kinds if region.fit.kind in s.kinds else (*s.kinds, region.fit.kind)
                 chosen = simplest_explaining(
-                    pts, s.kinds, s.sigma, max_release=s.merge_release,
+                    pts, kinds, s.sigma, max_release=s.merge_release,
                     initial={region.fit.kind: region.fit},
                 )
                 if chosen is None:

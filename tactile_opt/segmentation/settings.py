@@ -8,13 +8,13 @@ study can vary them (``dataclasses.replace``), never module globals patched at r
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from tactile_opt._validation import as_positive
 from tactile_opt.errors import InvalidInputError
-from tactile_opt.fitting import DEFAULT_KINDS
+from tactile_opt.fitting import DEFAULT_KINDS, registered_kinds
 from tactile_opt.fitting.parameterisations import kind_spec
 
 __all__ = ["MapSettings"]
@@ -88,6 +88,9 @@ class MapSettings:
     # -- re-segmentation -----------------------------------------------------------------------
     resegment_growth: float = 2.0  # re-segment at small_region·seed_size points and each ×this
     resegment_evidence: float = 10.0  # the batch wins by this much description length [χ²]
+    # -- replacement by a larger model ---------------------------------------------------------
+    replacement_kinds: tuple[str, ...] = field(default_factory=registered_kinds)  # kinds the
+    #                        replacement pass may fit to the union of two adjacent regions
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -98,6 +101,9 @@ class MapSettings:
         for k in kinds:
             kind_spec(k)
         set_(self, "kinds", kinds)
+        for k in self.replacement_kinds:
+            kind_spec(k)
+        set_(self, "replacement_kinds", tuple(self.replacement_kinds))
         set_(self, "tolerance", as_positive(self.tolerance, "MapState tolerance"))
         set_(self, "gate", as_positive(self.gate, "MapState gate"))
         if int(self.seed_size) != self.seed_size or self.seed_size < 4:

@@ -143,13 +143,29 @@ def irregular_summary(store: ResultStore, study: str = "irregular") -> list[dict
 
 
 def eccentricity_summary(store: ResultStore, study: str = "eccentricity") -> list[dict[str, Any]]:
-    """Per eccentricity: the fraction of runs whose elliptic wall is identified as the
-    mean-radius cylinder (``cylinder_identified``), with its Wilson interval."""
+    """Per eccentricity: the fraction of runs whose elliptic wall is identified
+    (``bore_identified``: an elliptic cylinder with both semi-axes within tolerance, or the
+    mean-radius cylinder), with its Wilson interval; the share identified as an elliptic
+    cylinder (``elliptic_share``); and the ovality ``(a − b)/mean`` the map measures against
+    the truth (``ovality_mean``, ``ovality_sd`` over the runs that matched the bore,
+    ``ovality_true``). Stores of runs before the bore had an elliptic truth have only
+    ``cylinder_identified``; it is used for them."""
     groups = _groups(store, study, lambda r: (r.case.eccentricity, r.case.strategy))
-    return [
-        {"eccentricity": e, "strategy": s, **_stats(rows, "cylinder_identified")}
-        for (e, s), rows in groups.items()
-    ]
+    out = []
+    for (e, s), rows in groups.items():
+        flag = "bore_identified" if any("bore_identified" in r.metrics for r in rows) else (
+            "cylinder_identified")
+        stats = _stats(rows, flag)
+        done = [r.metrics for r in rows if r.status == "done"]
+        ov = [m["ovality"] for m in done if m.get("ovality") is not None]
+        elliptic = sum(bool(m.get(flag)) and m.get("bore_kind") == "elliptic_cylinder"
+                       for m in done)
+        stats["ovality_mean"], stats["ovality_sd"] = _mean_sd(ov)
+        truths = [m["ovality_true"] for m in done if "ovality_true" in m]
+        stats["ovality_true"] = float(np.mean(truths)) if truths else math.nan
+        stats["elliptic_share"] = elliptic / len(done) if done else math.nan
+        out.append({"eccentricity": e, "strategy": s, **stats})
+    return out
 
 
 def table1_summary(store: ResultStore, study: str = "table1") -> list[dict[str, Any]]:
@@ -229,10 +245,25 @@ def _eccentricity_md(groups: list[dict[str, Any]]) -> str:
     paper = PAPER["eccentricity_rate"]
     rows = [
         [f"{g['eccentricity']:g}", g["strategy"], _rate(g),
+         _pct(g.get("elliptic_share", math.nan)),
+         _ovality(g.get("ovality_mean", math.nan), g.get("ovality_sd", math.nan)),
+         _ovality(g.get("ovality_true", math.nan), math.nan),
          "–" if g["eccentricity"] not in paper else f"{100 * paper[g['eccentricity']]:.0f} %"]
         for g in groups
     ]  # fmt: skip
-    return markdown_table(["eccentricity", "strategy", "identified as a cylinder", "paper"], rows)
+    head = ["eccentricity", "strategy", "bore identified", "as elliptic", "ovality mapped",
+            "ovality true", "paper (as a cylinder)"]
+    return markdown_table(head, rows)
+
+
+def _pct(x: float) -> str:
+    return "–" if not np.isfinite(x) else f"{100 * x:.0f} %"
+
+
+def _ovality(mean: float, sd: float) -> str:
+    if not np.isfinite(mean):
+        return "–"
+    return f"{100 * mean:.2f} %" if not np.isfinite(sd) else f"{100 * mean:.2f} ± {100 * sd:.2f} %"
 
 
 def _table1_md(groups: list[dict[str, Any]]) -> str:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tactile_opt.errors import InvalidInputError
-from tactile_opt.geometry import Cylinder, Plane
+from tactile_opt.geometry import Cylinder, EllipticCylinder, Plane
 from tactile_opt.segmentation import oracle_status, segment, truth_free_status
 
 SIGMA = 0.001
@@ -77,3 +77,35 @@ def test_truth_free_needs_the_seen_touches_covered() -> None:
     assert not truth_free_status(seg, 0.01).identified
     gt = {"bore": TRUTH, "top": Plane([0, 0, 0.35], [0, 0, 1])}
     assert not oracle_status(seg, gt).identified
+
+
+OVAL = EllipticCylinder.from_eccentricity([0, 0, 0], [0, 0, 1], [1, 0, 0], 0.115, 0.5)
+
+
+@pytest.fixture(scope="module")
+def oval_map():
+    """Touches all round an oval bore of eccentricity 0.5 (semi-axes 107 % and 93 %): the
+    seeds are cylinder pieces, the replacement pass makes them one elliptic cylinder."""
+    rng = np.random.default_rng(5)
+    pts = OVAL.sample(rng, 70, height_range=(-0.2, 0.2))
+    return segment(pts + rng.normal(0, SIGMA, (70, 1)) * OVAL.normal_at(pts), SIGMA)
+
+
+def test_an_oval_bore_is_mapped_and_identified_as_an_elliptic_cylinder(oval_map) -> None:
+    assert oval_map.kinds == ("elliptic_cylinder",)
+    o = oracle_status(oval_map, {"bore": OVAL}, 0.01)
+    assert o.identified and set(o.per_label["bore"][1]) == {"semi_major", "semi_minor"}
+    a, b = OVAL.semi_major, OVAL.semi_minor
+    for wrong in (EllipticCylinder([0, 0, 0], [0, 0, 1], [1, 0, 0], 1.02 * a, b),
+                  EllipticCylinder([0, 0, 0], [0, 0, 1], [1, 0, 0], a, 0.98 * b)):
+        assert not oracle_status(oval_map, {"bore": wrong}, 0.01).identified
+
+
+def test_the_mean_radius_cylinder_stands_in_for_an_oval_bore(cylinder_map) -> None:
+    """The paper's scoring: a cylinder of the mean radius identifies the oval bore whose
+    mean circle it is (the points lie on the oval within the map's gate), not one 2 % larger."""
+    oval = EllipticCylinder.from_eccentricity([0, 0, 0], [0, 0, 1], [1, 0, 0], 0.115, 0.05)
+    o = oracle_status(cylinder_map, {"bore": oval}, 0.01)
+    assert o.identified and set(o.per_label["bore"][1]) == {"radius"}
+    bigger = EllipticCylinder.from_eccentricity([0, 0, 0], [0, 0, 1], [1, 0, 0], 0.1173, 0.05)
+    assert not oracle_status(cylinder_map, {"bore": bigger}, 0.01).identified

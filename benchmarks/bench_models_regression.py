@@ -1,0 +1,101 @@
+"""Two checkouts side by side on the same seeds: success rate and mean touches (issue 15).
+
+Usage::
+
+    python benchmarks/bench_models_regression.py --baseline PATH [--seeds 10] [--workers 2]
+        [--envs junction generic] [--strategies best-cone usd] [--extra ...]
+
+Runs ``tactile-opt explore --json`` (oracle stop, 1 mm noise, 1 % tolerance) for every
+environment × strategy × seed, once with this checkout's package and once with the
+``--baseline`` checkout's (e.g. a worktree at main's commit: ``git worktree add --detach
+/tmp/main_wt main``), interleaved in one run so that both see the same machine load, and
+writes ``benchmarks/results/models_regression.md``: per environment and strategy, the runs
+identified and the mean touches of each checkout, and their ratio. ``--extra`` adds CLI
+arguments to every run (e.g. ``--eccentricity 0.5``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "benchmarks" / "results"
+
+
+def one(tree: Path, env: str, strategy: str, seed: int, extra: list[str]) -> dict[str, Any]:
+    """One run of ``tree``'s package; its metrics (or the error)."""
+    cmd = [sys.executable, "-m", "tactile_opt.cli", "explore", "--env", env, "--strategy",
+           strategy, "--seed", str(seed), "--json", *extra]
+    environ = {**os.environ, "PYTHONPATH": str(tree), "MPLBACKEND": "Agg",
+               "JAX_PLATFORMS": "cpu"}
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=environ, check=False)
+    if proc.returncode != 0:
+        return {"error": proc.stderr.strip().splitlines()[-1:] or ["?"]}
+    return json.loads(proc.stdout)["metrics"]
+
+
+def table(rows: dict[tuple[str, str, str], list[dict[str, Any]]], envs, strategies) -> str:
+    """The markdown table of the results by environment, strategy and checkout."""
+    out = ["| environment | strategy | identified main | identified branch | touches main "
+           "| touches branch | ratio |", "|---|---|---|---|---|---|---|"]
+    for env in envs:
+        for strat in strategies:
+            cells = []
+            means = []
+            for side in ("main", "branch"):
+                runs = [r for r in rows[(env, strat, side)] if "error" not in r]
+                ok = sum(bool(r.get("identified")) for r in runs)
+                cells.append(f"{ok}/{len(rows[(env, strat, side)])}")
+                means.append(float(np.mean([r["touches"] for r in runs])) if runs else np.nan)
+            ratio = means[1] / means[0] if means[0] else np.nan
+            out.append(f"| {env} | {strat} | {cells[0]} | {cells[1]} | {means[0]:.1f} "
+                       f"| {means[1]:.1f} | {ratio:.3f} |")
+    return "\n".join(out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--baseline", type=Path, required=True)
+    ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--envs", nargs="+", default=["junction", "generic"])
+    ap.add_argument("--strategies", nargs="+", default=["best-cone", "usd"])
+    ap.add_argument("--extra", nargs=argparse.REMAINDER, default=[])
+    ap.add_argument("--out", type=Path, default=RESULTS / "models_regression.md")
+    args = ap.parse_args(argv)
+    trees = {"main": args.baseline.resolve(), "branch": ROOT}
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    jobs = [(env, strat, side, seed) for env in args.envs for strat in args.strategies
+            for seed in seeds for side in ("main", "branch")]
+    rows: dict[tuple[str, str, str], list[dict[str, Any]]] = {
+        (e, s, side): [] for e in args.envs for s in args.strategies for side in trees
+    }
+    with ThreadPoolExecutor(args.workers) as pool:
+        futures = {j: pool.submit(one, trees[j[2]], j[0], j[1], j[3], args.extra) for j in jobs}
+        for (env, strat, side, seed), fut in futures.items():
+            res = fut.result()
+            rows[(env, strat, side)].append(res)
+            print(env, strat, side, seed, res.get("identified"), res.get("touches"),
+                  res.get("error", ""), flush=True)
+    command = "python benchmarks/bench_models_regression.py " + " ".join(argv or sys.argv[1:])
+    text = (f"# Main and branch side by side\n\nCommand: `{command}`; seeds {seeds.start}–"
+            f"{seeds.stop - 1}, oracle stop, 1 mm noise, 1 % tolerance.\n\n"
+            f"{table(rows, args.envs, args.strategies)}\n")
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(text, encoding="utf-8")
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

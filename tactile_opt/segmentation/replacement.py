@@ -1,0 +1,116 @@
+r"""Replacing a set of primitives by one larger model: :func:`replace_by_larger`.
+
+A surface the map has no seed for is mapped piecewise: a bend (torus) as a chain of short
+cylinders, a reducer's taper (cone) as spheres or cylinder pieces along its axis, an oval bore
+(elliptic cylinder) as several cylinders on one bore. Each piece explains its own touches at
+the noise level, so the χ² tests of growth and merging never see the larger surface. This pass
+looks for it.
+
+For every pair of *adjacent* regions (their supports come within the map's reach of each
+other) and every *larger* kind ``K`` of ``MapSettings.replacement_kinds`` (a kind with more
+parameters than either region's, looked up in the registry), the union of their points is
+fitted with ``K`` from its automatic starts. The pair is replaced by that fit when
+
+1. the fit converged and is *consistent* with the noise (χ² test at level ``1 − α``,
+   :func:`~tactile_opt.segmentation.seeds.consistent`), at most ``merge_release`` of the
+   points released (beyond the gate ``gate·σ``), and
+2. it wins on the BIC against the two pieces,
+
+   .. math:: χ^2_K + n_{\mathrm{rel}}\,g^2 + k_K \ln N \;\le\;
+             χ^2_a + χ^2_b + (k_a + k_b) \ln N,
+
+   a released point costing ``g² = gate²`` (:func:`~tactile_opt.segmentation.merging.union_wins`).
+
+The older id is kept; later rounds grow the replacement further (the merge pass joins the next
+piece of the chain to it). Failed trials are remembered by the regions' versions and sizes.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from tactile_opt.errors import TactileOptError
+from tactile_opt.fitting import FitResult, bic, fit
+from tactile_opt.fitting.parameterisations import kind_spec
+from tactile_opt.segmentation.merging import apply_merge, union_wins
+from tactile_opt.segmentation.seeds import consistent
+
+if TYPE_CHECKING:
+    from tactile_opt.segmentation.regions import Region, RegionSet
+
+__all__ = ["adjacent_pairs", "larger_kinds", "replace_by_larger", "try_replacement"]
+
+
+def larger_kinds(rs: RegionSet, a: Region, b: Region) -> list[str]:
+    """The kinds of ``replacement_kinds`` with more parameters than ``a``'s and ``b``'s."""
+    most = max(a.fit.dof, b.fit.dof)
+    return [k for k in rs.settings.replacement_kinds if kind_spec(k).dof > most]
+
+
+def adjacent_pairs(rs: RegionSet) -> list[tuple[int, int]]:
+    """Pairs of region ids whose supports come within the map's reach of each other."""
+    reach = rs.reach
+    ids = sorted(rs.regions)
+    pairs = []
+    for i, ia in enumerate(ids):
+        pa = rs.pts[rs.regions[ia].indices]
+        for ib in ids[i + 1:]:
+            pb = rs.pts[rs.regions[ib].indices]
+            gap = np.min(np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2))
+            if gap <= reach:
+                pairs.append((ia, ib))
+    return pairs
+
+
+def try_replacement(
+    rs: RegionSet, a: Region, b: Region, kind: str
+) -> tuple[FitResult, list[int]] | None:
+    """The fit of kind ``kind`` to the union of ``a`` and ``b`` (and the points it keeps) if
+    it passes the tests of the module docstring, else None."""
+    s = rs.settings
+    idx = np.asarray(a.indices + b.indices)
+    try:
+        res = fit(rs.pts[idx], kind, sigma=s.sigma)
+        keep = idx
+        out = np.abs(res.residuals) > s.gate_width
+        if out.any() and out.mean() <= s.merge_release:
+            keep = idx[~out]
+            res = fit(rs.pts[keep], kind, sigma=s.sigma, initial=res)
+    except TactileOptError:
+        return None
+    if keep.size - res.dof < 1 or not consistent(res, s.sigma, keep.size - res.dof):
+        return None
+    if keep.size < (1.0 - s.merge_release) * idx.size:
+        return None
+    if not union_wins(rs, a, b, res, idx.size - keep.size):
+        return None
+    return res, [int(i) for i in keep]
+
+
+def replace_by_larger(rs: RegionSet) -> bool:
+    """Consolidation pass: replace adjacent pairs of regions by one larger model (module
+    docstring), the best (lowest BIC) larger kind for each pair; whether anything changed."""
+    changed = False
+    replaced = True
+    while replaced:
+        replaced = False
+        for ia, ib in adjacent_pairs(rs):
+            a, b = rs.regions[ia], rs.regions[ib]
+            key = ("replace", ia, a.version, len(a.indices), ib, b.version, len(b.indices))
+            if key in rs.tried:
+                continue
+            rs.tried.add(key)
+            found = [t for t in (try_replacement(rs, a, b, k) for k in larger_kinds(rs, a, b)) if t]
+            if not found:
+                continue
+            res, kept = min(found, key=lambda t: bic(t[0], rs.settings.sigma))
+            rid = apply_merge(rs, a, b, res, kept)
+            region = rs.regions[rid]
+            region.history[-1] = f"replaced {ia}+{ib} by {res.kind}"
+            region.selected_at = len(kept)
+            rs.update(rid)
+            replaced = changed = True
+            break
+    return changed
