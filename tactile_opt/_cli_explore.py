@@ -163,8 +163,9 @@ def add_environment_args(p: argparse.ArgumentParser) -> None:
         "--eccentricity",
         type=in_range(d.ECCENTRICITY_RANGE),
         default=0.0,
-        help="make the main bore elliptic with this eccentricity (judged against the circle "
-        f"of its mean radius), {d.ECCENTRICITY_RANGE}",
+        help="make the main bore elliptic with this eccentricity (judged against the ellipse: "
+        "an elliptic cylinder within tolerance, or the cylinder of its mean radius), "
+        f"{d.ECCENTRICITY_RANGE}",
     )
 
 

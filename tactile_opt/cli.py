@@ -33,7 +33,8 @@ log = logging.getLogger("tactile_opt")
 
 def _environment(args: argparse.Namespace):
     """The environment of ``probe``'s arguments, built as a run builds it (the irregular
-    walls drawn from the seed's wall stream; an elliptic bore judged against its mean circle)."""
+    walls drawn from the seed's wall stream; an elliptic bore judged against its elliptic truth
+    or its mean-radius cylinder)."""
     from tactile_opt.runs.build import build_environment
     from tactile_opt.runs.spec import EnvironmentSpec
 

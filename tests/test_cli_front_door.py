@@ -58,15 +58,16 @@ def test_explore_and_a_study_case_give_the_same_bytes(
     assert _canonical(again["record"]) == _canonical(stored["record"])
 
 
-def test_an_elliptic_run_is_judged_against_the_mean_circle(capsys: pytest.CaptureFixture) -> None:
+def test_an_elliptic_run_is_judged_against_its_ellipse(capsys: pytest.CaptureFixture) -> None:
     argv = ["explore", "--env", "generic", "--eccentricity", "0.5", "--max-touches", "15",
             "--json", "-q"]  # fmt: skip
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
     metrics = out["metrics"]
-    assert metrics["elliptic_wall"] == "body" and "cylinder_identified" in metrics
-    # the walls are an ellipse, the truth the circle of its mean radius (as in the study)
-    assert metrics["walls"]["body"]["kind"] == "cylinder"
+    assert metrics["elliptic_wall"] == "body" and "bore_identified" in metrics
+    # the wall and the truth are the ellipse (a mean-radius cylinder also identifies it)
+    assert metrics["walls"]["body"]["kind"] == "elliptic_cylinder"
+    assert metrics["ovality_true"] == pytest.approx(0.1436, abs=1e-3)
     assert out["spec"]["environment"]["eccentricity"] == 0.5
 
 

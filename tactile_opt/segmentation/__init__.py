@@ -5,6 +5,8 @@ batch version; ``truth_free_status`` and ``oracle_status`` say whether the map i
 
 The map's modules, by concern: ``settings`` (:class:`MapSettings`: settings and named
 constants), ``regions`` (stored points, the gate, growth of one region, seeds), ``merging``,
+``replacement`` (adjacent pieces replaced by one larger registered kind: a cylinder chain by a
+torus, spheres by a cone, cylinders on an oval bore by an elliptic cylinder; χ² test plus BIC),
 ``trial_joins`` (far touches), ``consolidation`` (the ordered passes and the batch growth),
 ``sphere_cylinder`` (the passes written for tangent spheres and cylinders), ``resegmentation``
 (the incremental map checked against a batch of its touches) and ``map_state`` (the public

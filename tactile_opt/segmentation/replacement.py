@@ -22,7 +22,9 @@ fitted with ``K`` from its automatic starts. The pair is replaced by that fit wh
    a released point costing ``g² = gate²`` (:func:`~tactile_opt.segmentation.merging.union_wins`).
 
 The older id is kept; later rounds grow the replacement further (the merge pass joins the next
-piece of the chain to it). Failed trials are remembered by the regions' versions and sizes.
+piece of the chain to it). A pair is tried again only once its union has grown by
+``reselect_growth`` (the factor of a region's new model choice), so the fits per pair grow
+with the logarithm of its support.
 """
 
 from __future__ import annotations
@@ -89,6 +91,13 @@ def try_replacement(
     return res, [int(i) for i in keep]
 
 
+def _size_bucket(rs: RegionSet, n: int) -> int:
+    """``⌊log n / log g⌋``, ``g = reselect_growth``: a pair is tried again only once its union
+    has grown by that factor (as a region's model choice), which bounds the fits per pair to
+    the logarithm of its support."""
+    return int(np.floor(np.log(max(n, 1)) / np.log(rs.settings.reselect_growth)))
+
+
 def replace_by_larger(rs: RegionSet) -> bool:
     """Consolidation pass: replace adjacent pairs of regions by one larger model (module
     docstring), the best (lowest BIC) larger kind for each pair; whether anything changed."""
@@ -98,7 +107,7 @@ def replace_by_larger(rs: RegionSet) -> bool:
         replaced = False
         for ia, ib in adjacent_pairs(rs):
             a, b = rs.regions[ia], rs.regions[ib]
-            key = ("replace", ia, a.version, len(a.indices), ib, b.version, len(b.indices))
+            key = ("replace", ia, ib, _size_bucket(rs, len(a.indices) + len(b.indices)))
             if key in rs.tried:
                 continue
             rs.tried.add(key)

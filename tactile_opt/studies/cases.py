@@ -28,8 +28,8 @@ __all__ = [
 
 def build_environment(case: Case) -> Environment:
     """The environment of ``case`` (:func:`tactile_opt.runs.build.build_environment` of its
-    spec and seed): with an eccentricity > 0 an :class:`EvaluatedEnvironment` judged against
-    the circular cylinder of the ellipse's mean radius."""
+    spec and seed): with an eccentricity > 0 the bore's truth is the ellipse itself (the
+    oracle also accepts the cylinder of its mean radius)."""
     return _build.build_environment(case.spec.environment, case.seed)
 
 

@@ -44,7 +44,8 @@ STUDIES: dict[str, StudyConfig] = {
     "eccentricity": StudyConfig(
         name="eccentricity",
         description="Best Cone in the generic shape with an elliptic body (eccentricity 0-0.8): "
-        "fraction identified as the mean-radius cylinder (paper: 90 % at e = 0.5).",
+        "fraction of bores identified (an elliptic cylinder with both semi-axes within 1 %, or the "
+        "mean-radius cylinder; paper: 90 % as a cylinder at e = 0.5) and the ovality mapped.",
         environments=("generic",),
         strategies=("best-cone",),
         eccentricities=(0.0, 0.2, 0.4, 0.5, 0.6, 0.7, 0.8),

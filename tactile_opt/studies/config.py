@@ -128,7 +128,8 @@ class StudyConfig:
     elliptic_wall : str
         The wall made elliptic when an eccentricity is > 0 (``"auto"``: ``main_bore`` if the
         environment has one, else its first wall, e.g. the generic shape's ``body``). A run on an
-        elliptic wall is judged against the circular cylinder of the ellipse's mean radius.
+        elliptic wall is judged against the ellipse (an elliptic cylinder within tolerance, or
+        the circular cylinder of its mean radius).
     prober : {"geometric", "arm"}
         What touches the walls (:data:`~tactile_opt.runs.PROBERS`): the geometric probe
         (default; fast) or the MuJoCo arm (:class:`~tactile_opt.sim.MujocoProber`:

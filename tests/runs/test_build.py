@@ -8,6 +8,7 @@ from tactile_opt.errors import ConfigError, UnknownNameError
 from tactile_opt.exploration import STOP_RULES, STRATEGIES
 from tactile_opt.exploration.registry import strategy_class
 from tactile_opt.geometry import Cylinder, EllipticCylinder
+from tactile_opt.kinds import lookup
 from tactile_opt.runs import PROBERS, EnvironmentSpec, RunSpec, build_run
 from tactile_opt.runs.build import build_environment, map_sigma, prober_kind
 from tactile_opt.runs.truth import EvaluatedEnvironment
@@ -23,14 +24,22 @@ def test_registries_list_their_names_in_typed_errors() -> None:
     assert len(STRATEGIES) == 6
 
 
-def test_an_elliptic_bore_is_judged_against_its_mean_circle() -> None:
+def test_an_elliptic_bore_is_judged_against_its_elliptic_truth() -> None:
     env = build_environment(EnvironmentSpec("generic", eccentricity=0.5), seed=4)
-    assert isinstance(env, EvaluatedEnvironment)
-    (label,) = env.evaluation_truth
-    assert isinstance(env.surface_spec(label).primitive, EllipticCylinder)
-    truth = env.ground_truth[label]
+    assert not isinstance(env, EvaluatedEnvironment)
+    truth = env.ground_truth["body"]
     plain = build_environment(EnvironmentSpec("generic"), seed=4)
-    assert isinstance(truth, Cylinder) and truth.radius == plain.ground_truth[label].radius
+    assert isinstance(truth, EllipticCylinder) and truth is env.surface_spec("body").primitive
+    assert truth.mean_radius == pytest.approx(plain.ground_truth["body"].radius)
+    (circle,) = lookup("elliptic_cylinder").stand_ins(truth)
+    assert isinstance(circle, Cylinder) and circle.radius == pytest.approx(truth.mean_radius)
+
+
+def test_the_map_is_told_the_touch_noise_for_an_elliptic_bore() -> None:
+    """The map has a kind for the oval: no inflated σ (it once added the ellipse's rms)."""
+    spec = RunSpec(environment=EnvironmentSpec("generic", eccentricity=0.5))
+    built = build_run(spec, 4)
+    assert built.sigma == pytest.approx(spec.noise) and built.elliptic_label == "body"
 
 
 def test_irregular_walls_come_from_the_seeds_wall_stream() -> None:
@@ -42,7 +51,7 @@ def test_irregular_walls_come_from_the_seeds_wall_stream() -> None:
 
 @pytest.mark.parametrize(
     ("flat", "more_than_noise"),
-    [({}, False), ({"irregularity": 0.01}, True), ({"eccentricity": 0.5, "env": "generic"}, True)],
+    [({}, False), ({"irregularity": 0.01}, True), ({"eccentricity": 0.5, "env": "generic"}, False)],
 )
 def test_the_map_is_told_the_walls_roughness(flat: dict, more_than_noise: bool) -> None:
     spec = RunSpec.from_flat(flat)

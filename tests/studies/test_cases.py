@@ -5,10 +5,10 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 from studies_helpers import tiny_config
 
 from tactile_opt.environments import get
-from tactile_opt.geometry import Cylinder
 from tactile_opt.studies import EvaluatedEnvironment, build_environment, plan, run_case
 
 
@@ -29,14 +29,13 @@ def test_irregular_walls_are_seeded_by_the_case() -> None:
     assert seeds_a != [s.irregular.seed for s in wb.walls if s.irregular is not None]
 
 
-def test_elliptic_bore_is_judged_against_the_mean_radius_cylinder() -> None:
+def test_elliptic_bore_is_judged_against_its_elliptic_truth() -> None:
     case = plan(tiny_config(environments=("generic",), eccentricities=(0.5,)))[0]
     env = build_environment(case)
-    assert isinstance(env, EvaluatedEnvironment)
-    assert env.surface_spec("body").primitive.kind == "elliptic_cylinder"
+    assert not isinstance(env, EvaluatedEnvironment)
     truth = env.ground_truth["body"]
     original = get("generic").surface_spec("body").primitive
-    assert isinstance(truth, Cylinder) and truth.radius == original.radius
+    assert truth.kind == "elliptic_cylinder" and truth.mean_radius == pytest.approx(original.radius)
     assert np.allclose(truth.axis, original.axis)
     assert set(env.ground_truth) == set(get("generic").ground_truth)
 

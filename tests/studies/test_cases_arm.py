@@ -10,8 +10,7 @@ import pytest
 from studies_helpers import tiny_config
 
 from tactile_opt.environments import get
-from tactile_opt.geometry import Cylinder
-from tactile_opt.studies import EvaluatedEnvironment, build_environment, plan, run_case
+from tactile_opt.studies import build_environment, plan, run_case
 from tactile_opt.studies.cases import judged_environment
 
 TIP = 0.005  # MujocoProber's default ball tip [m]
@@ -21,10 +20,9 @@ def test_judged_environment_erodes_the_walls_and_the_mean_circle() -> None:
     case = plan(tiny_config(environments=("generic",), eccentricities=(0.5,), prober="arm"))[0]
     env = build_environment(case)
     judged = judged_environment(case, env, TIP)
-    assert isinstance(judged, EvaluatedEnvironment)
     truth, real = judged.ground_truth["body"], get("generic").surface_spec("body").primitive
-    assert isinstance(truth, Cylinder)
-    assert truth.radius == pytest.approx(real.radius - TIP, abs=1e-12)
+    assert truth.kind == "elliptic_cylinder"
+    assert truth.mean_radius == pytest.approx(real.radius - TIP, abs=1e-12)
     # the probed (elliptic) wall is eroded too: its semi-axes shrink by the tip radius
     ell, eroded = env.surface_spec("body").primitive, judged.surface_spec("body").primitive
     assert eroded.semi_major == pytest.approx(ell.semi_major - TIP)
