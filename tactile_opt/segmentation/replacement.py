@@ -7,9 +7,11 @@ the noise level, so the χ² tests of growth and merging never see the larger su
 looks for it.
 
 For every pair of *adjacent* regions (their supports come within the map's reach of each
-other) and every *larger* kind ``K`` of ``MapSettings.replacement_kinds`` (a kind with more
-parameters than either region's, looked up in the registry), the union of their points is
-fitted with ``K`` from its automatic starts. The pair is replaced by that fit when
+other, and their fits' normals at the two nearest supporting points differ by at most
+``replacement_kink``: pieces of one smooth surface) and every *larger* kind ``K`` of
+``MapSettings.replacement_kinds`` (a kind with more parameters than either region's, looked
+up in the registry), the union of their points is fitted with ``K`` from its automatic
+starts. The pair is replaced by that fit when
 
 1. the fit converged and is *consistent* with the noise (χ² test at level ``1 − α``,
    :func:`~tactile_opt.segmentation.seeds.consistent`), at most ``merge_release`` of the
@@ -52,16 +54,28 @@ def larger_kinds(rs: RegionSet, a: Region, b: Region) -> list[str]:
 
 
 def adjacent_pairs(rs: RegionSet) -> list[tuple[int, int]]:
-    """Pairs of region ids whose supports come within the map's reach of each other."""
+    """Pairs of region ids whose supports come within the map's reach of each other and whose
+    fits meet smoothly: at the two nearest supporting points their normals differ by at most
+    ``replacement_kink`` (pieces of one smooth surface; a bore and the plate across it meet at
+    a right angle and are never fitted together)."""
     reach = rs.reach
+    cos_kink = float(np.cos(rs.settings.replacement_kink))
     ids = sorted(rs.regions)
     pairs = []
     for i, ia in enumerate(ids):
-        pa = rs.pts[rs.regions[ia].indices]
+        a = rs.regions[ia]
+        pa = rs.pts[a.indices]
         for ib in ids[i + 1:]:
-            pb = rs.pts[rs.regions[ib].indices]
-            gap = np.min(np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2))
-            if gap <= reach:
+            b = rs.regions[ib]
+            pb = rs.pts[b.indices]
+            gap = np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2)
+            k = int(np.argmin(gap))
+            if gap.flat[k] > reach:
+                continue
+            ka, kb = divmod(k, pb.shape[0])
+            na = a.fit.primitive.normal_at(pa[ka:ka + 1])[0]
+            nb = b.fit.primitive.normal_at(pb[kb:kb + 1])[0]
+            if abs(float(na @ nb)) >= cos_kink:
                 pairs.append((ia, ib))
     return pairs
 

@@ -106,6 +106,8 @@ def test_pieces_of_two_walls_stay_apart() -> None:
         rs.append(p)
     rs.new_region(np.arange(30), fit(pts[:30], "cylinder", sigma=NOISE))
     rs.new_region(np.arange(30, 50), fit(pts[30:], "plane", sigma=NOISE))
+    assert adjacent_pairs(rs) == []  # they meet at a right angle
+    rs.settings = MapSettings(NOISE, reach=0.3, replacement_kink=np.pi / 2)
     assert adjacent_pairs(rs) == [(0, 1)]
     assert not replace_by_larger(rs)
     assert sorted(r.fit.kind for r in rs.regions.values()) == ["cylinder", "plane"]
