@@ -10,7 +10,9 @@ touch noise σ [m]:
 
    at level ``1 − α`` (:data:`ADEQUACY_ALPHA`), ``k`` the kind's degrees of freedom (plane 3,
    sphere 4, cylinder 5, cone 6, torus 7, elliptic cylinder 7) and ``N`` the number of points.
-   A fit with no residual degree of freedom (``N <= k``) cannot be tested and is not adequate.
+   A fit with no residual degree of freedom (``N <= k``) cannot be tested and is not adequate,
+   nor is one with a radius or semi-axis within ``RESOLVED_LENGTH·σ`` (its surface folds within
+   the noise: an elliptic cylinder of semi-minor axis ≈ σ fits any flat patch).
 2. **Information criterion** (BIC): among the adequate fits the lowest
 
    .. math:: \mathrm{BIC} = χ^2 + k \ln N
@@ -58,6 +60,10 @@ __all__ = [
 DEFAULT_KINDS = ("plane", "sphere", "cylinder", "cone", "torus")
 #: Level of the χ² adequacy test of :func:`fit_best`.
 ADEQUACY_ALPHA = 1e-3
+#: A fit with a radius or semi-axis at most this many σ is not adequate: its surface folds
+#: within the noise (an elliptic cylinder of semi-minor axis ≈ σ fits any flat patch).
+RESOLVED_LENGTH = 3.0
+_LENGTHS = ("radius", "semi_major", "semi_minor")
 
 
 def registered_kinds() -> tuple[str, ...]:
@@ -77,10 +83,14 @@ def bic(result: FitResult, sigma: float | None = None) -> float:
 
 def adequate(result: FitResult, sigma: float | None, alpha: float = ADEQUACY_ALPHA) -> bool:
     """Whether a fit passes the χ² adequacy test against noise ``sigma`` [m] at level
-    ``1 − alpha`` (module docstring); True when ``sigma`` is None (nothing to test against),
-    False with no residual degree of freedom or a non-finite cost."""
+    ``1 − alpha`` (module docstring) and resolves its radii (each above ``RESOLVED_LENGTH·σ``);
+    True when ``sigma`` is None (nothing to test against), False with no residual degree of
+    freedom or a non-finite cost."""
     if sigma is None:
         return True
+    lengths = [v for k, v in result.primitive.dimensions().items() if k.endswith(_LENGTHS)]
+    if any(abs(v) <= RESOLVED_LENGTH * sigma for v in lengths):
+        return False  # a radius within the noise folds the surface onto the points
     redundancy = result.n_points - result.dof
     if redundancy < 1 or not np.isfinite(result.cost):
         return False

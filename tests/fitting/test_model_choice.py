@@ -57,8 +57,9 @@ def test_generating_kind_is_chosen(kind: str, rng: np.random.Generator) -> None:
         choice = fit_best(pts, sigma=NOISE)
         wins += choice.kind == kind
     # a plane wrongly beaten needs χ² gains > ln 30 ≈ 3.4 from one extra parameter
-    # (p ≈ 0.02 per trial); allow one miss in ten
-    assert wins >= 9
+    # (p ≈ 0.02 per trial and alternative); allow one miss in ten, two for the plane, which
+    # every other kind nests (a sphere, cylinder or cone of huge radius: five alternatives)
+    assert wins >= (8 if kind == "plane" else 9)
 
 
 def test_ranking_is_sorted_and_scores_are_bic(rng: np.random.Generator) -> None:
