@@ -8,7 +8,7 @@ study can vary them (``dataclasses.replace``), never module globals patched at r
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -26,7 +26,7 @@ from tactile_opt._validation import (
     as_tolerance,
 )
 from tactile_opt.errors import InvalidInputError
-from tactile_opt.fitting import DEFAULT_KINDS
+from tactile_opt.fitting import DEFAULT_KINDS, registered_kinds
 from tactile_opt.fitting.parameterisations import kind_spec
 
 __all__ = ["MapSettings"]
@@ -108,6 +108,10 @@ class MapSettings:
     # -- re-segmentation -----------------------------------------------------------------------
     resegment_growth: float = 2.0  # re-segment at small_region·seed_size points and each ×this
     resegment_evidence: float = 10.0  # the batch wins by this much description length [χ²]
+    # -- replacement by a larger model ---------------------------------------------------------
+    replacement_kinds: tuple[str, ...] = field(default_factory=registered_kinds)  # kinds the
+    #                        replacement pass may fit to the union of two adjacent regions
+    replacement_kink: float = float(np.deg2rad(30.0))  # ... that meet at most this kink [rad]
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -118,6 +122,10 @@ class MapSettings:
         for k in kinds:
             kind_spec(k)
         set_(self, "kinds", kinds)
+        replacement = as_names(self.replacement_kinds, "MapState replacement_kinds")
+        for k in replacement:
+            kind_spec(k)
+        set_(self, "replacement_kinds", tuple(replacement))
         set_(self, "tolerance", as_tolerance(self.tolerance, "MapState tolerance"))
         set_(self, "gate", as_positive(self.gate, "MapState gate"))
         set_(self, "seed_size", as_count(self.seed_size, "MapState seed_size", lo=4))
@@ -140,8 +148,8 @@ class MapSettings:
             name = f"MapSettings {f.name}"
             if f.type == "bool":
                 object.__setattr__(self, f.name, as_flag(value, name))
-            elif value is None and "None" in f.type:
-                continue
+            elif (value is None and "None" in f.type) or f.type.startswith("tuple"):
+                continue  # optional constants; name lists are checked in __post_init__
             elif f.type.startswith("int"):
                 object.__setattr__(self, f.name, as_count(value, name, lo=0))
             else:
