@@ -29,6 +29,7 @@ _LAZY = {
     "fit": "tactile_opt.fitting",
     "fit_best": "tactile_opt.fitting",
     "crb": "tactile_opt.fitting",
+    "map_touches": "tactile_opt.maps",
 }
 
 
@@ -64,4 +65,5 @@ __all__ = [
     "explore",
     "fit",
     "fit_best",
+    "map_touches",
 ]

@@ -123,12 +123,20 @@ def cmd_explore(args: argparse.Namespace) -> int:
             outcome.built.walls, [outcome.record], args.figure, seed=args.seed, truth=args.truth
         )
     html = write_run_page(outcome.built.walls, outcome.record, args)
+    if args.map_out:
+        from tactile_opt._cli_map import write_map
+        from tactile_opt.maps import FittedMap
+
+        built = outcome.built
+        write_map(FittedMap.from_record(outcome.record, built.walls, built.sigma), args.map_out)
     if args.json:
         out = report_json(outcome)
         if args.figure:
             out["figure"] = str(args.figure)
         if html:
             out["html"] = html
+        if args.map_out:
+            out["map_out"] = str(args.map_out)
         print(json.dumps(out, indent=2))
         return 0
     print("\n".join(report_lines(outcome)))
@@ -141,6 +149,8 @@ def cmd_explore(args: argparse.Namespace) -> int:
         print(f"figure written to {args.figure}")
     if html:
         print(f"interactive page written to {html}")
+    if args.map_out:
+        print(f"map written to {args.map_out} (tactile-opt env show {args.map_out})")
     return 0
 
 
@@ -186,9 +196,13 @@ def add_explore(sub: Any) -> None:
     px.add_argument("--json", action="store_true", help="print one JSON object")
     px.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     px.add_argument("--figure", help="write a Figure 8-style 3-D picture (PNG) here")
+    px.add_argument(
+        "--map-out", metavar="FILE", help="write the final map as an environment TOML file"
+    )
     add_explore_view_options(px)
     px.set_defaults(
-        func=cmd_explore, _outputs={"figure": "file", "save_spec": "file", "html": "file"}
+        func=cmd_explore,
+        _outputs={"figure": "file", "save_spec": "file", "html": "file", "map_out": "file"},
     )
 
 

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from tactile_opt._cli_explore import add_environment_args, add_explore
+from tactile_opt._cli_map import add_map
 from tactile_opt._cli_study import DEFAULT_STORE, add_study
 from tactile_opt._cli_support import Parser, check_outputs, env_help, in_range
 from tactile_opt._cli_views import add_report_command
@@ -224,6 +225,7 @@ def _parser() -> argparse.ArgumentParser:
 
     _add_probe(sub)
     add_explore(sub)
+    add_map(sub)
     add_study(sub)
     add_report_command(sub, DEFAULT_STORE)
     _add_tune_gains(sub)

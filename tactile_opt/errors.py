@@ -25,6 +25,8 @@ __all__ = [
     "SimulationError",
     "TactileOptError",
     "TooFewPointsError",
+    "TouchLogError",
+    "TouchLogWarning",
     "UnknownNameError",
 ]
 
@@ -117,3 +119,16 @@ class EnvironmentWarning(UserWarning):
 class MissingExtraError(TactileOptError, ImportError):
     """An optional dependency is not installed; the message names the extra that brings it
     (``pip install 'tactile_opt[html]'``)."""
+
+
+class TouchLogError(InvalidInputError):
+    """A touch log (CSV or ``.npy``) has a bad row: NaN, non-numeric, a duplicate or the wrong
+    number of columns. ``row`` is the 1-based line of a CSV (the 0-based row of an array)."""
+
+    def __init__(self, source: object, row: int, message: str) -> None:
+        self.source, self.row = str(source), int(row)
+        super().__init__(f"{source}: row {row}: {message}")
+
+
+class TouchLogWarning(UserWarning):
+    """Bad rows of a touch log were dropped (``skip_bad_rows``); the message names them."""

@@ -100,7 +100,9 @@ from tactile_opt.probing.workspace import Workspace
 
 __all__ = ["dumps", "load", "loads", "save"]
 
-_TOP_KEYS = {"name", "description", "free_space", "start", "workspace", "surface", "chain"}
+#: ``map`` and a surface's ``fit`` are a map file's own tables (:mod:`tactile_opt.maps.map_file`):
+#: an environment passes over them.
+_TOP_KEYS = {"name", "description", "free_space", "start", "workspace", "surface", "chain", "map"}
 _WORKSPACE_KEYS = {f.name for f in dataclasses.fields(Workspace)}
 _WORKSPACE_VECTORS = {"shoulder", "stroke_axis", "yaw_axis"}
 _IRREGULAR_KEYS = {f.name for f in dataclasses.fields(IrregularWall)}
@@ -167,7 +169,7 @@ def _surface(i: int, raw: Any, rd: Reader) -> SurfaceSpec:
         )
     cls = PRIMITIVE_KINDS[kind]
     names = _fields(cls)
-    rd.keys(table, {"label", "kind", "wall", "irregular", *names, *section_keys()}, where)
+    rd.keys(table, {"label", "kind", "wall", "irregular", "fit", *names, *section_keys()}, where)
     missing = [n for n in names if n not in table]
     if missing:
         raise rd.fail(where, f"missing key(s) {missing} for a {kind}")

@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -26,7 +27,7 @@ from tactile_opt._validation import (
 )
 from tactile_opt.errors import ConfigError, InvalidInputError
 from tactile_opt.exploration.motions import execute
-from tactile_opt.exploration.record import MappedSummary, RunRecord
+from tactile_opt.exploration.record import RunRecord, summarise_map
 from tactile_opt.exploration.registry import make_strategy
 from tactile_opt.exploration.stop_rules import STOP_RULES
 from tactile_opt.exploration.strategy import Outcome, Strategy, View
@@ -109,13 +110,161 @@ def explore(
         Before any work: an argument of the wrong type (strings and booleans are never taken
         for numbers), out of its range, NaN or infinite; an unknown stop rule or strategy.
     """
-    from tactile_opt.probing.probe import GeometricProbe
-    from tactile_opt.segmentation import MapState, oracle_status, truth_free_status
-
     seed, noise, tolerance, sigma = _check_run(env, strategy, stop, seed, noise, tolerance, sigma)
-    max_touches, max_path, max_motions = _check_limits(max_touches, max_path, max_motions)
+    limits = _check_limits(max_touches, max_path, max_motions)
     options = _check_hooks(prober, timing, callback, strategy_options)
-    timing = timing or MotionTimeModel()
+    prober, strat, judge = _setup(
+        env, strategy, seed, noise, tolerance, sigma, stop, prober, options
+    )
+    trace = _Trace(paths=[prober.position[None, :]])
+    while trace.motions < limits[2]:
+        tic = time.perf_counter()
+        path = strat.next_path(judge.view())  # choose the next path
+        choose = time.perf_counter() - tic
+        results = execute(prober, path)  # move until a touch
+        hit = results[-1] if results and results[-1].touch is not None else None
+        tic = time.perf_counter()
+        update = judge.world.add(hit.touch.point) if hit is not None else None  # update the map
+        strat.observe(Outcome(results, update), judge.view())
+        trace.log(results, hit, choose + time.perf_counter() - tic)
+        judge.approach = trace.approach
+        finished = hit is not None and judge.done(strat)  # stop?
+        if callback is not None:  # after every path, the last one included
+            callback(
+                {
+                    "touches": len(trace.touches),
+                    "path_length": trace.length,
+                    "motions": trace.motions,
+                }
+            )
+        if finished:
+            trace.reason, trace.first_identified = "identified", len(trace.touches)
+            break
+        if trace.limit_reached(limits):
+            break
+    return _record(env, strat, judge, trace, seed, noise, timing or MotionTimeModel())
+
+
+@dataclass
+class _Trace:
+    """What a run has done so far: touches, paths, costs and why it ended."""
+
+    paths: list[Any]
+    touches: list[Any] = field(default_factory=list)
+    true_points: list[Any] = field(default_factory=list)
+    labels: list[str | None] = field(default_factory=list)
+    approach: list[Any] = field(default_factory=list)
+    compute: list[float] = field(default_factory=list)
+    length: float = 0.0
+    motions: int = 0
+    idle: int = 0
+    reason: str = "max_motions"
+    first_identified: int | None = None
+
+    def log(self, results: list[Any], hit: Any, compute: float) -> None:
+        """Book one executed path (``hit``: its touching result, or None)."""
+        self.compute.append(compute)
+        self.motions += 1
+        moved = sum(r.length for r in results)
+        self.length += moved
+        self.paths.extend(r.path for r in results)
+        self.idle = self.idle + 1 if (moved < 1e-9 and hit is None) else 0
+        if hit is not None:
+            self.touches.append(hit.touch.point)
+            self.true_points.append(hit.touch.true_point)
+            self.labels.append(hit.touch.label)
+            self.approach.append(hit.touch.approach)
+
+    def limit_reached(self, limits: tuple[int, float, int]) -> bool:
+        """Whether a limit ends the run (then ``reason`` says which)."""
+        if len(self.touches) >= limits[0]:
+            self.reason = "max_touches"
+        elif self.length >= limits[1]:
+            self.reason = "max_path"
+        elif self.idle >= _STUCK_AFTER:
+            self.reason = "stuck"
+            logger.warning("run stuck: %d paths without motion or touch", self.idle)
+        else:
+            return False
+        return True
+
+
+class _Judge:
+    """The map and the verdicts on it: the oracle (the wall map against the true walls) and
+    the truth-free rule; a ball tip's map is judged as the wall behind the tip centre."""
+
+    def __init__(
+        self, env: Environment, world: Any, prober: Prober, tolerance: float, stop: str
+    ) -> None:
+        self.world, self.prober, self.tolerance, self.stop = world, prober, tolerance, stop
+        self.truth = env.ground_truth
+        self.tip_radius = float(getattr(prober, "tip_radius", 0.0) or 0.0)
+        self.approach: list[Any] = []
+        self._cache: dict[str, Any] = {"n": -1, "ids": frozenset()}
+
+    def walls(self) -> Any:
+        """The map seen as walls (:class:`~tactile_opt.maps.wall.WallMap`)."""
+        from tactile_opt.maps.wall import WallMap
+
+        app = np.array(self.approach, dtype=float).reshape(-1, 3)
+        if len(app) != self.world.n_points:
+            app = None
+        return WallMap.of(self.world, self.tip_radius, approach=app)
+
+    def judged(self) -> Any:
+        """What the verdicts read: the map itself for a point probe, else its walls."""
+        return self.world if self.tip_radius == 0.0 else self.walls()
+
+    def oracle(self) -> Any:
+        from tactile_opt.segmentation import oracle_status
+
+        return oracle_status(self.judged(), self.truth, self.tolerance)
+
+    def confident(self) -> Any:
+        from tactile_opt.segmentation import truth_free_status
+
+        return truth_free_status(self.judged(), self.tolerance)
+
+    def identified(self, pid: int) -> bool:
+        if self.stop == "confidence":
+            return bool(self.world.is_identified(pid, self.tolerance))
+        if self._cache["n"] != self.world.n_points:  # verdicts change only with the map
+            status = self.oracle()
+            self._cache["n"] = self.world.n_points
+            self._cache["ids"] = frozenset(
+                d[0]
+                for d in status.per_label.values()
+                if d[0] is not None and all(abs(e) <= self.tolerance for e in d[1].values())
+            )
+        return pid in self._cache["ids"]
+
+    def view(self) -> View:
+        p = self.prober
+        return View(self.world, p.position, p.workspace, self.tolerance, self.identified)
+
+    def done(self, strat: Strategy) -> bool:
+        if self.stop == "oracle":
+            return bool(self.oracle().identified)
+        if not self.confident().identified:
+            return False
+        return bool(strat.complete(self.view()))
+
+
+def _setup(
+    env: Environment,
+    strategy: str | Strategy,
+    seed: int,
+    noise: float,
+    tolerance: float,
+    sigma: float | None,
+    stop: str,
+    prober: Prober | None,
+    options: dict[str, Any],
+) -> tuple[Prober, Strategy, _Judge]:
+    """The probe, the strategy and the map of a run (independent streams spawned from seed)."""
+    from tactile_opt.probing.probe import GeometricProbe
+    from tactile_opt.segmentation import MapState
+
     probe_seed, strategy_seed = np.random.SeedSequence(seed).spawn(2)
     if prober is None:
         prober = GeometricProbe(env, rng=np.random.default_rng(probe_seed), noise=noise)
@@ -123,75 +272,12 @@ def explore(
     world = MapState(
         sigma=sigma if sigma is not None else max(noise, defaults.MIN_SIGMA), tolerance=tolerance
     )
-    truth = env.ground_truth
+    return prober, strat, _Judge(env, world, prober, tolerance, stop)
 
-    cache: dict[str, Any] = {"n": -1, "ids": frozenset()}
 
-    def identified(pid: int) -> bool:
-        if stop == "confidence":
-            return bool(world.is_identified(pid, tolerance))
-        if cache["n"] != world.n_points:  # the oracle's verdicts change only with the map
-            status = oracle_status(world, truth, tolerance)
-            cache["n"] = world.n_points
-            cache["ids"] = frozenset(
-                d[0]
-                for d in status.per_label.values()
-                if d[0] is not None and all(abs(e) <= tolerance for e in d[1].values())
-            )
-        return pid in cache["ids"]
-
-    def view() -> View:
-        return View(world, prober.position, prober.workspace, tolerance, identified)
-
-    def done() -> bool:
-        if stop == "oracle":
-            return bool(oracle_status(world, truth, tolerance).identified)
-        if not truth_free_status(world, tolerance).identified:
-            return False
-        return bool(strat.complete(view()))
-
-    touches, paths, compute, labels, true_points = [], [prober.position[None, :]], [], [], []
-    length, motions, idle, reason, first_identified = 0.0, 0, 0, "max_motions", None
-    while motions < max_motions:
-        tic = time.perf_counter()
-        path = strat.next_path(view())  # choose the next path
-        choose = time.perf_counter() - tic
-        results = execute(prober, path)  # move until a touch
-        hit = results[-1] if results and results[-1].touch is not None else None
-        tic = time.perf_counter()
-        update = world.add(hit.touch.point) if hit is not None else None  # update the map
-        strat.observe(Outcome(results, update), view())
-        compute.append(choose + time.perf_counter() - tic)
-        motions += 1
-        moved = sum(r.length for r in results)
-        length += moved
-        paths.extend(r.path for r in results)
-        idle = idle + 1 if (moved < 1e-9 and hit is None) else 0
-        if hit is not None:
-            touches.append(hit.touch.point)
-            true_points.append(hit.touch.true_point)
-            labels.append(hit.touch.label)
-        finished = hit is not None and done()  # stop?
-        if callback is not None:  # after every path, the last one included
-            callback({"touches": len(touches), "path_length": length, "motions": motions})
-        if finished:
-            reason = "identified"
-            first_identified = len(touches)
-            break
-        if len(touches) >= max_touches:
-            reason = "max_touches"
-            break
-        if length >= max_path:
-            reason = "max_path"
-            break
-        if idle >= _STUCK_AFTER:
-            reason = "stuck"
-            logger.warning("run stuck: %d paths without motion or touch", idle)
-            break
-    oracle = oracle_status(world, truth, tolerance)
-    confident = truth_free_status(world, tolerance)
-    # matched: the wall a primitive identifies (every error within tolerance); closest: the
-    # wall the oracle paired it with, and its largest error, whether within tolerance or not
+def _verdicts(oracle: Any, tolerance: float) -> tuple[dict[int, str], dict[int, tuple[str, float]]]:
+    """matched: the wall a primitive identifies (every error within tolerance); closest: the
+    wall the oracle paired it with, and its largest error, whether within tolerance or not."""
     matched: dict[int, str] = {}
     closest: dict[int, tuple[str, float]] = {}
     for label, detail in oracle.per_label.items():
@@ -202,44 +288,43 @@ def explore(
         closest[pid] = (label, max((float(e) for e in errors.values()), default=0.0))
         if all(e <= tolerance for e in errors.values()):
             matched[pid] = label
-    prims = tuple(
-        MappedSummary(
-            id=p.id,
-            kind=p.kind,
-            params=p.primitive.to_params(),
-            dimensions=p.primitive.dimensions(),
-            std=dict(p.std),
-            n_points=len(p.indices),
-            covariance=None if p.covariance is None else np.asarray(p.covariance),
-            relations=tuple(p.relations),
-            matched_label=matched.get(p.id),
-            closest_label=closest.get(p.id, (None, None))[0],
-            closest_error=closest.get(p.id, (None, None))[1],
-            point_indices=tuple(int(i) for i in p.indices),
-        )
-        for p in world.primitives
-    )
+    return matched, closest
+
+
+def _record(
+    env: Environment,
+    strat: Strategy,
+    judge: _Judge,
+    trace: _Trace,
+    seed: int,
+    noise: float,
+    timing: MotionTimeModel,
+) -> RunRecord:
+    """The record of a finished run: the final map as walls, with the oracle's verdicts."""
+    oracle = judge.oracle()
+    matched, closest = _verdicts(oracle, judge.tolerance)
     return RunRecord(
         env=env.name,
         strategy=strat.describe(),
         seed=int(seed),
         noise=float(noise),
-        tolerance=float(tolerance),
-        stop_rule=stop,
-        identified=reason == "identified",
+        tolerance=float(judge.tolerance),
+        stop_rule=judge.stop,
+        identified=trace.reason == "identified",
         oracle_identified=bool(oracle.identified),
-        confidence_identified=bool(confident.identified),
-        stop_reason=reason,
-        touch_points=np.array(touches).reshape(-1, 3),
-        true_points=np.array(true_points).reshape(-1, 3),
-        touch_labels=tuple(labels),
-        path=np.vstack(paths),
-        path_length=length,
-        motion_time=timing.time(length, len(touches)),
-        compute_times=np.array(compute),
-        primitives=prims,
-        touches_to_identify=first_identified,
-        extra={"motions": motions},
+        confidence_identified=bool(judge.confident().identified),
+        stop_reason=trace.reason,
+        touch_points=np.array(trace.touches).reshape(-1, 3),
+        true_points=np.array(trace.true_points).reshape(-1, 3),
+        touch_labels=tuple(trace.labels),
+        path=np.vstack(trace.paths),
+        path_length=trace.length,
+        motion_time=timing.time(trace.length, len(trace.touches)),
+        compute_times=np.array(trace.compute),
+        primitives=summarise_map(judge.walls(), matched, closest),
+        touches_to_identify=trace.first_identified,
+        extra={"motions": trace.motions, **({"tip_radius": r} if (r := judge.tip_radius) else {})},
+        approach=np.array(trace.approach, dtype=float).reshape(-1, 3),
     )
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from tactile_opt._validation import FloatArray
 
-__all__ = ["MappedSummary", "RunRecord"]
+__all__ = ["MappedSummary", "RunRecord", "summarise_map"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,6 +44,12 @@ class MappedSummary:
         normal.
     point_indices : tuple of int
         Indices of its supporting touches in the run's ``touch_points``.
+    tip_params : (P,) ndarray or None
+        The tip-centre surface the fit describes, when it differs from the wall ``params``
+        (a ball tip: ``params`` is that surface offset by the tip radius, see
+        :mod:`tactile_opt.maps.wall`).
+    side : int
+        +1: the free space lies in the wall's solid (a bore touched from inside); -1: outside.
     """
 
     id: int
@@ -58,6 +64,8 @@ class MappedSummary:
     point_indices: tuple[int, ...] = ()
     closest_label: str | None = None
     closest_error: float | None = None
+    tip_params: FloatArray | None = None
+    side: int = 1
 
     def primitive(self) -> Any:
         """The geometry value type of this primitive."""
@@ -66,8 +74,8 @@ class MappedSummary:
         return primitive_from_params(self.kind, self.params)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form."""
-        return {
+        """JSON-ready form (``tip_params`` and ``side`` only for a ball tip)."""
+        out = {
             "id": self.id,
             "kind": self.kind,
             "params": np.asarray(self.params).tolist(),
@@ -81,6 +89,10 @@ class MappedSummary:
             "closest_error": self.closest_error,
             "point_indices": list(self.point_indices),
         }
+        if self.tip_params is not None:
+            out["tip_params"] = np.asarray(self.tip_params).tolist()
+            out["side"] = int(self.side)
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,6 +135,10 @@ class RunRecord:
         The final map.
     touches_to_identify : int or None
         Touches when the oracle first held (None if never).
+    extra : dict
+        Further figures (``motions``, ``tip_radius`` [m], the spec).
+    approach : (T, 3) ndarray
+        Unit direction of travel at each touch (what tells the free side of a wall).
     """
 
     env: str
@@ -145,6 +161,7 @@ class RunRecord:
     primitives: tuple[MappedSummary, ...]
     touches_to_identify: int | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    approach: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
 
     @property
     def n_touches(self) -> int:
@@ -188,4 +205,39 @@ class RunRecord:
         )
         if include_path:
             out["path"] = np.asarray(self.path).tolist()
+            out["approach"] = np.asarray(self.approach).tolist()
         return out
+
+
+def summarise_map(
+    wall: Any,
+    matched: dict[int, str] | None = None,
+    closest: dict[int, tuple[str, float]] | None = None,
+) -> tuple[MappedSummary, ...]:
+    """The map's primitives as :class:`MappedSummary` values: ``wall`` is the map's
+    :class:`~tactile_opt.maps.wall.WallMap` (the walls; its source holds the tip-centre fits);
+    ``matched`` and ``closest`` are the oracle's verdicts by primitive id (evaluation only)."""
+    matched, closest = matched or {}, closest or {}
+    tips = {p.id: p.primitive for p in wall.source.primitives}
+    out = []
+    for p in wall.primitives:
+        tip = tips[p.id].to_params() if wall.tip_radius > 0 else None
+        out.append(
+            MappedSummary(
+                id=p.id,
+                kind=p.kind,
+                params=p.primitive.to_params(),
+                dimensions=p.primitive.dimensions(),
+                std=dict(p.std),
+                n_points=len(p.indices),
+                covariance=None if p.covariance is None else np.asarray(p.covariance),
+                relations=tuple(p.relations),
+                matched_label=matched.get(p.id),
+                closest_label=closest.get(p.id, (None, None))[0],
+                closest_error=closest.get(p.id, (None, None))[1],
+                point_indices=tuple(int(i) for i in p.indices),
+                tip_params=tip,
+                side=int(wall.sides[p.id]),
+            )
+        )
+    return tuple(out)

@@ -122,8 +122,8 @@ PROBERS: dict[str, ProberKind] = {
     ),
     "arm": ProberKind(
         "arm",
-        "the simulated 3-DOF MuJoCo arm: encoder-only touches of its ball tip's centre, "
-        "judged against the walls eroded by the tip radius (slow)",
+        "the simulated 3-DOF MuJoCo arm: encoder-only touches of its ball tip's centre; the "
+        "map, offset by the tip radius to the wall, is judged against the true walls (slow)",
         {"medium": ("vacuum", _Medium(), "fluid around the arm")},
         _arm,
     ),
@@ -174,9 +174,11 @@ def build_environment(spec: EnvironmentSpec, seed: int) -> Environment:
 def judged_environment(
     spec: EnvironmentSpec, seed: int, env: Environment, tip_radius: float
 ) -> Environment:
-    """What the map is judged against when the probe reports the centre of a ball tip of
-    ``tip_radius`` [m]: ``env`` (from :func:`build_environment`) eroded by the tip radius, and
-    for an elliptic bore the mean-radius circle eroded alike."""
+    """The surface the centre of a ball tip of ``tip_radius`` [m] runs on: ``env`` (from
+    :func:`build_environment`) eroded by the tip radius, and for an elliptic bore the
+    mean-radius circle eroded alike. The map is judged against the true walls (its fits offset
+    back by the tip radius, :mod:`tactile_opt.maps.wall`); this is what the tip-centre fits
+    themselves approximate (the map σ is taken on it)."""
     if tip_radius == 0.0:
         return env
     if isinstance(env, EvaluatedEnvironment):
@@ -226,8 +228,8 @@ class Built:
     walls : Environment
         What the probe touches.
     judged : Environment
-        What the map is judged against (the walls, eroded by a ball tip's radius, with the
-        mean circle of an elliptic bore as its truth).
+        What the map is judged against: the true walls (with the mean circle of an elliptic
+        bore as its truth); a ball tip's map is offset to the wall before it is judged.
     sigma : float
         Noise level the map assumes [m] (:func:`map_sigma`).
     prober : Prober or None
@@ -270,7 +272,10 @@ def build_run(spec: RunSpec, seed: int) -> Built:
     walls = build_environment(spec.environment, seed)
     kind = prober_kind(spec.prober.name)
     prober = None if kind.make is None else kind.make(walls, seed, spec.prober.options)
-    judged = walls
+    # the map is the wall (the tip-centre fits offset by the tip radius, see
+    # tactile_opt.maps.wall), judged against the true walls; the map σ is that of the surface
+    # the tip centre runs on
+    sigma_env = walls
     if prober is not None:
-        judged = judged_environment(spec.environment, seed, walls, float(prober.tip_radius))
-    return Built(spec, seed, walls, judged, map_sigma(spec, judged), prober)
+        sigma_env = judged_environment(spec.environment, seed, walls, float(prober.tip_radius))
+    return Built(spec, seed, walls, walls, map_sigma(spec, sigma_env), prober)

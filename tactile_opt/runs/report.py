@@ -61,8 +61,8 @@ def report_lines(outcome: RunOutcome) -> list[str]:
         prober = outcome.built.prober
         lines += [
             f"  arm: simulated time {arm['arm_time']:.1f} s in {prober.medium.name}",
-            f"  (map of the tip centre, tip radius {1e3 * prober.tip_radius:g} mm: true "
-            "dimensions below are of the walls eroded by it)",
+            f"  (the map is the wall: tip-centre fits offset by the tip radius "
+            f"{1e3 * prober.tip_radius:g} mm, judged against the true walls)",
         ]
     lines += textwrap.wrap(INTERVALS, 96, initial_indent="  ", subsequent_indent="    ")
     truth = outcome.truth

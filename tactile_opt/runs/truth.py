@@ -1,8 +1,8 @@
 """The ground truth a run is judged against, when it differs from the walls it touches.
 
 An elliptic bore is touched as an ellipse but judged against the circle of its mean radius
-(:class:`EvaluatedEnvironment`); a ball tip's centre is judged against the walls eroded by its
-radius (:func:`~tactile_opt.runs.build.judged_environment`).
+(:class:`EvaluatedEnvironment`). A ball tip's map is offset by its radius to the wall and
+judged against the true walls (:mod:`tactile_opt.maps.wall`).
 """
 
 from __future__ import annotations
