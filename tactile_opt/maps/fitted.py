@@ -7,7 +7,9 @@ the map, Šidák), its relations and the indices of its supporting touches.
 
 The free space is inferred from the surfaces' free sides: the union of the bores touched from
 inside, intersected with the free half-space of each plane, minus the surfaces touched from
-outside. The primitives are unbounded (a fitted bore goes on beyond its last touch).
+outside. A cylinder tangent to a sphere (the sphere closing the bore) keeps only its part on
+the side of its touches, cut at the sphere's centre; the other primitives are unbounded (a
+fitted bore goes on beyond its last touch).
 """
 
 from __future__ import annotations
@@ -228,14 +230,38 @@ class FittedMap:
         from tactile_opt.environments.environment import SurfaceSpec
 
         frame = self if self.workspace is not None and self.start is not None else self.with_frame()
+        cuts = self.sections()
         return Environment(
             name=name,
-            surfaces=tuple(SurfaceSpec(s.label, s.wall) for s in self.surfaces),
+            surfaces=tuple(
+                SurfaceSpec(s.label, s.wall, section=cuts.get(s.label)) for s in self.surfaces
+            ),
             free_space=self.free_space(),
             workspace=frame.workspace,
             start=frame.start,
             description=f"map of {self.source}" if self.source else "map",
         )
+
+    def sections(self) -> dict[str, Any]:
+        """Axial sections inferred from the relations: a cylinder tangent to a sphere is cut at
+        the sphere's centre, keeping the side its touches are on."""
+        from tactile_opt.environments.sections import AxialSection
+
+        by_label = {s.label: s for s in self.surfaces}
+        out = {}
+        for s in self.surfaces:
+            for name, partner in s.relations:
+                other = by_label.get(partner)
+                if s.kind != "cylinder" or other is None or other.kind != "sphere":
+                    continue
+                point, axis = np.asarray(s.wall.point), np.asarray(s.wall.axis)
+                h0 = float((np.asarray(other.wall.center) - point) @ axis)
+                h = (self.touches[list(s.point_indices)] - point) @ axis
+                above = not len(h) or float(np.median(h)) >= h0
+                out[s.label] = AxialSection(
+                    point, axis, start=h0 if above else None, end=None if above else h0
+                )
+        return out
 
     def with_frame(self) -> FittedMap:
         """This map with a workspace and start spanning its touches where they are missing:

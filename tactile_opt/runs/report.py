@@ -140,6 +140,9 @@ def primitive_json(p: MappedSummary, true: Primitive | None) -> dict[str, Any]:
         "relations": list(p.relations),
         "point_indices": [int(i) for i in p.point_indices],
     }
+    if p.tip_params is not None:  # a ball tip: params are the wall's, these the tip centre's
+        out["tip_params"] = np.asarray(p.tip_params).tolist()
+        out["side"] = int(p.side)
     if p.kind == "plane":
         out["normal_cone95_deg"] = float(np.degrees(plane_cone(p)))
     if true is not None:

@@ -1,5 +1,5 @@
-"""``tactile-opt explore --prober arm``: the map of the tip centre is judged against the walls
-eroded by the tip radius, so a 2 % run on the laboratory tank can succeed."""
+"""``tactile-opt explore --prober arm``: the map is the wall (the tip-centre fits offset by the
+tip radius), judged against the true walls, so a 2 % run on the laboratory tank can succeed."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from tactile_opt.environments import lab_tank
 pytestmark = pytest.mark.sim
 
 
-def test_explore_on_the_arm_is_judged_against_the_tip_centre_walls(
+def test_explore_on_the_arm_maps_the_true_walls(
     capsys: pytest.CaptureFixture,
 ) -> None:
     argv = ["explore", "--env", "lab_tank", "--strategy", "best-cone", "--prober", "arm",
@@ -27,9 +27,10 @@ def test_explore_on_the_arm_is_judged_against_the_tip_centre_walls(
         if p["matched_label"] is None:
             continue
         real = env.ground_truth[p["matched_label"]].radius
-        # within 2 % of the tip-centre radius, and hence not of the real wall (the tip is 5 %+)
-        assert abs(p["dimensions"]["radius"] - (real - tip)) <= 0.02 * (real - tip)
-        assert abs(p["dimensions"]["radius"] - real) > 0.02 * real
+        # the wall map is within 2 % of the real wall ...
+        assert abs(p["dimensions"]["radius"] - real) <= 0.02 * real
+        # ... and the tip-centre surface, one tip radius inside, stays available to the arm
+        assert p["side"] == 1 and p["tip_params"][-1] == pytest.approx(p["params"][-1] - tip)
 
 
 @pytest.mark.parametrize(
