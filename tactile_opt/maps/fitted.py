@@ -250,7 +250,7 @@ class FittedMap:
         by_label = {s.label: s for s in self.surfaces}
         out = {}
         for s in self.surfaces:
-            for name, partner in s.relations:
+            for _name, partner in s.relations:
                 other = by_label.get(partner)
                 if s.kind != "cylinder" or other is None or other.kind != "sphere":
                     continue
