@@ -189,19 +189,35 @@ def first_exits(
             before = prim.signed_distance(o + (np.where(ok, t, 0.0) - eps)[:, None] * d)
             after = prim.signed_distance(o + (np.where(ok, t, 0.0) + eps)[:, None] * d)
             ok &= (np.sign(before) == side) & (np.sign(after) == -side)
-            tree = None if holes is None else holes[k]
-            if tree is not None and hole_radius > 0 and np.any(ok):
-                x = o + np.where(ok, t, 0.0)[:, None] * d
-                gap, _ = tree.query(x[ok], distance_upper_bound=hole_radius)
-                sub = ok.copy()
-                sub[ok] = ~np.isfinite(gap)
-                ok = sub
-            for j in () if unions is None else unions[k]:
-                if not np.any(ok):
-                    break
-                x = o + np.where(ok, t, 0.0)[:, None] * d
-                inside = free_sides[j] * primitives[j].signed_distance(x) > union_margin
-                ok &= ~inside
+            x = o + np.where(ok, t, 0.0)[:, None] * d
+            ok = _trim(ok, x, k, primitives, free_sides, holes, hole_radius, unions, union_margin)
             best_t = np.where(ok, t, best_t)
             which = np.where(ok, k, which)
     return best_t, which
+
+
+def _trim(
+    ok: np.ndarray,
+    x: FloatArray,
+    k: int,
+    primitives: list[Primitive],
+    free_sides: list[float],
+    holes: Sequence[Any] | None,
+    hole_radius: float,
+    unions: Sequence[Sequence[int]] | None,
+    union_margin: float,
+) -> np.ndarray:
+    """``ok`` without the crossings ``x`` (M, 3) of ``primitives[k]`` in its holes or deeper
+    than ``union_margin`` in the free side of a primitive it is joined to (see
+    :func:`first_exits`)."""
+    tree = None if holes is None else holes[k]
+    if tree is not None and hole_radius > 0 and np.any(ok):
+        gap, _ = tree.query(x[ok], distance_upper_bound=hole_radius)
+        sub = ok.copy()
+        sub[ok] = ~np.isfinite(gap)
+        ok = sub
+    for j in () if unions is None else unions[k]:
+        if not np.any(ok):
+            break
+        ok = ok & ~(free_sides[j] * primitives[j].signed_distance(x) > union_margin)
+    return ok

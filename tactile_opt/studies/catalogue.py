@@ -95,8 +95,8 @@ STUDIES: dict[str, StudyConfig] = {
         name="irregular_arm",
         description="The irregular-walls sweep on the MuJoCo arm (reduced): Best Cone in the "
         "junction, irregularity 0.1/1/2 % of the radius, touches of the ball tip's centre "
-        "from the encoders, judged against the walls eroded by the tip radius; the map "
-        "assumes 1 mm noise as in the geometric sweep.",
+        "from the encoders; the map, offset by the tip radius to the wall, is judged against "
+        "the true walls and assumes 1 mm noise as in the geometric sweep.",
         environments=("junction",),
         strategies=("best-cone",),
         irregularities=(0.001, 0.01, 0.02),
@@ -108,8 +108,8 @@ STUDIES: dict[str, StudyConfig] = {
     "eccentricity_arm": StudyConfig(
         name="eccentricity_arm",
         description="The eccentricity sweep on the MuJoCo arm (reduced): Best Cone in the "
-        "generic shape with an elliptic body, e = 0 and 0.5, judged against the mean-radius "
-        "cylinder eroded by the tip radius.",
+        "generic shape with an elliptic body, e = 0 and 0.5; the wall map is judged against "
+        "the mean-radius cylinder.",
         environments=("generic",),
         strategies=("best-cone",),
         eccentricities=(0.0, 0.5),

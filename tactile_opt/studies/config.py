@@ -132,8 +132,8 @@ class StudyConfig:
     prober : {"geometric", "arm"}
         What touches the walls (:data:`~tactile_opt.runs.PROBERS`): the geometric probe
         (default; fast) or the MuJoCo arm (:class:`~tactile_opt.sim.MujocoProber`:
-        encoder-only touches of the ball tip's centre, judged against the walls eroded by the
-        tip radius; much slower).
+        encoder-only touches of the ball tip's centre; the map, offset by the tip radius to the
+        wall, is judged against the true walls; much slower).
     strategy_options : mapping of str to mapping or list of mappings
         Options swept per strategy: ``{"best-cone": [{"spacing": 0.06}, {"spacing": 0.1}]}``
         runs every other combination once with each option set (one set: a mapping). A

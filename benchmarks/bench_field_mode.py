@@ -1,0 +1,193 @@
+"""Field mode: the truth-free stop against the oracle stop, on the same seeds in one run (issue 16).
+
+Usage::
+
+    python benchmarks/bench_field_mode.py [--seeds 5] [--first-seed 1000] [--workers 2]
+        [--envs junction,generic,lab_tank,elbow90,reducer] [--max-touches 400]
+
+Each environment is explored by ``info-gain`` at 1 mm noise and 1 % tolerance twice per seed:
+with the paper's oracle stop and with the truth-free stop (``stop="confidence"``: simultaneous
+95 % intervals within tolerance, χ² adequacy of the fitted kinds, and the strategy's
+completeness test). A fitting family (``elbow90``, ``reducer``) is drawn afresh from each
+seed (random dimensions). Seeds start at ``--first-seed`` (default 1000): settings are chosen
+on development seeds 0–9, never on the seeds reported here.
+
+Touches, path [m] and modelled motion time [s] are reported separately; a *false stop* is a
+truth-free stop the oracle does not confirm. Cases are stored one JSON line each in
+``benchmarks/results/field_mode_cases.jsonl`` and skipped when already there (resumable:
+rerun with a larger ``--seeds`` to add seeds). Writes ``benchmarks/results/field_mode.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent
+sys.path.insert(0, str(ROOT.parent))  # run from a checkout without installing
+
+from _run_tables import failure_lines, write_report  # noqa: E402
+
+ENVS = ("junction", "generic", "lab_tank", "elbow90", "reducer")
+STOPS = ("oracle", "confidence")
+STRATEGY = "info-gain"
+CASES = ROOT / "results" / "field_mode_cases.jsonl"
+#: Touch ratio goal (truth-free / oracle) and false-stop goal.
+RATIO_GOAL, FALSE_GOAL = 2.0, 0.05
+
+
+def case_id(env: str, stop: str, seed: int) -> str:
+    return f"{env}/{STRATEGY}/{stop}/seed{seed}"
+
+
+def one(args: tuple[str, str, int, int]) -> dict:
+    """One run; a failure is recorded with its error and the sweep goes on."""
+    from tactile_opt.runs.execution import execute
+    from tactile_opt.runs.spec import RunSpec
+
+    env, stop, seed, max_touches = args
+    out = {"id": case_id(env, stop, seed), "env": env, "stop": stop, "seed": seed}
+    tic = time.perf_counter()
+    try:
+        spec = RunSpec.from_dict(
+            {
+                "environment": {"name": env},
+                "strategy": {"name": STRATEGY},
+                "stop": stop,
+                "limits": {"max_touches": max_touches},
+            }
+        )
+        rec = execute(spec, seed).record
+        out.update(
+            touches=rec.n_touches,
+            path_m=float(rec.path_length),
+            time_s=float(rec.motion_time),
+            stopped=bool(rec.identified),
+            oracle_ok=bool(rec.oracle_identified),
+            stop_reason=rec.stop_reason,
+        )
+    except Exception as exc:  # recorded, the sweep goes on
+        out["error"] = f"{type(exc).__name__}: {exc}"
+    out["wall_s"] = time.perf_counter() - tic
+    return out
+
+
+def _load() -> dict[str, dict]:
+    if not CASES.exists():
+        return {}
+    rows = [json.loads(line) for line in CASES.read_text().splitlines() if line.strip()]
+    return {r["id"]: r for r in rows}
+
+
+def _ms(vals: list[float]) -> str:
+    if not vals:
+        return "–"
+    sd = np.std(vals, ddof=1) if len(vals) > 1 else 0.0
+    return f"{np.mean(vals):.1f} ± {sd:.1f}"
+
+
+def _table(rows: list[dict], envs: list[str]) -> tuple[list[str], int, int]:
+    lines = [
+        "| env | stop | runs | stopped | oracle ok | false stops | touches | path [m] | "
+        "motion time [s] | touches ratio |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    n_false = n_conf = 0
+    for env in envs:
+        by = {s: [r for r in rows if r["env"] == env and r["stop"] == s] for s in STOPS}
+        ok_oracle = [r["touches"] for r in by["oracle"] if r["stopped"]]
+        for stop in STOPS:
+            rs = by[stop]
+            stopped = [r for r in rs if r["stopped"]]
+            false = [r for r in stopped if not r["oracle_ok"]] if stop == "confidence" else []
+            if stop == "confidence":
+                n_false, n_conf = n_false + len(false), n_conf + len(stopped)
+            ratio = "–"
+            if stop == "confidence" and ok_oracle and stopped:
+                ratio = f"{np.mean([r['touches'] for r in stopped]) / np.mean(ok_oracle):.2f}×"
+            lines.append(
+                f"| {env} | {stop} | {len(rs)} | {len(stopped)} | "
+                f"{sum(r['oracle_ok'] for r in rs)} | {len(false) if stop == 'confidence' else '–'}"
+                f" | {_ms([r['touches'] for r in stopped])} | {_ms([r['path_m'] for r in stopped])}"
+                f" | {_ms([r['time_s'] for r in stopped])} | {ratio} |"
+            )
+    return lines, n_false, n_conf
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--first-seed", type=int, default=1000)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--envs", default=",".join(ENVS))
+    ap.add_argument("--max-touches", type=int, default=400)
+    ap.add_argument(
+        "--report-only", action="store_true", help="write the report from the stored cases"
+    )
+    args = ap.parse_args()
+    envs = [e for e in args.envs.split(",") if e]
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    done = _load()
+    todo = [
+        (env, stop, seed, args.max_touches)
+        for seed in seeds
+        for env in envs
+        for stop in STOPS
+        if case_id(env, stop, seed) not in done and not args.report_only
+    ]
+    tic = time.perf_counter()
+    CASES.parent.mkdir(exist_ok=True)
+    with ProcessPoolExecutor(args.workers) as pool, CASES.open("a") as store:
+        futures = [pool.submit(one, case) for case in todo]
+        for i, future in enumerate(as_completed(futures), 1):  # stored as each one ends
+            row = future.result()
+            store.write(json.dumps(row) + "\n")
+            store.flush()
+            done[row["id"]] = row
+            print(f"[{i}/{len(todo)}] {row['id']}: {row.get('touches', row.get('error'))}")
+    wall = time.perf_counter() - tic
+    ids = [case_id(e, s, k) for k in seeds for e in envs for s in STOPS]
+    missing = [i for i in ids if i not in done]
+    rows = [done[i] for i in ids if i in done]
+    failed = [r for r in rows if "error" in r]
+    rows = [r for r in rows if "error" not in r]
+    table, n_false, n_conf = _table(rows, envs)
+    cmd = (
+        f"python benchmarks/bench_field_mode.py --seeds {args.seeds} --first-seed "
+        f"{args.first_seed} --workers {args.workers} --envs {','.join(envs)}"
+    )
+    lines = [
+        "# Field mode: truth-free stop vs oracle stop (issue 16)",
+        "",
+        f"`{cmd}` — {STRATEGY}, 1 mm noise, 1 % tolerance, seeds {seeds.start}–"
+        f"{seeds.stop - 1} ({args.seeds} per environment and stop rule; the goal is 20), "
+        f"touch limit {args.max_touches}; this invocation ran {len(todo)} new cases in "
+        f"{wall:.0f} s (the others were stored by earlier invocations).",
+        "Thresholds of the stop rules were chosen on development seeds 0–9 (earlier rounds); "
+        "the seeds here are fresh, fittings drawn afresh per seed.",
+        "",
+        *table,
+        "",
+        f"Means ± sd over the runs that stopped. False stops (truth-free stop, oracle not "
+        f"within tolerance): {n_false} of {n_conf} truth-free stops "
+        f"({100 * n_false / max(n_conf, 1):.1f} %; goal ≤ {100 * FALSE_GOAL:g} %). "
+        f"Touch ratio goal: truth-free ≤ {RATIO_GOAL:g}× the oracle stop in every environment.",
+    ]
+    if missing:
+        lines.append(f"Not run yet (the machine's time ran out): {', '.join(missing)}.")
+    if failed:
+        lines.append(f"Failed cases (error recorded): {', '.join(r['id'] for r in failed)}.")
+    lines += failure_lines(
+        [{**r, "identified": r["stopped"]} for r in rows], lambda r: f"{r['env']}/{r['stop']}"
+    )
+    write_report("field_mode", lines)
+
+
+if __name__ == "__main__":
+    main()

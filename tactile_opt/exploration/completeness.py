@@ -1,0 +1,192 @@
+"""Truth-free completeness (:meth:`Completeness.complete`, used by the loop's
+``stop="confidence"`` together with the map's simultaneous 95 % confidence of
+:func:`~tactile_opt.segmentation.truth_free_status`). From up to 24 of the places the tip has
+been, 48 fixed rays are cast against the map (free sides taken from the touches' approach
+directions, and the unions of the scoring, not its misses: see ``complete_trims``); the map
+is complete when
+
+1. no unexplained touch lies off every map surface (a wall seen but not mapped);
+2. every contact the map predicts along the rays lies within ``coverage`` of a touch
+   (:meth:`uncovered`: no known wall left untouched); on a sphere, within
+   ``min(coverage, sphere_coverage · radius)``. A sphere is the one primitive closed in every
+   direction: from inside it every ray meets it, so (3) below never sees past it, and with
+   the plain ``coverage`` (0.25 m) one touch would cover a whole 0.115 m cap — the generic
+   shape's cap alone, ten touches into a run, passed as a finished ball-shaped cavity.
+   A bore is open along its axis, where (3) looks. A sphere the map has fitted tangent to a
+   cylinder is a cap closing that bore (:meth:`caps`): its hemisphere inside the bore is no
+   wall, and is not asked to be touched;
+3. along every ray on which the map predicts *no* contact (rays into the rock of the wall the
+   tip rests on excluded), the point ``min(room, max_unknown)`` ahead lies within
+   ``free_coverage`` of the path the tip has travelled (:meth:`unexplored`: the map claims
+   free space only where the tip has verified it). This catches the wall that is missing
+   altogether — the plate closing the generic shape's cylinder, a cap the cylinder fit
+   absorbed — which (1) and (2) cannot see.
+
+Only the map, the touches and the tip's own path are used: a robot can evaluate it.
+
+The test is a mixin of :class:`~tactile_opt.exploration.info_gain.InfoGainSearch` (it reads the
+strategy's ``coverage``, ``sphere_coverage``, ``max_unknown``, ``free_coverage`` and
+``complete_trims`` options and its predicted walls).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+
+from tactile_opt._validation import FloatArray
+from tactile_opt.exploration.information import first_exits
+from tactile_opt.exploration.predicted_walls import (
+    _FREE_STEP,
+    PredictedWalls,
+    fibonacci_directions,
+)
+from tactile_opt.exploration.strategy import View
+
+__all__ = ["Completeness"]
+
+#: Rays per visited position of the completeness check, and positions it samples.
+_COMPLETE_RAYS = 48
+_COMPLETE_POSITIONS = 24
+
+
+class Completeness(PredictedWalls):
+    """The truth-free completeness test (module docstring)."""
+
+    coverage: float
+    sphere_coverage: float
+    max_unknown: float
+    min_travel: float
+    touch_sides: bool
+    complete_trims: str
+
+    def _complete_rays(self, view: View) -> Iterator[tuple[FloatArray, ...]]:
+        """Per sampled visited position ``p``: ``(p, dirs, room, t, which)`` of the fixed
+        completeness rays (see :meth:`uncovered`)."""
+        prims = view.map.primitives
+        visited = np.asarray([*self.visited, view.position]).reshape(-1, 3)
+        step = max(1, len(visited) // _COMPLETE_POSITIONS)
+        sides = self.free_sides(view, from_touches=self.touch_sides)
+        dirs = fibonacci_directions(_COMPLETE_RAYS)
+        holes = self.holes(view) if self.complete_trims in ("misses", "all") else None
+        unions = self.unions(view, sides) if self.complete_trims in ("unions", "all") else None
+        for p in visited[::step]:
+            room = view.workspace.exit_distance(np.broadcast_to(p, dirs.shape), dirs)
+            t, which = first_exits(
+                [m.primitive for m in prims],
+                sides,
+                p,
+                dirs,
+                room,
+                holes=holes,
+                hole_radius=self.miss_radius,
+                unions=unions,
+                union_margin=self.union_margin,
+            )
+            yield p, dirs, room, t, which
+
+    def uncovered(self, view: View) -> FloatArray:
+        """Contacts the map predicts along a fixed set of rays from visited positions that lie
+        farther than ``coverage`` from every touch (on a sphere: ``sphere_coverage`` times its
+        radius, if less), shape (K, 3) [m]."""
+        out = list(self._uncovered(view))
+        return np.vstack(out) if out else np.empty((0, 3))
+
+    def _uncovered(self, view: View) -> Iterator[FloatArray]:
+        """:meth:`uncovered`, one visited position at a time (lazily, so that :meth:`complete`
+        stops at the first one)."""
+        pts = view.map.points
+        if not view.map.primitives or not len(pts):
+            return
+        reach = np.array([self._covered_within(mp.primitive) for mp in view.map.primitives])
+        caps = self.caps(view)
+        for p, dirs, _room, t, which in self._complete_rays(view):
+            hit = which >= 0
+            for k, (centre, axis) in caps.items():
+                on = hit & (which == k)
+                x = p + t[on, None] * dirs[on]
+                hit[np.flatnonzero(on)[(x - centre) @ axis > 0.0]] = False
+            if not np.any(hit):
+                continue
+            x = p + t[hit, None] * dirs[hit]
+            near = np.min(np.linalg.norm(x[:, None, :] - pts[None, :, :], axis=2), axis=1)
+            far = near > reach[which[hit]]
+            if np.any(far):
+                yield x[far]
+
+    @staticmethod
+    def caps(view: View) -> dict[int, tuple[FloatArray, FloatArray]]:
+        """Spheres the map has fitted tangent to a cylinder (relation
+        ``sphere-tangent-cylinder``): a cap closing the bore, a wall only on the far side of
+        its equator from the bore. By index into ``view.map.primitives``:
+        ``(centre (3,), axis (3,))`` with the axis pointing into the bore, so the sphere is a
+        wall only where ``(x − centre)·axis <= 0``."""
+        prims = view.map.primitives
+        index = {mp.id: i for i, mp in enumerate(prims)}
+        out: dict[int, tuple[FloatArray, FloatArray]] = {}
+        for i, mp in enumerate(prims):
+            if mp.kind != "sphere":
+                continue
+            for rel in mp.relations:
+                name, _, partner = rel.partition(":")
+                j = index.get(int(partner)) if partner.isdigit() else None
+                if name != "sphere-tangent-cylinder" or j is None:
+                    continue
+                centre = np.asarray(mp.primitive.center, dtype=float)
+                axis = np.asarray(prims[j].primitive.axis, dtype=float)
+                bore = view.map.points[prims[j].indices] - centre
+                out[i] = (centre, axis if float(np.mean(bore @ axis)) >= 0.0 else -axis)
+        return out
+
+    def _covered_within(self, primitive: Any) -> float:
+        """Distance from a touch within which the completeness test counts a predicted
+        contact on ``primitive`` as covered [m]."""
+        if primitive.kind == "sphere":
+            return min(self.coverage, self.sphere_coverage * float(primitive.radius))
+        return self.coverage
+
+    def unexplored(self, view: View) -> FloatArray:
+        """Free space the map claims but the tip has not verified, shape (K, 3) [m].
+
+        Along the completeness rays on which the map predicts no contact (rays into the rock
+        of a wall the tip rests against excluded), the point ``min(room, max_unknown)`` ahead
+        (``room``: the workspace exit) when it is farther than ``free_coverage`` from the path
+        the tip has travelled. A wall the map has not found yet (a plate closing an
+        open-ended cylinder, a cap the cylinder's fit absorbed) leaves such points: the map
+        says "free" where the tip has never been.
+        """
+        out = list(self._unexplored(view))
+        return np.vstack(out) if out else np.empty((0, 3))
+
+    def _unexplored(self, view: View) -> Iterator[FloatArray]:
+        """:meth:`unexplored`, one visited position at a time (lazily)."""
+        if not view.map.primitives or not self._travelled:
+            return
+        tree = self._travelled_tree()
+        sides = self.free_sides(view, from_touches=True)
+        prims = view.map.primitives
+        for p, dirs, room, _t, which in self._complete_rays(view):
+            free = (which < 0) & (room > self.min_travel)
+            ahead = p + _FREE_STEP * dirs
+            for mp, side in zip(prims, sides, strict=True):
+                if abs(float(mp.primitive.signed_distance(p[None, :])[0])) < _FREE_STEP:
+                    # the tip rests against this wall: rays into its rock are no free direction
+                    free &= np.sign(mp.primitive.signed_distance(ahead)) == side
+            if not np.any(free):
+                continue
+            q = p + np.minimum(room[free], self.max_unknown)[:, None] * dirs[free]
+            near, _ = tree.query(q, distance_upper_bound=self.free_coverage)
+            if not np.all(np.isfinite(near)):
+                yield q[~np.isfinite(near)]
+
+    def complete(self, view: View) -> bool:
+        """No unexplained touch pending, no predicted contact left uncovered and no free
+        direction left unexplored (see the module docstring)."""
+        pts = view.map.points
+        if any(self.off_map(view, pts[i]) for i in np.flatnonzero(view.map.assignment < 0)):
+            return False
+        if next(self._uncovered(view), None) is not None:
+            return False
+        return next(self._unexplored(view), None) is None
