@@ -123,11 +123,13 @@ class MissingExtraError(TactileOptError, ImportError):
 
 class TouchLogError(InvalidInputError):
     """A touch log (CSV or ``.npy``) has a bad row: NaN, non-numeric, a duplicate or the wrong
-    number of columns. ``row`` is the 1-based line of a CSV (the 0-based row of an array)."""
+    number of columns. ``row`` is the 1-based line of a CSV (the 0-based row of an array);
+    None for an error of the whole file."""
 
-    def __init__(self, source: object, row: int, message: str) -> None:
-        self.source, self.row = str(source), int(row)
-        super().__init__(f"{source}: row {row}: {message}")
+    def __init__(self, source: object, row: int | None, message: str) -> None:
+        self.source, self.row = str(source), None if row is None else int(row)
+        where = "" if row is None else f" row {row}:"
+        super().__init__(f"{source}:{where} {message}")
 
 
 class TouchLogWarning(UserWarning):

@@ -151,7 +151,7 @@ def _assemble(
             f"{source}: dropped {len(dropped)} bad row(s): {text}", TouchLogWarning, stacklevel=3
         )
     if not keep.any():
-        raise TouchLogError(source, 0, "no valid touches")
+        raise TouchLogError(source, None, "no valid touches")
     return TouchLog(pts[keep], approach, line_of[keep], tuple(sorted(dropped)))
 
 
@@ -168,7 +168,7 @@ def read_touch_log(path: str | Path, *, skip_bad_rows: bool = False) -> TouchLog
         try:
             arr = np.load(p, allow_pickle=False)
         except (OSError, ValueError) as exc:
-            raise TouchLogError(p, 0, f"cannot read: {exc}") from None
+            raise TouchLogError(p, None, f"cannot read: {exc}") from None
         return touch_log_from_array(arr, source=p, skip_bad_rows=skip_bad_rows)
     try:
         with p.open(newline="", encoding="utf-8-sig") as f:
@@ -176,9 +176,9 @@ def read_touch_log(path: str | Path, *, skip_bad_rows: bool = False) -> TouchLog
                 (i + 1, row) for i, row in enumerate(csv.reader(f)) if any(c.strip() for c in row)
             ]
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise TouchLogError(p, 0, f"cannot read: {exc}") from None
+        raise TouchLogError(p, None, f"cannot read: {exc}") from None
     if not table:
-        raise TouchLogError(p, 0, "no rows")
+        raise TouchLogError(p, None, "no rows")
     header = table[0][1] if _is_header(table[0][1]) else None
     body = table[1:] if header is not None else table
     if not body:

@@ -110,3 +110,21 @@ def test_npy_logs_with_approach_directions(tmp_path) -> None:
         touch_log_from_array(bad)
     with pytest.raises(tactile_opt.InvalidInputError, match="numeric"):
         touch_log_from_array(np.zeros((4, 5)))
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (None, "cannot read"),
+        ("", "no rows"),
+        ("x,y,z\n", "no touches after the header"),
+        ("a,b,c\n0.1,0.2,0.3\n", "must name x, y and z"),
+        ("0.1,0.2,0.3,0.4,0.5\n", "5 columns"),
+    ],
+)
+def test_a_bad_file_is_a_typed_error(tmp_path, text, message) -> None:
+    path = tmp_path / "log.csv"
+    if text is not None:
+        path.write_text(text)
+    with pytest.raises(TouchLogError, match=message):
+        read_touch_log(path)
