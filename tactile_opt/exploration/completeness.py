@@ -61,6 +61,7 @@ class Completeness(PredictedWalls):
     min_travel: float
     touch_sides: bool
     complete_trims: str
+    verify_by_motion: bool
 
     def _complete_rays(self, view: View) -> Iterator[tuple[FloatArray, ...]]:
         """Per sampled visited position ``p``: ``(p, dirs, room, t, which)`` of the fixed
@@ -113,8 +114,21 @@ class Completeness(PredictedWalls):
             x = p + t[hit, None] * dirs[hit]
             near = np.min(np.linalg.norm(x[:, None, :] - pts[None, :, :], axis=2), axis=1)
             far = near > reach[which[hit]]
+            if np.any(far) and self.verify_by_motion:
+                far[far] = ~self._swept(x[far], dirs[hit][far])
             if np.any(far):
                 yield x[far]
+
+    def _swept(self, contacts: FloatArray, directions: FloatArray) -> np.ndarray:
+        """Whether the tip's path has passed within ``free_coverage`` of the point half
+        ``free_coverage`` short of each predicted contact (K, 3) along its ray (K, 3) without
+        touching: the wall is verified where the map puts it by motion alone."""
+        tree = self._travelled_tree()
+        if tree is None:
+            return np.zeros(len(contacts), dtype=bool)
+        standoff = contacts - 0.5 * self.free_coverage * directions
+        dist, _ = tree.query(standoff, distance_upper_bound=self.free_coverage)
+        return np.isfinite(dist)
 
     @staticmethod
     def caps(view: View) -> dict[int, tuple[FloatArray, FloatArray]]:

@@ -119,7 +119,7 @@ class InfoGainSearch(Completeness, Strategy):
     rng : numpy.random.Generator
         The strategy's random stream.
     **options
-        See :class:`~tactile_opt.exploration.info_gain_options.InfoGainOptions` (22 options,
+        See :class:`~tactile_opt.exploration.info_gain_options.InfoGainOptions` (23 options,
         e.g. ``criterion``, ``weight`` ``λ`` [nat], ``touch_cost`` ``ℓ_0`` [m], ``coverage``
         [m], ``n_directions``, ``spacing`` [m], ``complete_trims``, ``arc_lead`` [rad]).
     """
@@ -148,6 +148,7 @@ class InfoGainSearch(Completeness, Strategy):
     arc_lead: float
     lattice_on_unknown: bool
     complete_trims: str
+    verify_by_motion: bool
 
     def __init__(self, *, rng: np.random.Generator, **options: Any) -> None:
         super().__init__(rng=rng, **options)
@@ -354,7 +355,8 @@ class InfoGainSearch(Completeness, Strategy):
         prims = view.map.primitives
         if not prims or any(self.wanted(view, mp) for mp in prims):
             return None
-        spots = np.vstack([self.uncovered(view), self.unexplored(view)])
+        walls = self.uncovered(view)
+        spots = np.vstack([walls, self.unexplored(view)])
         if not len(spots):
             return None
         v = spots - view.position
@@ -370,6 +372,10 @@ class InfoGainSearch(Completeness, Strategy):
             return None
         j = int(np.argmin(np.where(ok, dist, np.inf)))
         self.last_scores = {"coverage": spots[j]}
+        if self.verify_by_motion and j < len(walls):
+            # sweep to just short of the predicted wall: verified by motion, no touch needed
+            reach = max(float(dist[j]) - 0.5 * self.free_coverage, self.min_travel)
+            return Line(u[j], max_travel=reach)
         return Line(u[j], max_travel=float(dist[j]) + self.free_coverage)
 
     def _new_lattice(self, point: FloatArray, free: FloatArray) -> UsdLattice:

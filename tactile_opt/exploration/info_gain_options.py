@@ -107,6 +107,14 @@ class InfoGainOptions(StrategyOptions):
         "once every mapped wall is identified or given up, go straight to the nearest place "
         "the completeness test flags",
     )
+    verify_by_motion: bool = option(
+        False,
+        FLAG,
+        "the completeness test also counts a predicted contact as covered where the tip's "
+        "path has passed within free_coverage of it without touching (the wall is where the "
+        "map says); coverage_mode then moves the tip to half free_coverage short of a "
+        "flagged contact instead of touching it",
+    )
     miss_radius: float = option(
         0.05,
         NONNEGATIVE,
