@@ -3,12 +3,15 @@
 Usage::
 
     python benchmarks/bench_field_mode.py [--seeds 5] [--first-seed 1000] [--workers 2]
-        [--envs junction,generic,lab_tank,elbow90,reducer] [--max-touches 400]
+        [--envs junction,generic,lab_tank,elbow90,reducer] [--arms oracle,confidence,motion]
+        [--max-touches 400] [--report-only]
 
 Each environment is explored by ``info-gain`` at 1 mm noise and 1 % tolerance twice per seed:
 with the paper's oracle stop and with the truth-free stop (``stop="confidence"``: simultaneous
 95 % intervals within tolerance, χ² adequacy of the fitted kinds, and the strategy's
-completeness test). A fitting family (``elbow90``, ``reducer``) is drawn afresh from each
+completeness test), the latter twice: as it is (``confidence``), and with the predicted walls
+and free space verified by the tip's own sweeps (``motion``: ``verify_by_motion`` and
+``coverage_mode``). A fitting family (``elbow90``, ``reducer``) is drawn afresh from each
 seed (random dimensions). Seeds start at ``--first-seed`` (default 1000): settings are chosen
 on development seeds 0–9, never on the seeds reported here.
 
@@ -35,7 +38,15 @@ sys.path.insert(0, str(ROOT.parent))  # run from a checkout without installing
 from _run_tables import failure_lines, write_report  # noqa: E402
 
 ENVS = ("junction", "generic", "lab_tank", "elbow90", "reducer")
-STOPS = ("oracle", "confidence")
+#: The runs compared, by label: (stop rule, info-gain options). ``motion`` is the truth-free stop
+#: with free space and predicted walls verified by the tip's sweeps (``verify_by_motion``),
+#: planned by ``coverage_mode``.
+ARMS = {
+    "oracle": ("oracle", {}),
+    "confidence": ("confidence", {}),
+    "motion": ("confidence", {"coverage_mode": True, "verify_by_motion": True}),
+}
+STOPS = tuple(ARMS)
 STRATEGY = "info-gain"
 CASES = ROOT / "results" / "field_mode_cases.jsonl"
 #: Touch ratio goal (truth-free / oracle) and false-stop goal.
@@ -51,14 +62,15 @@ def one(args: tuple[str, str, int, int]) -> dict:
     from tactile_opt.runs.execution import execute
     from tactile_opt.runs.spec import RunSpec
 
-    env, stop, seed, max_touches = args
-    out = {"id": case_id(env, stop, seed), "env": env, "stop": stop, "seed": seed}
+    env, arm, seed, max_touches = args
+    stop, options = ARMS[arm]
+    out = {"id": case_id(env, arm, seed), "env": env, "stop": arm, "seed": seed}
     tic = time.perf_counter()
     try:
         spec = RunSpec.from_dict(
             {
                 "environment": {"name": env},
-                "strategy": {"name": STRATEGY},
+                "strategy": {"name": STRATEGY, "options": options},
                 "stop": stop,
                 "limits": {"max_touches": max_touches},
             }
@@ -92,32 +104,34 @@ def _ms(vals: list[float]) -> str:
     return f"{np.mean(vals):.1f} ± {sd:.1f}"
 
 
-def _table(rows: list[dict], envs: list[str]) -> tuple[list[str], int, int]:
+def _table(rows: list[dict], envs: list[str], arms: list[str]) -> tuple[list[str], dict]:
     lines = [
         "| env | stop | runs | stopped | oracle ok | false stops | touches | path [m] | "
         "motion time [s] | touches ratio |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    n_false = n_conf = 0
+    falses = {a: [0, 0] for a in arms if ARMS[a][0] != "oracle"}
     for env in envs:
-        by = {s: [r for r in rows if r["env"] == env and r["stop"] == s] for s in STOPS}
-        ok_oracle = [r["touches"] for r in by["oracle"] if r["stopped"]]
-        for stop in STOPS:
+        by = {s: [r for r in rows if r["env"] == env and r["stop"] == s] for s in arms}
+        ok_oracle = [r["touches"] for r in by.get("oracle", []) if r["stopped"]]
+        for stop in arms:
             rs = by[stop]
             stopped = [r for r in rs if r["stopped"]]
-            false = [r for r in stopped if not r["oracle_ok"]] if stop == "confidence" else []
-            if stop == "confidence":
-                n_false, n_conf = n_false + len(false), n_conf + len(stopped)
+            free = stop in falses
+            false = [r for r in stopped if not r["oracle_ok"]] if free else []
+            if free:
+                falses[stop][0] += len(false)
+                falses[stop][1] += len(stopped)
             ratio = "–"
-            if stop == "confidence" and ok_oracle and stopped:
+            if free and ok_oracle and stopped:
                 ratio = f"{np.mean([r['touches'] for r in stopped]) / np.mean(ok_oracle):.2f}×"
             lines.append(
                 f"| {env} | {stop} | {len(rs)} | {len(stopped)} | "
-                f"{sum(r['oracle_ok'] for r in rs)} | {len(false) if stop == 'confidence' else '–'}"
+                f"{sum(r['oracle_ok'] for r in rs)} | {len(false) if free else '–'}"
                 f" | {_ms([r['touches'] for r in stopped])} | {_ms([r['path_m'] for r in stopped])}"
                 f" | {_ms([r['time_s'] for r in stopped])} | {ratio} |"
             )
-    return lines, n_false, n_conf
+    return lines, falses
 
 
 def main() -> None:
@@ -127,18 +141,20 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--envs", default=",".join(ENVS))
     ap.add_argument("--max-touches", type=int, default=400)
+    ap.add_argument("--arms", default=",".join(ARMS), help="which runs: " + ", ".join(ARMS))
     ap.add_argument(
         "--report-only", action="store_true", help="write the report from the stored cases"
     )
     args = ap.parse_args()
     envs = [e for e in args.envs.split(",") if e]
+    arms = [a for a in args.arms.split(",") if a]
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     done = _load()
     todo = [
         (env, stop, seed, args.max_touches)
         for seed in seeds
         for env in envs
-        for stop in STOPS
+        for stop in arms
         if case_id(env, stop, seed) not in done and not args.report_only
     ]
     tic = time.perf_counter()
@@ -152,15 +168,16 @@ def main() -> None:
             done[row["id"]] = row
             print(f"[{i}/{len(todo)}] {row['id']}: {row.get('touches', row.get('error'))}")
     wall = time.perf_counter() - tic
-    ids = [case_id(e, s, k) for k in seeds for e in envs for s in STOPS]
+    ids = [case_id(e, s, k) for k in seeds for e in envs for s in arms]
     missing = [i for i in ids if i not in done]
     rows = [done[i] for i in ids if i in done]
     failed = [r for r in rows if "error" in r]
     rows = [r for r in rows if "error" not in r]
-    table, n_false, n_conf = _table(rows, envs)
+    table, falses = _table(rows, envs, arms)
     cmd = (
         f"python benchmarks/bench_field_mode.py --seeds {args.seeds} --first-seed "
-        f"{args.first_seed} --workers {args.workers} --envs {','.join(envs)}"
+        f"{args.first_seed} --workers {args.workers} --envs {','.join(envs)} "
+        f"--arms {','.join(arms)}"
     )
     lines = [
         "# Field mode: truth-free stop vs oracle stop (issue 16)",
@@ -169,15 +186,21 @@ def main() -> None:
         f"{seeds.stop - 1} ({args.seeds} per environment and stop rule; the goal is 20), "
         f"touch limit {args.max_touches}; this invocation ran {len(todo)} new cases in "
         f"{wall:.0f} s (the others were stored by earlier invocations).",
-        "Thresholds of the stop rules were chosen on development seeds 0–9 (earlier rounds); "
-        "the seeds here are fresh, fittings drawn afresh per seed.",
+        "No setting was tuned on these seeds: the `confidence` rule's settings come "
+        "from earlier rounds (issue 9, development seeds 100–139 and 200–239); the `motion` "
+        "arm adds no new threshold (info-gain's existing free_coverage 0.05 m, a standoff of "
+        "half of it); the "
+        "seeds here are fresh (≥ 1000), the fittings drawn afresh from each seed.",
         "",
         *table,
         "",
-        f"Means ± sd over the runs that stopped. False stops (truth-free stop, oracle not "
-        f"within tolerance): {n_false} of {n_conf} truth-free stops "
-        f"({100 * n_false / max(n_conf, 1):.1f} %; goal ≤ {100 * FALSE_GOAL:g} %). "
-        f"Touch ratio goal: truth-free ≤ {RATIO_GOAL:g}× the oracle stop in every environment.",
+        "Means ± sd over the runs that stopped; touches ratio: mean truth-free touches over "
+        f"mean oracle-stop touches (goal ≤ {RATIO_GOAL:g}× in every environment). False stops "
+        "(a truth-free stop the oracle does not confirm): "
+        + "; ".join(
+            f"{a}: {n} of {m} stops ({100 * n / max(m, 1):.1f} %)" for a, (n, m) in falses.items()
+        )
+        + f" (goal ≤ {100 * FALSE_GOAL:g} % overall).",
     ]
     if missing:
         lines.append(f"Not run yet (the machine's time ran out): {', '.join(missing)}.")
