@@ -3,7 +3,7 @@
 Usage::
 
     python benchmarks/bench_field_mode.py [--seeds 5] [--first-seed 1000] [--workers 2]
-        [--envs junction,generic,lab_tank,elbow90,reducer] [--arms oracle,confidence,motion]
+        [--envs junction,generic,lab_tank,elbow90,reducer] [--arms oracle,confidence[,motion]]
         [--max-touches 400] [--report-only]
 
 Each environment is explored by ``info-gain`` at 1 mm noise and 1 % tolerance twice per seed:
@@ -141,7 +141,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--envs", default=",".join(ENVS))
     ap.add_argument("--max-touches", type=int, default=400)
-    ap.add_argument("--arms", default=",".join(ARMS), help="which runs: " + ", ".join(ARMS))
+    ap.add_argument("--arms", default="oracle,confidence", help="which runs: " + ", ".join(ARMS))
     ap.add_argument(
         "--report-only", action="store_true", help="write the report from the stored cases"
     )
