@@ -61,8 +61,8 @@ def report_lines(outcome: RunOutcome) -> list[str]:
         prober = outcome.built.prober
         lines += [
             f"  arm: simulated time {arm['arm_time']:.1f} s in {prober.medium.name}",
-            f"  (map of the tip centre, tip radius {1e3 * prober.tip_radius:g} mm: true "
-            "dimensions below are of the walls eroded by it)",
+            f"  (the map is the wall: tip-centre fits offset by the tip radius "
+            f"{1e3 * prober.tip_radius:g} mm, judged against the true walls)",
         ]
     lines += textwrap.wrap(INTERVALS, 96, initial_indent="  ", subsequent_indent="    ")
     truth = outcome.truth
@@ -140,6 +140,9 @@ def primitive_json(p: MappedSummary, true: Primitive | None) -> dict[str, Any]:
         "relations": [link.to_dict() for link in p.relations],
         "point_indices": [int(i) for i in p.point_indices],
     }
+    if p.tip_params is not None:  # a ball tip: params are the wall's, these the tip centre's
+        out["tip_params"] = np.asarray(p.tip_params).tolist()
+        out["side"] = int(p.side)
     if p.kind == "plane":
         out["normal_cone95_deg"] = float(np.degrees(plane_cone(p)))
     if true is not None:
