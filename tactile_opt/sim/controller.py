@@ -21,10 +21,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from tactile_opt._validation import FloatArray, as_positive, as_unit_vector3, as_vector3
 from tactile_opt.errors import DegenerateError, InvalidInputError
+from tactile_opt.sim.impedance import impedance_force
 
 __all__ = [
     "ArcPath",
@@ -232,11 +232,3 @@ class ArcPath:
         n = max(1, math.ceil(self.length / step))
         return np.array([self.point(s) for s in np.linspace(0.0, self.length, n + 1)])
 
-
-def impedance_force(
-    x: ArrayLike, xdot: ArrayLike, x_d: ArrayLike, v_d: ArrayLike, gains: ImpedanceGains
-) -> FloatArray:
-    """Commanded tip force ``K_x (x_d - x) + D_x (v_d - ẋ)`` [N], shape (3,)."""
-    return gains.stiffness * (np.asarray(x_d) - np.asarray(x)) + gains.damping * (
-        np.asarray(v_d) - np.asarray(xdot)
-    )
