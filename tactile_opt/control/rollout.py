@@ -1,6 +1,7 @@
 """A differentiable rollout of one approach-and-touch motion under impedance control (JAX).
 
-The loop is :class:`~tactile_opt.sim.prober.MujocoProber`'s, tick for tick: every control
+The loop is :class:`~tactile_opt.sim.prober.MujocoProber`'s (the tick of
+:mod:`tactile_opt.sim.impedance`, whose law and torque map both use): every control
 period the encoders are read (true angles plus quantisation-sized noise from an explicit PRNG
 key), the joint speeds low-pass filtered, the commanded tip force
 ``f = K_x (x_d - x̂) + D_x (v_d - \\dot{\\hat x})`` mapped to torques
@@ -37,6 +38,12 @@ from tactile_opt.control.dynamics import (
 from tactile_opt.errors import InvalidInputError
 from tactile_opt.sim.contact import ContactDetector, EncoderModel
 from tactile_opt.sim.controller import ImpedanceGains
+from tactile_opt.sim.impedance import (
+    filter_gain,
+    filter_velocity,
+    impedance_force,
+    joint_torque,
+)
 
 __all__ = [
     "Gains",
@@ -217,6 +224,50 @@ def _yaw_torque(model: ArmModel, q_hat: jax.Array, x_d: jax.Array, kp: jax.Array
     return jnp.where(ok, kp * err, 0.0)
 
 
+def _physics(
+    model: ArmModel,
+    wall: WallPatch,
+    config: RolloutConfig,
+    q: jax.Array,
+    qd: jax.Array,
+    tau: jax.Array,
+    fmax: jax.Array,
+) -> tuple[jax.Array, jax.Array, jax.Array]:
+    """One semi-implicit physics step of ``config.timestep`` under the torques ``tau``; the
+    contact's stiffness and damping enter the step's matrix. Returns ``(q, qd, max F_n)``."""
+    h, cm = config.timestep, config.contact
+    jac = tip_jacobian(model, q)
+    x = tip_position(model, q)
+    f_c, fn, k_c, c_c = contact_force(wall, x, jac @ qd, cm)
+    m = mass_matrix(model, q) + h * jnp.diag(model.damping) + jac.T @ (h * c_c + h * h * k_c) @ jac
+    force = tau + jac.T @ f_c - bias_forces(model, q, qd) - model.damping * qd
+    qd_new = qd + h * solve3(m, force)
+    return q + h * qd_new, qd_new, jnp.maximum(fmax, fn)
+
+
+def _detector_hazard(
+    config: RolloutConfig,
+    f: jax.Array,
+    d: jax.Array,
+    xdot_hat: jax.Array,
+    v: jax.Array,
+    streak: jax.Array,
+) -> tuple[jax.Array, jax.Array]:
+    """The detector's test, smoothed: the new streak and the hazard of declaring the touch
+    (:meth:`~tactile_opt.sim.contact.ContactDetector.stalled` with sigmoids)."""
+    det = config.detector
+    f_along = f @ d
+    f_across = _safe_norm(f - f_along * d, 1e-6)
+    progress = d @ xdot_hat
+    pushing = jax.nn.sigmoid((f_along - det.force_threshold) / config.force_width)
+    stalled = jax.nn.sigmoid((det.stall_fraction * v - progress) / config.speed_width)
+    stalled = jnp.where(v < det.min_speed, 1.0, stalled)
+    sideways = jax.nn.sigmoid((f_across - det.force_threshold) / config.force_width)
+    s_k = 1.0 - (1.0 - pushing * stalled) * (1.0 - sideways)
+    streak = (streak + 1.0) * s_k
+    return streak, jax.nn.sigmoid((streak - config.hold_ticks + 0.5) / config.streak_width)
+
+
 def rollout(
     model: ArmModel,
     gains: Gains,
@@ -244,28 +295,11 @@ def rollout(
     -------
     Trajectory
     """
-    h = config.timestep
     dt = config.control_period
-    alpha = jnp.minimum(1.0, dt / config.velocity_filter)
-    det = config.detector
-    cm = config.contact
-    hold = config.hold_ticks
+    alpha = filter_gain(dt, config.velocity_filter)
     d = scenario.direction
     wall = scenario.wall
     x0 = tip_position(model, scenario.q0)
-
-    def physics(q, qd, tau, fmax):
-        jac = tip_jacobian(model, q)
-        x = tip_position(model, q)
-        f_c, fn, k_c, c_c = contact_force(wall, x, jac @ qd, cm)
-        m = (
-            mass_matrix(model, q)
-            + h * jnp.diag(model.damping)
-            + jac.T @ (h * c_c + h * h * k_c) @ jac
-        )
-        force = tau + jac.T @ f_c - bias_forces(model, q, qd) - model.damping * qd
-        qd_new = qd + h * solve3(m, force)
-        return q + h * qd_new, qd_new, jnp.maximum(fmax, fn)
 
     def tick(carry, inputs):
         q, qd, q_hat, qd_hat, streak = carry
@@ -274,27 +308,19 @@ def rollout(
         x = tip_position(model, q_hat)
         jac = tip_jacobian(model, q_hat)
         s, v = _set_point(t, scenario.speed, scenario.accel)
-        f = gains.stiffness * (x0 + s * d - x) + gains.damping * (v * d - jac @ qd_hat)
-        tau = jac.T @ f + gravity_torque(model, q_hat) - gains.posture_damping * qd_hat
+        # the law and the torques of the prober (sim.impedance), with its weak yaw posture
+        f = impedance_force(x, jac @ qd_hat, x0 + s * d, v * d, gains)
+        tau = joint_torque(jac, f, gravity_torque(model, q_hat)) - gains.posture_damping * qd_hat
         tau = tau.at[0].add(_yaw_torque(model, q_hat, x0 + s * d, gains.posture_stiffness))
         fmax = jnp.zeros(())
         for _ in range(config.substeps):  # a few steps: unrolled (compiles faster than a scan)
-            q, qd, fmax = physics(q, qd, tau, fmax)
+            q, qd, fmax = _physics(model, wall, config, q, qd, tau, fmax)
         q_hat_new = q + noise
-        qd_hat = (1.0 - alpha) * qd_hat + alpha * (q_hat_new - q_hat) / dt
-        # the detector's test, smoothed
-        f_along = f @ d
-        f_across = _safe_norm(f - f_along * d, 1e-6)
-        progress = d @ (jac @ qd_hat)
-        pushing = jax.nn.sigmoid((f_along - det.force_threshold) / config.force_width)
-        stalled = jax.nn.sigmoid((det.stall_fraction * v - progress) / config.speed_width)
-        stalled = jnp.where(v < det.min_speed, 1.0, stalled)
-        sideways = jax.nn.sigmoid((f_across - det.force_threshold) / config.force_width)
-        s_k = 1.0 - (1.0 - pushing * stalled) * (1.0 - sideways)
-        streak = (streak + 1.0) * s_k
-        hazard = jax.nn.sigmoid((streak - hold + 0.5) / config.streak_width)
+        qd_hat = filter_velocity(qd_hat, q_hat_new, q_hat, alpha, dt)
+        streak, hazard = _detector_hazard(config, f, d, jac @ qd_hat, v, streak)
         x_true = tip_position(model, q)
         x_hat = tip_position(model, q_hat_new)
+        cm = config.contact
         out = (
             t + dt,
             x_true,
