@@ -140,9 +140,9 @@ def _cmd_probe(args: argparse.Namespace) -> int:
 def _cmd_tune_gains(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from tactile_opt.control.study import StudyConfig, run_gain_study
+    from tactile_opt.control.study import GainStudyConfig, run_gain_study
 
-    config = StudyConfig.quick(args.seed) if args.quick else StudyConfig(seed=args.seed)
+    config = GainStudyConfig.quick(args.seed) if args.quick else GainStudyConfig(seed=args.seed)
     res = run_gain_study(Path(args.out), config)
     d, t = res["mujoco"]["default"], res["mujoco"]["tuned"]
     print(f"tuned gains written to {Path(args.out) / 'gains.json'}")

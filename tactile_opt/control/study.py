@@ -21,14 +21,14 @@ import numpy as np
 from tactile_opt._io import write_text
 from tactile_opt.control._jax import enable_x64
 
-__all__ = ["StudyConfig", "run_gain_study"]
+__all__ = ["GainStudyConfig", "run_gain_study"]
 
 #: Touches of the paper's Table I (junction, USD and Best Cone) for the time estimate.
 TABLE_I_TOUCHES = {"usd": (68, 311.0), "best-cone": (29, 180.0)}
 
 
 @dataclass(frozen=True)
-class StudyConfig:
+class GainStudyConfig:
     """Size of the study.
 
     Parameters
@@ -51,12 +51,12 @@ class StudyConfig:
     seed: int = 0
 
     @classmethod
-    def quick(cls, seed: int = 0) -> StudyConfig:
+    def quick(cls, seed: int = 0) -> GainStudyConfig:
         """A run of a couple of minutes."""
         return cls(n_scenarios=8, n_ticks=90, budget=12, n_touches=10, seed=seed)
 
 
-def run_gain_study(out_dir: Path, config: StudyConfig) -> dict[str, Any]:
+def run_gain_study(out_dir: Path, config: GainStudyConfig) -> dict[str, Any]:
     """Run the study and write ``results.json``, ``gains.json`` and the figures to
     ``out_dir``; returns the results."""
     import jax
@@ -64,7 +64,7 @@ def run_gain_study(out_dir: Path, config: StudyConfig) -> dict[str, Any]:
     from tactile_opt.control.dynamics import arm_model
     from tactile_opt.control.rollout import RolloutConfig
     from tactile_opt.control.scenarios import sample_scenarios
-    from tactile_opt.control.tuning import TuningProblem, default_log_gains, tune
+    from tactile_opt.control.tuning import TuningProblem, default_log_gains
     from tactile_opt.control.validation import validate_gains
     from tactile_opt.environments import junction
     from tactile_opt.sim.arm import ArmKinematics
@@ -82,37 +82,8 @@ def run_gain_study(out_dir: Path, config: StudyConfig) -> dict[str, Any]:
         config=RolloutConfig(n_ticks=config.n_ticks),
     )  # fmt: skip
     x0 = default_log_gains()
-    t0 = time.perf_counter()
-    problem.value_and_grad(x0)
-    compile_vg = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    problem.value(x0)
-    compile_v = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    problem.value_and_grad(x0)
-    cost_vg = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    problem.value(x0)
-    cost_v = time.perf_counter() - t0
-    runs = {}
-    for method in ("lbfgs", "random", "grid"):
-        res = tune(problem, method, budget=config.budget, rng=np.random.default_rng(config.seed))
-        points = [
-            {"log_gains": x.tolist(), **problem.metrics(x)} for x in res.evaluated
-        ]
-        runs[method] = {
-            "loss": res.loss,
-            "log_gains": res.log_gains.tolist(),
-            "gains": {k: float(v) for k, v in zip(
-                ("stiffness", "damping", "posture_stiffness", "posture_damping"),
-                np.exp(res.log_gains), strict=True)},
-            "history": res.history.tolist(),
-            "best_history": res.best_history.tolist(),
-            "seconds": res.seconds,
-            "n_evaluations": res.n_evaluations,
-            "points": points,
-            "metrics": problem.metrics(res.log_gains),
-        }  # fmt: skip
+    cost = _compile_and_cost(problem, x0)
+    runs = {method: _tuning_run(problem, method, config) for method in ("lbfgs", "random", "grid")}
     tuned = runs["lbfgs"]
     from tactile_opt.control.tuning import TuningResult
 
@@ -133,17 +104,56 @@ def run_gain_study(out_dir: Path, config: StudyConfig) -> dict[str, Any]:
         "config": config.__dict__,
         "machine": f"{platform.machine()}, Python {platform.python_version()}",
         "jax": jax.__version__,
-        "cost": {
-            "compile_value_and_grad_s": compile_vg,
-            "compile_value_s": compile_v,
-            "value_and_grad_s": cost_vg,
-            "value_s": cost_v,
-        },
+        "cost": cost,
         "default": {"log_gains": x0.tolist(), **problem.metrics(x0)},
         "runs": runs,
         "mujoco": mujoco,
         "table_i": table,
     }
+    _write_results(out_dir, results, tuned, mujoco)
+    from tactile_opt.plotting.gains import plot_gain_study
+
+    results["figures"] = [str(p) for p in plot_gain_study(out_dir / "results.json", out_dir)]
+    return results
+
+
+def _compile_and_cost(problem: Any, x0: np.ndarray) -> dict[str, float]:
+    """Compile times and the cost of one loss (and gradient) evaluation [s]."""
+    out = {}
+    for key, fn in (("compile_value_and_grad_s", problem.value_and_grad),
+                    ("compile_value_s", problem.value), ("value_and_grad_s",
+                    problem.value_and_grad), ("value_s", problem.value)):  # fmt: skip
+        t0 = time.perf_counter()
+        fn(x0)
+        out[key] = time.perf_counter() - t0
+    return out
+
+
+def _tuning_run(problem: Any, method: str, config: GainStudyConfig) -> dict[str, Any]:
+    """One tuning method's result, every evaluated point with its metrics."""
+    from tactile_opt.control.tuning import tune
+
+    res = tune(problem, method, budget=config.budget, rng=np.random.default_rng(config.seed))
+    points = [{"log_gains": x.tolist(), **problem.metrics(x)} for x in res.evaluated]
+    return {
+        "loss": res.loss,
+        "log_gains": res.log_gains.tolist(),
+        "gains": {k: float(v) for k, v in zip(
+            ("stiffness", "damping", "posture_stiffness", "posture_damping"),
+            np.exp(res.log_gains), strict=True)},
+        "history": res.history.tolist(),
+        "best_history": res.best_history.tolist(),
+        "seconds": res.seconds,
+        "n_evaluations": res.n_evaluations,
+        "points": points,
+        "metrics": problem.metrics(res.log_gains),
+    }  # fmt: skip
+
+
+def _write_results(
+    out_dir: Path, results: dict[str, Any], tuned: dict[str, Any], mujoco: dict[str, Any]
+) -> None:
+    """``results.json`` and ``gains.json`` (the tuned and default gains, for ``--gains``)."""
     write_text(out_dir / "results.json", json.dumps(results, indent=1))
     gains_json = {
         "method": "lbfgs",
@@ -153,7 +163,3 @@ def run_gain_study(out_dir: Path, config: StudyConfig) -> dict[str, Any]:
         "loss_default": results["default"]["loss"],
     }
     write_text(out_dir / "gains.json", json.dumps(gains_json, indent=1))
-    from tactile_opt.plotting.gains import plot_gain_study
-
-    results["figures"] = [str(p) for p in plot_gain_study(out_dir / "results.json", out_dir)]
-    return results

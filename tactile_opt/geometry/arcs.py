@@ -160,8 +160,21 @@ def circle_roots(
     scale = np.max(np.abs(c), axis=1)
     scale = np.where(scale > 1e-300, scale, 1.0)  # denormal scales overflow the division
     c = c / scale[:, None]
-    theta = np.full((n, 4), np.nan)
+    theta = _polish(c, _trig_roots(c))
+    if isinstance(primitive, Cone):
+        finite = np.isfinite(theta)
+        pts = arc_points(centers, e1, e2, radius, np.where(finite, theta, 0.0))
+        h = (pts - primitive.apex) @ primitive.axis
+        theta = np.where(h >= -1e-12 * (1.0 + radius[:, None]), theta, np.nan)
+    return np.sort(theta, axis=1)
 
+
+def _trig_roots(c: np.ndarray) -> FloatArray:
+    """Angles [rad] of the roots of ``g(θ) = Σ_{k=-2..2} c_k e^{ikθ}`` (rows of ``c``, (N, 5),
+    normalised) on the unit circle, (N, 4) NaN-padded: the companion matrix of ``z² g(z)``
+    where ``c_2`` does not vanish, the closed form of the first-degree polynomial elsewhere."""
+    n = c.shape[0]
+    theta = np.full((n, 4), np.nan)
     quartic = np.abs(c[:, 4]) > _DEGREE_TOL
     if np.any(quartic):
         cq = c[quartic]
@@ -187,7 +200,12 @@ def circle_roots(
         lin[:, 0] = np.where(ok, base - half, np.nan)
         lin[:, 1] = np.where(ok, base + half, np.nan)
         theta[linear] = lin
-    # polish on the exact trigonometric polynomial
+    return theta
+
+
+def _polish(c: np.ndarray, theta: FloatArray) -> FloatArray:
+    """Newton steps on the exact trigonometric polynomial (a step kept only where it lowers
+    ``|g|``); the angles wrapped to ``[0, 2π)``, NaN kept."""
     finite = np.isfinite(theta)
     th = np.where(finite, theta, 0.0)
     g, dg = _trig_eval(c, th)
@@ -201,9 +219,4 @@ def circle_roots(
         th = np.where(better, th_new, th)
         g = np.where(better, g_new, g)
         dg = np.where(better, dg_new, dg)
-    theta = np.where(finite, np.mod(th, 2.0 * np.pi), np.nan)
-    if isinstance(primitive, Cone):
-        pts = arc_points(centers, e1, e2, radius, np.where(finite, theta, 0.0))
-        h = (pts - primitive.apex) @ primitive.axis
-        theta = np.where(h >= -1e-12 * (1.0 + radius[:, None]), theta, np.nan)
-    return np.sort(theta, axis=1)
+    return np.where(finite, np.mod(th, 2.0 * np.pi), np.nan)

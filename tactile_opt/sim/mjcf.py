@@ -142,11 +142,39 @@ def arm_mjcf(arm: ArmKinematics, options: ModelOptions | None = None) -> str:
     if not isinstance(arm, ArmKinematics):
         raise InvalidInputError(f"arm must be an ArmKinematics, got {type(arm).__name__}")
     opt = options or ModelOptions()
+    body = _base_xml(arm, opt, _links_xml(arm, opt))
+    return f"""<mujoco model="tactile_arm">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{opt.timestep:.9g}" integrator="implicitfast" gravity="0 0 -9.81"
+          density="{opt.medium.density:.9g}" viscosity="{opt.medium.viscosity:.9g}">
+    <flag warmstart="enable" midphase="disable"/>
+  </option>
+  <default>
+    <geom solref="{opt.solref_timeconst:.9g} 1" solimp="0.95 0.99 0.001"/>
+  </default>
+  <worldbody>{body}
+{_tiles_xml(opt)}
+  </worldbody>
+  <actuator>
+    {chr(10).join("    " + m for m in _motors_xml(arm, opt)).strip()}
+  </actuator>
+</mujoco>
+"""
+
+
+def _joint_xml(arm: ArmKinematics, opt: ModelOptions, name: str, kind: str, axis: str,
+               k: int) -> str:  # fmt: skip
+    return (
+        f'<joint name="{name}" type="{kind}" axis="{axis}" limited="true" '
+        f'range="{_fmt(arm.limits[k])}" armature="{opt.armature:.9g}" '
+        f'damping="{opt.joint_damping:.9g}"/>'
+    )
+
+
+def _links_xml(arm: ArmKinematics, opt: ModelOptions) -> str:
+    """The yaw link, the upper arm, the forearm with its stylus and the tip ball."""
     l1, l2 = arm.link_lengths
     m1, m2 = arm.link_masses
-    r = arm.base_rotation
-    quat = quaternion_from_matrix(r[None])[0]
-    lim = arm.limits
     off = 1 if arm.prismatic else 0
     tip_r = opt.tip_radius
     stylus_r = 0.3 * tip_r
@@ -155,14 +183,9 @@ def arm_mjcf(arm: ArmKinematics, options: ModelOptions | None = None) -> str:
     fluid = ' fluidshape="ellipsoid"' if opt.medium.active else ""
 
     def joint(name: str, kind: str, axis: str, k: int) -> str:
-        return (
-            f'<joint name="{name}" type="{kind}" axis="{axis}" limited="true" '
-            f'range="{_fmt(lim[k])}" armature="{opt.armature:.9g}" '
-            f'damping="{opt.joint_damping:.9g}"/>'
-        )
+        return _joint_xml(arm, opt, name, kind, axis, k)
 
-    stroke_local = r.T @ arm.stroke_axis
-    inner = f"""
+    return f"""
         <body name="yaw_link">
           <inertial pos="0 0 0" mass="0.01" diaginertia="1e-5 1e-5 1e-5"/>
           {joint("yaw", "hinge", "0 0 1", off)}
@@ -188,48 +211,42 @@ def arm_mjcf(arm: ArmKinematics, options: ModelOptions | None = None) -> str:
             </body>
           </body>
         </body>"""
+
+
+def _base_xml(arm: ArmKinematics, opt: ModelOptions, inner: str) -> str:
+    """The fixed base (3-DOF) or the carriage on its stroke (4-DOF) carrying ``inner``."""
+    r = arm.base_rotation
+    quat = quaternion_from_matrix(r[None])[0]
     if arm.prismatic:
-        body = f"""
+        stroke = _joint_xml(arm, opt, "stroke", "slide", _fmt(r.T @ arm.stroke_axis), 0)
+        return f"""
       <body name="carriage" pos="{_fmt(arm.shoulder)}" quat="{_fmt(quat)}">
         <inertial pos="0 0 0" mass="{arm.carriage_mass - 0.01:.9g}" diaginertia="1e-3 1e-3 1e-3"/>
-        {joint("stroke", "slide", _fmt(stroke_local), 0)}{inner}
+        {stroke}{inner}
       </body>"""
-    else:
-        body = f"""
+    return f"""
       <body name="base" pos="{_fmt(arm.shoulder)}" quat="{_fmt(quat)}">{inner}
       </body>"""
+
+
+def _motors_xml(arm: ArmKinematics, opt: ModelOptions) -> list[str]:
     names = (["stroke"] if arm.prismatic else []) + ["yaw", "pitch", "elbow"]
     motors = []
-    for k, name in enumerate(names):
+    for name in names:
         limit = opt.max_torque * (20.0 if name == "stroke" else 1.0)
         motors.append(
             f'<motor name="{name}" joint="{name}" gear="{opt.gear:.9g}" ctrllimited="true" '
             f'ctrlrange="{-limit / opt.gear:.9g} {limit / opt.gear:.9g}"/>'
         )
-        del k
-    parked = parked_positions(opt.n_tiles)
-    tiles = "\n".join(
+    return motors
+
+
+def _tiles_xml(opt: ModelOptions) -> str:
+    return "\n".join(
         f'      <geom name="tile{i}" type="box" pos="{_fmt(p)}" quat="{_PARK_QUAT}" '
         f'size="{opt.tile_half_size:.9g} {opt.tile_half_size:.9g} '
         f'{opt.tile_half_thickness:.9g}" contype="0" conaffinity="1" condim="3" '
         f'group="{TILE_GROUP}" '
         f'friction="{opt.friction:.9g} 0.005 0.0001" rgba="0.6 0.6 0.7 1"/>'
-        for i, p in enumerate(parked)
+        for i, p in enumerate(parked_positions(opt.n_tiles))
     )
-    return f"""<mujoco model="tactile_arm">
-  <compiler angle="radian" autolimits="true"/>
-  <option timestep="{opt.timestep:.9g}" integrator="implicitfast" gravity="0 0 -9.81"
-          density="{opt.medium.density:.9g}" viscosity="{opt.medium.viscosity:.9g}">
-    <flag warmstart="enable" midphase="disable"/>
-  </option>
-  <default>
-    <geom solref="{opt.solref_timeconst:.9g} 1" solimp="0.95 0.99 0.001"/>
-  </default>
-  <worldbody>{body}
-{tiles}
-  </worldbody>
-  <actuator>
-    {chr(10).join("    " + m for m in motors).strip()}
-  </actuator>
-</mujoco>
-"""

@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -146,33 +146,7 @@ def render_arm(
     q = prober.data.qpos.copy()
     if view is None:
         view = ArmView(tuple(prober.arm.points(q)[1]))
-    centers, rots, labels = arm_scene_tiles(prober, view, reach=reach, spacing=spacing)
-    n = max(len(centers), 1)
-    opt = dataclasses.replace(prober.options, n_tiles=n, tile_half_size=0.5 * spacing,
-                              tile_half_thickness=0.25 * spacing)  # fmt: skip
-    xml = arm_mjcf(prober.arm, opt).replace(
-        "<worldbody>", f"{_SKY}\n  <worldbody>", 1
-    )
-    model = mujoco.MjModel.from_xml_string(xml)
-    ids = np.array([model.geom(f"tile{i}").id for i in range(n)])
-    model.geom_sameframe[ids] = 0
-    if len(centers):
-        model.geom_pos[ids] = centers
-        model.geom_quat[ids] = quaternion_from_matrix(rots)
-        order = {lab: k for k, lab in enumerate(dict.fromkeys(s.label for s in prober.env.walls))}
-        model.geom_rgba[ids] = [_WALL_RGBA[order[lab] % len(_WALL_RGBA)] for lab in labels]
-    for name, rgba in _ARM_RGBA.items():
-        model.geom_rgba[model.geom(name).id] = rgba
-    model.vis.global_.offwidth = max(int(width), model.vis.global_.offwidth)
-    model.vis.global_.offheight = max(int(height), model.vis.global_.offheight)
-    # the parked tile pool of the template lies ~1 km away, which would set the model's extent
-    # and so push the clipping planes past the arm: clip relative to a 1 m scene instead
-    model.stat.extent = 1.0
-    model.stat.center[:] = view.lookat
-    model.vis.map.znear = 0.005
-    model.vis.map.zfar = 20.0
-    model.vis.headlight.ambient[:] = 0.35
-    model.vis.headlight.diffuse[:] = 0.6
+    model = _scene_model(prober, view, width, height, reach, spacing)
     data = mujoco.MjData(model)
     data.qpos[:] = q
     mujoco.mj_forward(model, data)
@@ -201,3 +175,40 @@ def arm_drawing_data(prober: MujocoProber) -> FloatArray:
     if prober.arm.prismatic:
         pts.insert(0, pts[0] - 0.1 * np.asarray(prober.arm.stroke_axis, dtype=float))
     return np.vstack(pts)
+
+
+def _scene_model(
+    prober: MujocoProber, view: ArmView, width: int, height: int, reach: float, spacing: float
+) -> Any:
+    """A MuJoCo model of the arm with the walls near the links as coloured tiles, lit and
+    clipped for a 1 m scene."""
+    import mujoco
+
+    centers, rots, labels = arm_scene_tiles(prober, view, reach=reach, spacing=spacing)
+    n = max(len(centers), 1)
+    opt = dataclasses.replace(prober.options, n_tiles=n, tile_half_size=0.5 * spacing,
+                              tile_half_thickness=0.25 * spacing)  # fmt: skip
+    xml = arm_mjcf(prober.arm, opt).replace(
+        "<worldbody>", f"{_SKY}\n  <worldbody>", 1
+    )
+    model = mujoco.MjModel.from_xml_string(xml)
+    ids = np.array([model.geom(f"tile{i}").id for i in range(n)])
+    model.geom_sameframe[ids] = 0
+    if len(centers):
+        model.geom_pos[ids] = centers
+        model.geom_quat[ids] = quaternion_from_matrix(rots)
+        order = {lab: k for k, lab in enumerate(dict.fromkeys(s.label for s in prober.env.walls))}
+        model.geom_rgba[ids] = [_WALL_RGBA[order[lab] % len(_WALL_RGBA)] for lab in labels]
+    for name, rgba in _ARM_RGBA.items():
+        model.geom_rgba[model.geom(name).id] = rgba
+    model.vis.global_.offwidth = max(int(width), model.vis.global_.offwidth)
+    model.vis.global_.offheight = max(int(height), model.vis.global_.offheight)
+    # the parked tile pool of the template lies ~1 km away, which would set the model's extent
+    # and so push the clipping planes past the arm: clip relative to a 1 m scene instead
+    model.stat.extent = 1.0
+    model.stat.center[:] = view.lookat
+    model.vis.map.znear = 0.005
+    model.vis.map.zfar = 20.0
+    model.vis.headlight.ambient[:] = 0.35
+    model.vis.headlight.diffuse[:] = 0.6
+    return model
