@@ -19,10 +19,10 @@ from typing import Any
 
 #: Module of every public name (imported on first use).
 _MODULES: dict[str, str] = {
-    "ContactModel": "contact",
-    "WallPatch": "contact",
-    "contact_force": "contact",
-    "wall_gap": "contact",
+    "ContactModel": "wall_contact",
+    "WallPatch": "wall_contact",
+    "contact_force": "wall_contact",
+    "wall_gap": "wall_contact",
     "ArmModel": "dynamics",
     "arm_model": "dynamics",
     "bias_forces": "dynamics",
@@ -56,6 +56,7 @@ _MODULES: dict[str, str] = {
     "TuningResult": "tuning",
     "default_log_gains": "tuning",
     "tune": "tuning",
+    "validate_gains": "mujoco_check",
 }
 
 __all__ = sorted(_MODULES)

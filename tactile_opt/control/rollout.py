@@ -25,7 +25,6 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from tactile_opt.control.contact import ContactModel, WallPatch, contact_force, wall_gap
 from tactile_opt.control.dynamics import (
     ArmModel,
     bias_forces,
@@ -35,6 +34,7 @@ from tactile_opt.control.dynamics import (
     tip_jacobian,
     tip_position,
 )
+from tactile_opt.control.wall_contact import ContactModel, WallPatch, contact_force, wall_gap
 from tactile_opt.errors import InvalidInputError
 from tactile_opt.sim.contact import ContactDetector, EncoderModel
 from tactile_opt.sim.controller import ImpedanceGains

@@ -10,8 +10,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from tactile_opt.control._jax import enable_x64
-from tactile_opt.control.contact import WallPatch
 from tactile_opt.control.rollout import Scenario
+from tactile_opt.control.wall_contact import WallPatch
 from tactile_opt.errors import InvalidInputError
 from tactile_opt.geometry.frames import orthonormal_frame
 from tactile_opt.sim.arm import ArmKinematics

@@ -62,10 +62,10 @@ def run_gain_study(out_dir: Path, config: GainStudyConfig) -> dict[str, Any]:
     import jax
 
     from tactile_opt.control.dynamics import arm_model
+    from tactile_opt.control.mujoco_check import validate_gains
     from tactile_opt.control.rollout import RolloutConfig
     from tactile_opt.control.scenarios import sample_scenarios
     from tactile_opt.control.tuning import TuningProblem, default_log_gains
-    from tactile_opt.control.validation import validate_gains
     from tactile_opt.environments import junction
     from tactile_opt.sim.arm import ArmKinematics
     from tactile_opt.sim.controller import ImpedanceGains

@@ -15,8 +15,8 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from tactile_opt._validation import FloatArray
+from tactile_opt.environments.workspace import LINK_LENGTHS, Workspace
 from tactile_opt.errors import ConfigError
-from tactile_opt.probing.workspace import LINK_LENGTHS, Workspace
 
 __all__ = ["arm_along", "longest_clear_chord"]
 

@@ -14,8 +14,8 @@ import numpy as np
 
 from tactile_opt.environments.environment import Environment, SurfaceSpec
 from tactile_opt.environments.sections import AxialSection
+from tactile_opt.environments.workspace import LINK_LENGTHS, Workspace
 from tactile_opt.geometry import Cylinder, Plane, Sphere
-from tactile_opt.probing.workspace import LINK_LENGTHS, Workspace
 
 __all__ = ["generic", "junction", "junction_length", "lab_tank"]
 

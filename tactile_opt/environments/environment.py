@@ -27,6 +27,7 @@ from tactile_opt.environments.expression import (
     polarities,
 )
 from tactile_opt.environments.sections import AngularSection, AxialSection, Section, cap_label
+from tactile_opt.environments.workspace import Workspace
 from tactile_opt.errors import (
     ConfigError,
     InvalidInputError,
@@ -36,7 +37,6 @@ from tactile_opt.errors import (
 from tactile_opt.geometry import Cylinder, EllipticCylinder, Primitive
 from tactile_opt.geometry._events import MERGE_TOL, surface_scale
 from tactile_opt.geometry.offset import offset_primitive
-from tactile_opt.probing.workspace import Workspace
 
 if TYPE_CHECKING:
     from tactile_opt.geometry.csg import ArcHits, RayHits, Solid

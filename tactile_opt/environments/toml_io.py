@@ -94,9 +94,9 @@ from tactile_opt.environments.sections import (
     Section,
     section_keys,
 )
+from tactile_opt.environments.workspace import Workspace
 from tactile_opt.errors import ConfigError, EnvironmentFileError, TactileOptError
 from tactile_opt.geometry import PRIMITIVE_KINDS, Primitive, Torus
-from tactile_opt.probing.workspace import Workspace
 
 __all__ = ["dumps", "load", "loads", "save"]
 

@@ -44,7 +44,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tactile_opt._validation import FloatArray
-from tactile_opt.geometry._paths import ArcPath, RayPath
+from tactile_opt.geometry._paths import ArcBundle, RayBundle
 
 if TYPE_CHECKING:
     from tactile_opt.geometry.csg import Leaf, Solid
@@ -57,7 +57,7 @@ MERGE_TOL = 1e-9
 #: the tolerance of both bounding walls (a grazing sliver).
 SLIVER_FACTOR = 1e3
 
-Path = RayPath | ArcPath
+Path = RayBundle | ArcBundle
 Crossing = tuple[np.ndarray, FloatArray, FloatArray, FloatArray, np.ndarray]
 
 
@@ -226,9 +226,9 @@ def _leaf_values(leaves: tuple[Leaf, ...], which: np.ndarray, points: FloatArray
 
 def subpath(path: Path, sel: np.ndarray) -> Path:
     """The rows ``sel`` of a path."""
-    if isinstance(path, RayPath):
-        return RayPath(path.origins[sel], path.directions[sel])
-    return ArcPath(path.centers[sel], path.e1[sel], path.e2[sel], path.radius[sel])
+    if isinstance(path, RayBundle):
+        return RayBundle(path.origins[sel], path.directions[sel])
+    return ArcBundle(path.centers[sel], path.e1[sel], path.e2[sel], path.radius[sel])
 
 
 def _interval_states(

@@ -19,7 +19,7 @@ from tactile_opt._validation import FloatArray
 from tactile_opt.geometry.primitive import Primitive
 
 
-class RayPath:
+class RayBundle:
     """Rays ``origin + t·direction`` with unit ``direction``, ``t`` in metres."""
 
     def __init__(self, origins: FloatArray, directions: FloatArray) -> None:
@@ -42,7 +42,7 @@ class RayPath:
         return primitive._ray_roots(self.origins, self.directions)
 
 
-class ArcPath:
+class ArcBundle:
     """Circles ``m + r (cos θ e1 + sin θ e2)``: the start rotated right-handedly about an axis.
 
     ``m`` is the foot of the start point on the rotation axis, ``r`` its distance from the

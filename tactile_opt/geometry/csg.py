@@ -56,7 +56,7 @@ from tactile_opt._validation import FloatArray, as_directions, as_points
 from tactile_opt.errors import DegenerateError, InvalidInputError, UnknownNameError
 from tactile_opt.geometry._events import first_crossing, subpath, surface_scale
 from tactile_opt.geometry._hits import ArcHits, RayHits
-from tactile_opt.geometry._paths import ArcPath, RayPath
+from tactile_opt.geometry._paths import ArcBundle, RayBundle
 from tactile_opt.geometry.primitive import Primitive
 
 __all__ = [
@@ -78,7 +78,7 @@ __all__ = [
 #: Arc starts closer than this to the rotation axis [m] have no well-defined circle.
 MIN_ARC_RADIUS = 1e-9
 
-Path = RayPath | ArcPath
+Path = RayBundle | ArcBundle
 
 
 # ------------------------------------------------------------------------------------------
@@ -175,7 +175,7 @@ class Solid(abc.ABC):
         o, d = _match_rows(("origins", o), ("directions", d))
         n = o.shape[0]
         hi = _limits(max_distance, n, "max_distance")
-        path = RayPath(o, d)
+        path = RayBundle(o, d)
         hit, s, pts, nrm, idx = self._first_crossing(path, np.zeros(n), hi)
         return RayHits(hit, s, pts, nrm, idx, self._labels_of(idx))
 
@@ -235,7 +235,7 @@ class Solid(abc.ABC):
             )
         e1 = radial / radius[:, None]
         e2 = np.cross(a, e1)
-        path = ArcPath(foot, e1, e2, radius)
+        path = ArcBundle(foot, e1, e2, radius)
         hit, ang, pts, nrm, idx = self._first_crossing(path, np.zeros(n), hi)
         length = np.where(hit, ang * radius, np.inf)
         return ArcHits(hit, ang, length, radius, pts, nrm, idx, self._labels_of(idx))

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import logging
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -26,6 +25,8 @@ from tactile_opt._validation import (
     as_unit_vector3,
     as_vector3,
 )
+from tactile_opt.environments.environment import Environment
+from tactile_opt.environments.workspace import Workspace
 from tactile_opt.errors import (
     DegenerateError,
     InvalidInputError,
@@ -33,10 +34,6 @@ from tactile_opt.errors import (
     OutsideWorkspaceError,
 )
 from tactile_opt.probing.touch import ProbeResult, ProbeStatus, Touch
-from tactile_opt.probing.workspace import Workspace
-
-if TYPE_CHECKING:
-    from tactile_opt.environments.environment import Environment
 
 logger = logging.getLogger(__name__)
 
@@ -90,8 +87,6 @@ class GeometricProbe:
         retract: float = 0.002,
         start: ArrayLike | None = None,
     ) -> None:
-        from tactile_opt.environments.environment import Environment  # no import cycle
-
         if not isinstance(env, Environment):
             raise InvalidInputError(f"env must be an Environment, got {type(env).__name__}")
         if not isinstance(rng, np.random.Generator):
