@@ -210,3 +210,14 @@ def test_import_edges_follow_the_rules(source: str, expected: set[str]) -> None:
 def test_function_lines_exclude_the_docstring() -> None:
     node = ast.parse('def f():\n    """Doc.\n\n    More.\n    """\n    x = 1\n    return x\n')
     assert function_lines(node.body[0]) == 3  # type: ignore[arg-type]
+
+
+def test_bare_pytest_runs_the_doctests() -> None:
+    import tomllib
+
+    cfg = tomllib.loads((ROOT.parent / "pyproject.toml").read_text())["tool"]["pytest"]
+    opts = cfg["ini_options"]
+    assert "tactile_opt" in opts["testpaths"]
+    assert "--doctest-modules" in opts["addopts"]
+    with_doctests = [n for n, p in MODULES.items() if ">>> " in p.read_text()]
+    assert len(with_doctests) >= 9, with_doctests

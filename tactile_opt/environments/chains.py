@@ -17,9 +17,10 @@ infinity: the pipe goes on beyond the arm's reach) or be cut.
 
 >>> from tactile_opt.environments.chains import Bend, Straight, chain_surfaces
 >>> specs = chain_surfaces([0, 0, 0.5], [0, 0, -1], 0.1,
-...                        [Straight("leg", 0.5), Bend("bend", 0.3, 1.5708, [1, 0, 0])])
+...                        [Straight("leg", 0.5), Bend("bend", 0.3, 1.5708, [1, 0, 0]),
+...                         Straight("out", 0.4)])
 >>> [s.primitive.kind for s in specs]
-['cylinder', 'torus']
+['cylinder', 'torus', 'cylinder']
 """
 
 from __future__ import annotations
