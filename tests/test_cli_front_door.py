@@ -22,6 +22,13 @@ CASES = [
     ({"environments": ["lab_tank"], "strategies": ["gpis"],
       "strategy_options": {"gpis": {"n_directions": 16}}, "max_touches": 8},
      ["--strategy", "gpis", "--option", "n_directions=16"]),
+    # an elliptic bore with irregular walls at once, judged against its mean circle
+    ({"environments": ["generic"], "eccentricities": [0.3], "irregularities": [0.01],
+      "max_touches": 12},
+     ["--env", "generic", "--eccentricity", "0.3", "--irregular", "0.01"]),
+    # the MuJoCo arm as the prober (its own registry entry and options)
+    pytest.param({"environments": ["lab_tank"], "prober": "arm", "max_touches": 3},
+                 ["--prober", "arm"], marks=pytest.mark.sim),
 ]  # fmt: skip
 
 
