@@ -22,6 +22,7 @@ from tactile_opt._validation import (
     FloatArray,
     as_nonnegative,
     as_positive,
+    as_rng,
     as_unit_vector3,
     as_vector3,
 )
@@ -89,12 +90,8 @@ class GeometricProbe:
     ) -> None:
         if not isinstance(env, Environment):
             raise InvalidInputError(f"env must be an Environment, got {type(env).__name__}")
-        if not isinstance(rng, np.random.Generator):
-            raise InvalidInputError(
-                f"rng must be a numpy.random.Generator, got {type(rng).__name__}"
-            )
         self.env = env
-        self.rng = rng
+        self.rng = as_rng(rng)
         self.noise = as_nonnegative(noise, "noise")
         self.tip_radius = as_nonnegative(tip_radius, "tip_radius")
         self.retract = as_positive(retract, "retract")

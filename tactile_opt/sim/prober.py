@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tactile_opt._validation import FloatArray, as_positive, as_unit_vector3, as_vector3
+from tactile_opt._validation import FloatArray, as_positive, as_rng, as_unit_vector3, as_vector3
 from tactile_opt.errors import (
     InvalidInputError,
     OutsideFreeSpaceError,
@@ -189,12 +189,8 @@ class MujocoProber:
 
         if not isinstance(env, Environment):
             raise InvalidInputError(f"env must be an Environment, got {type(env).__name__}")
-        if not isinstance(rng, np.random.Generator):
-            raise InvalidInputError(
-                f"rng must be a numpy.random.Generator, got {type(rng).__name__}"
-            )
         self.env = env
-        self.rng = rng
+        self.rng = as_rng(rng)
         self.tip_radius = as_positive(tip_radius, "tip_radius")
         self.speed = as_positive(speed, "speed")
         self.accel = as_positive(accel, "accel")
