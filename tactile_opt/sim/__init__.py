@@ -1,6 +1,13 @@
 """The MuJoCo arm: kinematics, MJCF generation, impedance control, encoder-only contact
 detection and the :class:`MujocoProber`.
 
+The prober is split by concern: :mod:`~tactile_opt.sim.planning` (joint-space plans),
+:mod:`~tactile_opt.sim.yaw_schedule` (the set point's clock and the yaw spring),
+:mod:`~tactile_opt.sim.closed_loop` (the control tick of :mod:`~tactile_opt.sim.impedance`),
+:mod:`~tactile_opt.sim.detection` (the encoder-only detector's state),
+:mod:`~tactile_opt.sim.tiles` (the wall-tile pool) and :mod:`~tactile_opt.sim.motion_log`
+(the trace and the ground truth, for evaluation only).
+
 Only this subpackage uses MuJoCo, and only once a model is built (:class:`MujocoProber`
 imports ``mujoco`` in its constructor), so ``import tactile_opt.sim`` stays light.
 """

@@ -12,7 +12,9 @@ shoulder ``reach_offset`` behind the target along the stroke axis. ``f = K_x (x_
 (v_d - \\dot x)`` is the *commanded* tip force: in steady free motion it is near zero, against a
 wall it balances the contact force — the residual the encoder-only detector watches.
 
-Paths are parameterised by arc length and followed with a trapezoidal speed profile.
+Paths are parameterised by arc length and followed with a trapezoidal speed profile. The law
+itself and the tick it runs in are written once, in :mod:`tactile_opt.sim.impedance`, for this
+loop and the JAX rollout alike.
 """
 
 from __future__ import annotations
