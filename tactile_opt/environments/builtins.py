@@ -15,8 +15,8 @@ import numpy as np
 from tactile_opt._validation import MAX_COORDINATE, Range, as_length
 from tactile_opt.environments.environment import Environment, SurfaceSpec
 from tactile_opt.environments.sections import AxialSection
+from tactile_opt.environments.workspace import LINK_LENGTHS, Workspace
 from tactile_opt.geometry import Cylinder, Plane, Sphere
-from tactile_opt.probing.workspace import LINK_LENGTHS, Workspace
 
 __all__ = ["generic", "junction", "junction_length", "lab_tank"]
 

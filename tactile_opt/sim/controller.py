@@ -12,7 +12,9 @@ shoulder ``reach_offset`` behind the target along the stroke axis. ``f = K_x (x_
 (v_d - \\dot x)`` is the *commanded* tip force: in steady free motion it is near zero, against a
 wall it balances the contact force — the residual the encoder-only detector watches.
 
-Paths are parameterised by arc length and followed with a trapezoidal speed profile.
+Paths are parameterised by arc length and followed with a trapezoidal speed profile. The law
+itself and the tick it runs in are written once, in :mod:`tactile_opt.sim.impedance`, for this
+loop and the JAX rollout alike.
 """
 
 from __future__ import annotations
@@ -21,10 +23,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from tactile_opt._validation import FloatArray, as_positive, as_unit_vector3, as_vector3
 from tactile_opt.errors import DegenerateError, InvalidInputError
+from tactile_opt.sim.impedance import impedance_force
 
 __all__ = [
     "ArcPath",
@@ -232,11 +234,3 @@ class ArcPath:
         n = max(1, math.ceil(self.length / step))
         return np.array([self.point(s) for s in np.linspace(0.0, self.length, n + 1)])
 
-
-def impedance_force(
-    x: ArrayLike, xdot: ArrayLike, x_d: ArrayLike, v_d: ArrayLike, gains: ImpedanceGains
-) -> FloatArray:
-    """Commanded tip force ``K_x (x_d - x) + D_x (v_d - ẋ)`` [N], shape (3,)."""
-    return gains.stiffness * (np.asarray(x_d) - np.asarray(x)) + gains.damping * (
-        np.asarray(v_d) - np.asarray(xdot)
-    )
