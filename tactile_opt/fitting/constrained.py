@@ -227,6 +227,17 @@ class _Joint:
     gjac: Any
     offsets: tuple[int, ...]
     buckets: tuple[int, ...]
+    nlp: dict[str, Any]
+
+
+@functools.cache
+def _exact_solver(name: str, buckets: tuple[int, ...]) -> Any:
+    """Ipopt on the joint fit ``name`` with the exact Hessian (built on first need)."""
+    ca = casadi_module()
+    opts = quiet_options("ipopt")
+    opts["ipopt"] = {**opts["ipopt"], "tol": 1e-14, "max_iter": MAX_ITER}
+    tag = "cfit_exact_" + name.replace("-", "_")
+    return ca.nlpsol(tag, "ipopt", _joint(name, buckets).nlp, opts)
 
 
 @functools.cache
@@ -275,6 +286,7 @@ def _joint(name: str, buckets: tuple[int, ...]) -> _Joint:
         ca.Function("c_gjac", [x, p], [ca.jacobian(g, x)]),
         offsets,
         buckets,
+        nlp,
     )
 
 
@@ -378,20 +390,29 @@ def _constrained_fit(
 ) -> ConstrainedFitResult:
     """The joint fit ``name``; a solve stopped by the iteration limit is restarted once from
     its last iterate (new frames: the rotation parameters grow along a long path and slow the
-    SQP down; from the re-based start it converges in a few steps)."""
+    SQP down; from the re-based start it converges in a few steps), and one still not
+    converged is solved again by Ipopt with the exact Hessian of the Lagrangian (the
+    Gauss–Newton SQP can stall infeasible near a bend's tangency even from the true
+    primitives, where the exact Hessian converges in a few steps)."""
     if sigma is not None:
         sigma = as_positive(sigma, "sigma")
     result = _solve(name, groups, sigma, initial)
     if not result.converged and "Maximum_Iterations" in result.status:
-        again = _solve(name, groups, sigma, result.primitives)
-        result = dataclasses.replace(
-            again,
-            iterations=result.iterations + again.iterations,
-            solve_time=result.solve_time + again.solve_time,
-        )
+        result = _again(result, _solve(name, groups, sigma, result.primitives))
+    if not result.converged:
+        result = _again(result, _solve(name, groups, sigma, initial, exact=True))
     if strict and not result.converged:
         raise ConvergenceError(f"{name} fit did not converge: {result.status}")
     return result
+
+
+def _again(first: ConstrainedFitResult, again: ConstrainedFitResult) -> ConstrainedFitResult:
+    """The restarted solve ``again``, with the work of both counted."""
+    return dataclasses.replace(
+        again,
+        iterations=first.iterations + again.iterations,
+        solve_time=first.solve_time + again.solve_time,
+    )
 
 
 def _solve(
@@ -399,14 +420,18 @@ def _solve(
     groups: Sequence[ArrayLike],
     sigma: float | None,
     initial: Sequence[Primitive] | None,
+    *,
+    exact: bool = False,
 ) -> ConstrainedFitResult:
-    """One SQP solve of the joint fit ``name`` from ``initial`` (the groups' own fits if
-    None); ``sigma`` None: estimated from the residuals."""
+    """One solve of the joint fit ``name`` from ``initial`` (the groups' own fits if None):
+    the Gauss–Newton SQP, or Ipopt with the exact Hessian if ``exact``; ``sigma`` None:
+    estimated from the residuals."""
     t0 = time.perf_counter()
     pb = _problem(name, groups, initial)
     zeros = np.zeros(pb.con.n_eq)
-    sol = pb.joint.solver(x0=pb.x0, p=pb.p, lbg=zeros, ubg=zeros)
-    stats = pb.joint.solver.stats()
+    solver = _exact_solver(name, pb.joint.buckets) if exact else pb.joint.solver
+    sol = solver(x0=pb.x0, p=pb.p, lbg=zeros, ubg=zeros)
+    stats = solver.stats()
     x = np.asarray(sol["x"], dtype=float).ravel()
     g = np.asarray(pb.joint.gfun(x, pb.p), dtype=float).ravel()
     res_all = np.asarray(pb.joint.residual(x, pb.p), dtype=float).ravel() * pb.frame.scale

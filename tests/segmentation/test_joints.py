@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from joint_cases import elbow_pair, reducer_pair
 
@@ -68,6 +68,7 @@ def test_a_reducer_is_detected_and_a_tilted_pipe_is_not(seed: int) -> None:
 
 @settings(max_examples=8, deadline=None)
 @given(seed=SEEDS)
+@example(seed=152)  # the Gauss–Newton SQP stalls infeasible; the exact-Hessian restart converges
 def test_an_elbow_end_is_detected_and_a_shifted_pipe_is_not(seed: int) -> None:
     rng = np.random.default_rng(seed)
     cyl, tor, pc, pt = elbow_pair(rng, 25, 40, SIGMA)
