@@ -170,12 +170,17 @@ def _best(cands: list[_Candidate]) -> _Candidate | None:
 
 def _polished(cf: CompiledFit, prep: PreparedPoints, best: _Candidate) -> _Candidate:
     """``best`` solved once more from where it stopped if the solver did not succeed (a
-    slowly converging start hits the iteration cap); kept only if no worse."""
-    if best.out.success:
-        return best
-    again = _solve_starts(cf, prep, [(best.out.theta, best.r0)])[0]
-    ok = again.primitive is not None and again.out.cost <= best.out.cost
-    return again if ok else best
+    slowly converging start hits the iteration cap), and if that does not succeed either, by
+    Ipopt with the exact Hessian (Gauss–Newton crawls along the flat valley of a short, sparse
+    cylinder patch whose axis the points barely fix: 12 points, 100 iterations); each kept
+    only if no worse."""
+    for solver in (cf, compiled_fit(cf.kind, cf.bucket, "ipopt")):
+        if best.out.success:
+            return best
+        again = _solve_starts(solver, prep, [(best.out.theta, best.r0)])[0]
+        if again.primitive is not None and again.out.cost <= best.out.cost * (1.0 + 1e-12):
+            best = again
+    return best
 
 
 def _valid(spec: PrimitiveKind, theta: FloatArray, r0: FloatArray, frame: LocalFrame) -> bool:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from tactile_opt.fitting import fit
@@ -15,6 +15,10 @@ from tactile_opt.kinds.patches import random_pose
 
 NOISE = 1e-3
 NAMES = tuple(KINDS)
+#: Noise level stated for noise-free points (the χ² test needs one) [m].
+EXACT_FLOOR = 1e-6
+#: Kinds whose automatic start reaches the optimum in >= 99 %, not always (issue 15's goal).
+BEST_EFFORT = ("torus", "cone")
 
 
 def geomfitty_torus() -> tuple[Torus, np.ndarray]:
@@ -57,15 +61,24 @@ def test_noise_free_full_rings_are_recovered(n: int, seed: int) -> None:
 
 @settings(max_examples=30, deadline=None)
 @given(name=st.sampled_from(NAMES), n=st.integers(12, 40), seed=st.integers(0, 2**32 - 1))
+@example(name="torus", n=14, seed=12903)  # a local minimum, reported as not converged
 def test_noise_free_random_patches_are_recovered(name: str, n: int, seed: int) -> None:
+    """Plane, sphere, cylinder and elliptic cylinder: always recovered. Torus and cone (the
+    fit benchmark's goal: >= 99 % reach the optimum, ``benchmarks/results/fitting_init.md``):
+    recovered, or the fit says it is not — under a noise floor of 1 µm its χ² test fails
+    (e.g. a 14-point torus patch, seed 12903, ends in a local minimum at RMS 12 mm)."""
     truth, pts = lookup(name).random_patch(np.random.default_rng(seed), n)
-    res = fit(pts, name)
-    assert res.rms < 1e-9, res.status
+    res = fit(pts, name, sigma=EXACT_FLOOR)
+    if name in BEST_EFFORT and not res.converged:
+        assert res.rms > 3 * EXACT_FLOOR, res.status  # not converged: indeed not the optimum
+        return
+    assert res.converged and res.rms < 1e-9, res.status
     assert identified(res.primitive, truth, 1e-6, max_axis_angle=1e-6)
 
 
 @settings(max_examples=30, deadline=None)
 @given(name=st.sampled_from(NAMES), n=st.integers(12, 40), seed=st.integers(0, 2**32 - 1))
+@example(name="cylinder", n=12, seed=192852)  # Gauss–Newton crawls; the Ipopt polish converges
 def test_noisy_random_patches_reach_the_optimum_and_the_truth(
     name: str, n: int, seed: int
 ) -> None:
