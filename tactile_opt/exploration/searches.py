@@ -24,6 +24,7 @@ import numpy as np
 
 from tactile_opt._validation import FloatArray
 from tactile_opt.exploration.best_cone import AllowedCone, BestConeSolver
+from tactile_opt.exploration.information import first_exits
 from tactile_opt.exploration.motions import Line, Motion
 from tactile_opt.exploration.options import ANGLE, COUNT, NONNEGATIVE, NoOptions, option
 from tactile_opt.exploration.phased import PhasedOptions, PhasedStrategy
@@ -99,6 +100,12 @@ class SemiRandomSearch(PhasedStrategy):
         return self.random_direction(self.away_from_wall(), view=view)
 
 
+#: Times a grazing Best Cone jump is re-solved in a narrower cap (see ``min_jump``).
+_JUMP_RETRIES = 4
+#: Step off the wall along its free-side normal from which a jump's re-touch is predicted [m].
+_OFF_WALL = 0.005
+
+
 @dataclass(frozen=True)
 class BestConeOptions(PhasedOptions):
     """Options of ``best-cone``: :class:`PhasedOptions` and the jump's cones.
@@ -114,6 +121,14 @@ class BestConeOptions(PhasedOptions):
     [m] (the tip is at the workspace boundary), the cone is re-solved within
     ``inward_half_angle`` [rad] of the bisector of the direction into the workspace and the
     wall's free side.
+
+    ``min_jump``: a jump the map predicts to touch the *identified* primitive it starts from
+    again within this distance [m] grazes that wall: from a point on a bore's wall every
+    touched point of the bore lies on the free side, so the widest empty cone within the
+    free-side cap hugs the tangent plane and the jumps creep along an already identified wall
+    a centimetre at a time. Such a cone is re-solved within half its angle to the free-side
+    normal (up to :data:`_JUMP_RETRIES` times). Default: the USD spacing's default, the step
+    a re-touch of the same surface is worth.
     """
 
     strategy: ClassVar[str] = "best-cone"
@@ -129,6 +144,13 @@ class BestConeOptions(PhasedOptions):
     )
     inward_half_angle: float = option(
         1.0, ANGLE, "half-angle of the cone of an inward jump at the workspace boundary [rad]"
+    )
+
+    min_jump: float = option(
+        0.08,
+        NONNEGATIVE,
+        "a jump predicted to re-touch the identified wall it starts from within this distance "
+        "is turned towards the wall's normal [m] (0: never)",
     )
 
     def _normalise(self, name: str, value: Any) -> Any:
@@ -156,13 +178,16 @@ class BestConeSearch(PhasedStrategy):
         points = view.map.points
         if len(points) == 0:
             return self.random_direction(view=view)
-        allowed = None
         away = self.wall_normal(view)
-        if self.allowed_half_angle < math.pi and away is not None:
-            allowed = AllowedCone(away, self.allowed_half_angle)
         # touched points at the tip itself carry no direction
         far = np.linalg.norm(points - view.position, axis=1) > 1e-6
-        cone = self.solver.solve(view.position, points[far], allowed=allowed)
+        cap = self.allowed_half_angle
+        for _ in range(_JUMP_RETRIES + 1):
+            allowed = AllowedCone(away, cap) if cap < math.pi and away is not None else None
+            cone = self.solver.solve(view.position, points[far], allowed=allowed)
+            if away is None or not self._grazes(view, cone.direction, away):
+                break
+            cap = 0.5 * min(cap, float(np.arccos(np.clip(cone.direction @ away, -1.0, 1.0))))
         if self._room(view, cone.direction) < self.min_travel:
             # the widest empty cone leaves the workspace at once (the tip is at its boundary):
             # choose within a cap between the direction into the workspace and the free side
@@ -177,6 +202,22 @@ class BestConeSearch(PhasedStrategy):
                 return self.random_direction(away, view=view)
         self.last_cone = cone
         return np.asarray(cone.direction)
+
+    def _grazes(self, view: View, direction: FloatArray, away: FloatArray) -> bool:
+        """Whether the map predicts a jump along ``direction`` to touch the identified
+        primitive of the last touch again within ``min_jump`` (see :class:`BestConeOptions`)."""
+        if self.min_jump <= 0.0 or self._last_touch is None:
+            return False
+        mp = view.map.explains(self._last_touch)
+        if mp is None or not view.identified(mp.id):
+            return False
+        start = view.position + _OFF_WALL * away  # on the free side, clear of the noise
+        side = 1.0 if float(mp.primitive.signed_distance(start[None, :])[0]) > 0 else -1.0
+        t, _ = first_exits(
+            [mp.primitive], [side], start, np.asarray(direction)[None, :],
+            np.array([self.min_jump]),
+        )
+        return bool(np.isfinite(t[0]) and t[0] < self.min_jump)
 
     @staticmethod
     def _room(view: View, direction: FloatArray) -> float:

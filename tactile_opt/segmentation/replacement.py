@@ -14,14 +14,18 @@ up in the registry), the union of their points is fitted with ``K`` from its aut
 starts. The pair is replaced by that fit when
 
 1. the fit converged and is *consistent* with the noise (χ² test at level ``1 − α``,
-   :func:`~tactile_opt.segmentation.seeds.consistent`), at most ``merge_release`` of the
-   points released (beyond the gate ``gate·σ``), and
-2. it wins on the BIC against the two pieces,
+   :func:`~tactile_opt.segmentation.seeds.consistent`) after releasing the points beyond the
+   gate ``gate·σ`` and refitting (:data:`TRIM_ROUNDS` rounds, at most
+   ``replacement_release`` of the union released: short pieces of a taper or a bend absorb
+   the touches of the neighbouring pipes near the edges, which the larger model leaves), and
+2. it wins on the BIC against the two pieces. With nothing released,
 
-   .. math:: χ^2_K + n_{\mathrm{rel}}\,g^2 + k_K \ln N \;\le\;
-             χ^2_a + χ^2_b + (k_a + k_b) \ln N,
+   .. math:: χ^2_K + k_K \ln N \;\le\; χ^2_a + χ^2_b + (k_a + k_b) \ln N
 
-   a released point costing ``g² = gate²`` (:func:`~tactile_opt.segmentation.merging.union_wins`).
+   (:func:`~tactile_opt.segmentation.merging.union_wins`); with points released, on the
+   ``M`` points kept, each costing the pieces its squared distance to its own piece
+   (:func:`kept_wins`): the released points go back to the pool and are grown into the
+   surfaces they belong to.
 
 The older id is kept; later rounds grow the replacement further (the merge pass joins the next
 piece of the chain to it). A pair is tried again only once its union has grown by
@@ -44,7 +48,17 @@ from tactile_opt.segmentation.seeds import consistent
 if TYPE_CHECKING:
     from tactile_opt.segmentation.regions import Region, RegionSet
 
-__all__ = ["adjacent_pairs", "larger_kinds", "replace_by_larger", "try_replacement"]
+__all__ = [
+    "TRIM_ROUNDS",
+    "adjacent_pairs",
+    "kept_wins",
+    "larger_kinds",
+    "replace_by_larger",
+    "try_replacement",
+]
+
+#: Rounds of releasing the points beyond the gate and refitting a replacement.
+TRIM_ROUNDS = 3
 
 
 def larger_kinds(rs: RegionSet, a: Region, b: Region) -> list[str]:
@@ -83,6 +97,48 @@ def adjacent_pairs(rs: RegionSet) -> list[tuple[int, int]]:
     return pairs
 
 
+def _trimmed_fit(
+    rs: RegionSet, idx: np.ndarray, kind: str
+) -> tuple[FitResult, np.ndarray] | None:
+    """The fit of ``kind`` to points ``idx``, refitted without the points beyond the gate
+    (at most :data:`TRIM_ROUNDS` rounds, keeping at least ``1 − replacement_release`` of
+    them), and the indices it keeps; None if a fit fails or too much is released."""
+    s = rs.settings
+    least = (1.0 - s.replacement_release) * idx.size
+    try:
+        res, keep = fit(rs.pts[idx], kind, sigma=s.sigma), idx
+        for _ in range(TRIM_ROUNDS):
+            out = np.abs(res.residuals) > s.gate_width
+            if not out.any():
+                break
+            if keep.size - out.sum() < least:
+                return None
+            keep = keep[~out]
+            res = fit(rs.pts[keep], kind, sigma=s.sigma, initial=res)
+    except TactileOptError:
+        return None
+    if np.any(np.abs(res.residuals) > s.gate_width):
+        return None
+    return res, keep
+
+
+def kept_wins(rs: RegionSet, a: Region, b: Region, res: FitResult, keep: np.ndarray) -> bool:
+    """BIC of the larger fit against the two pieces *on the points it keeps*: each kept point
+    costs its squared distance to its own piece there. A released point is not charged: it
+    returns to the pool and is grown into the surface it belongs to (short pieces of a taper
+    absorb the neighbouring pipes' touches near the edges, which the larger model releases)."""
+    s2 = rs.settings.sigma**2
+    m = keep.size
+    own = rs.assign[keep]
+    apart = 0.0
+    for piece in (a, b):
+        mine = keep[own == piece.id]
+        if mine.size:
+            apart += float(np.sum(piece.fit.primitive.distance(rs.pts[mine]) ** 2)) / s2
+    union = res.cost / s2 + res.dof * np.log(m)
+    return bool(union <= apart + (a.fit.dof + b.fit.dof) * np.log(m))
+
+
 def try_replacement(
     rs: RegionSet, a: Region, b: Region, kind: str
 ) -> tuple[FitResult, list[int]] | None:
@@ -90,22 +146,17 @@ def try_replacement(
     it passes the tests of the module docstring, else None."""
     s = rs.settings
     idx = np.asarray(a.indices + b.indices)
-    try:
-        res = fit(rs.pts[idx], kind, sigma=s.sigma)
-        keep = idx
-        out = np.abs(res.residuals) > s.gate_width
-        if out.any() and out.mean() <= s.merge_release:
-            keep = idx[~out]
-            res = fit(rs.pts[keep], kind, sigma=s.sigma, initial=res)
-    except TactileOptError:
+    trimmed = _trimmed_fit(rs, idx, kind)
+    if trimmed is None:
         return None
+    res, keep = trimmed
     if keep.size - res.dof < 1 or not consistent(res, s.sigma, keep.size - res.dof):
         return None
-    if keep.size < (1.0 - s.merge_release) * idx.size:
-        return None
-    if not union_wins(rs, a, b, res, idx.size - keep.size):
-        return None
-    return res, [int(i) for i in keep]
+    if keep.size == idx.size:
+        wins = union_wins(rs, a, b, res, 0)
+    else:
+        wins = kept_wins(rs, a, b, res, keep)
+    return (res, [int(i) for i in keep]) if wins else None
 
 
 def _size_bucket(rs: RegionSet, n: int) -> int:

@@ -112,6 +112,7 @@ class MapSettings:
     replacement_kinds: tuple[str, ...] = field(default_factory=registered_kinds)  # kinds the
     #                        replacement pass may fit to the union of two adjacent regions
     replacement_kink: float = float(np.deg2rad(30.0))  # ... that meet at most this kink [rad]
+    replacement_release: float = 0.25  # ... releasing at most this fraction of their union
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__

@@ -120,3 +120,49 @@ def test_no_larger_kind_leaves_the_pieces() -> None:
     rs.settings = MapSettings(NOISE, reach=0.3, replacement_kinds=("plane",))
     assert not replace_by_larger(rs)
     assert len(rs.regions) == n_pieces
+
+
+def _taper_with_strays(seed: int, release: float) -> tuple[Cone, RegionSet, np.ndarray]:
+    """A taper cut into two pieces, each holding two touches of a neighbouring wall 6 mm off
+    the cone (a pipe's touches near the edge that the short pieces absorbed); the pieces are
+    the cylinders fitted to them, strays included. Returns the cone, the set, the strays."""
+    rng = np.random.default_rng(seed)
+    cone, pts, coord = _taper(rng)
+    pts = pts[:40] + rng.normal(0.0, NOISE, (40, 1)) * cone.normal_at(pts[:40])
+    coord = coord[:40]
+    pieces = _pieces(pts, coord, 2)
+    strays = []
+    for piece in pieces:
+        for i in rng.choice(piece, 2, replace=False):
+            strays.append(len(pts))
+            near = pts[i] + 0.006 * cone.normal_at(pts[i : i + 1])[0]
+            pts = np.vstack([pts, near])
+    pieces = [np.r_[pieces[0], strays[:2]], np.r_[pieces[1], strays[2:]]]
+    rs = RegionSet(MapSettings(NOISE, reach=0.3, replacement_release=release))
+    for p in pts:
+        rs.append(p)
+    for piece in pieces:
+        rs.new_region(piece, fit(pts[piece], "cylinder", sigma=NOISE))
+    return cone, rs, np.array(strays)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_pieces_that_absorbed_strays_are_replaced_and_release_them(seed: int) -> None:
+    cone, rs, strays = _taper_with_strays(seed, release=0.25)
+    assert replace_by_larger(rs)
+    (region,) = rs.regions.values()
+    assert region.fit.kind == "cone"
+    assert set(strays).isdisjoint(region.indices)  # released: 6 sigma off the cone
+    # a touch of the cone itself beyond the 3-sigma gate is released too (0.3 % each at 1 mm
+    # noise, more where the 7-parameter fit bends to the noise): at most two of 40
+    assert len(region.indices) >= rs.n - len(strays) - 2
+    err = abs(region.fit.primitive.dimensions()["half_angle"] - cone.half_angle)
+    assert err <= 5.0 * region.fit.std["half_angle"]
+
+
+def test_without_release_the_strays_keep_the_pieces() -> None:
+    """``replacement_release = 0``: the cone must explain every touch, and the strays 6 mm
+    off it forbid that (what the release is needed for)."""
+    _, rs, _ = _taper_with_strays(0, release=0.0)
+    assert not replace_by_larger(rs)
+    assert sorted(r.fit.kind for r in rs.regions.values()) == ["cylinder", "cylinder"]
