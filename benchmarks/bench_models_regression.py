@@ -37,10 +37,22 @@ def one(tree: Path, env: str, strategy: str, seed: int, extra: list[str]) -> dic
            strategy, "--seed", str(seed), "--json", *extra]
     environ = {**os.environ, "PYTHONPATH": str(tree), "MPLBACKEND": "Agg",
                "JAX_PLATFORMS": "cpu"}
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=environ, check=False)
+    # run in the tree: ``python -m`` puts the working directory first on sys.path, ahead of
+    # PYTHONPATH, so from another checkout's root that checkout's package would be imported
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=environ, check=False,
+                          cwd=tree)
     if proc.returncode != 0:
         return {"error": proc.stderr.strip().splitlines()[-1:] or ["?"]}
     return json.loads(proc.stdout)["metrics"]
+
+
+def imported_from(tree: Path) -> str:
+    """Where a run in ``tree`` imports tactile_opt from (it must be ``tree`` itself)."""
+    code = "import tactile_opt; print(tactile_opt.__file__)"
+    environ = {**os.environ, "PYTHONPATH": str(tree)}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=environ, check=True, cwd=tree)
+    return proc.stdout.strip()
 
 
 def table(rows: dict[tuple[str, str, str], list[dict[str, Any]]], envs, strategies) -> str:
@@ -74,6 +86,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=RESULTS / "models_regression.md")
     args = ap.parse_args(argv)
     trees = {"main": args.baseline.resolve(), "branch": ROOT}
+    for side, tree in trees.items():
+        found = imported_from(tree)
+        if not found.startswith(str(tree)):
+            raise SystemExit(f"{side} checkout {tree} imports tactile_opt from {found}")
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     jobs = [(env, strat, side, seed) for env in args.envs for strat in args.strategies
             for seed in seeds for side in ("main", "branch")]

@@ -15,8 +15,8 @@ from tactile_opt.studies import StudyConfig, plan, run_case
 
 CASES = [
     ({"environments": ["lab_tank"], "tolerance": 0.02, "max_touches": 20}, []),
-    ({"environments": ["generic"], "eccentricities": [0.5], "max_touches": 20},
-     ["--env", "generic", "--eccentricity", "0.5"]),
+    pytest.param({"environments": ["generic"], "eccentricities": [0.5], "max_touches": 20},
+                 ["--env", "generic", "--eccentricity", "0.5"], marks=pytest.mark.slow),
     ({"environments": ["junction"], "irregularities": [0.02], "max_touches": 20},
      ["--env", "junction", "--irregular", "0.02"]),
     ({"environments": ["lab_tank"], "strategies": ["gpis"],
@@ -28,7 +28,7 @@ CASES = [
      ["--env", "generic", "--eccentricity", "0.3", "--irregular", "0.01"]),
     # the MuJoCo arm as the prober (its own registry entry and options)
     pytest.param({"environments": ["lab_tank"], "prober": "arm", "max_touches": 3},
-                 ["--prober", "arm"], marks=pytest.mark.sim),
+                 ["--prober", "arm"], marks=[pytest.mark.sim, pytest.mark.slow]),
 ]  # fmt: skip
 
 

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from tactile_opt._intervals import Z95
 from tactile_opt._validation import FloatArray, as_points, as_positive
 from tactile_opt.errors import DegenerateError
 from tactile_opt.fitting.parameterisations import (
@@ -53,8 +54,6 @@ from tactile_opt.geometry import Primitive
 
 __all__ = ["CrbFloor", "WallFloor", "crb_floor", "reachable_wall_points", "touch_floor"]
 
-#: Two-sided 95 % normal quantile (the one-at-a-time form of the truth-free rule).
-Z95 = 1.959963984540054
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from tactile_opt._intervals import Z95
 from tactile_opt._validation import FloatArray
 from tactile_opt.errors import InvalidInputError
 
@@ -32,8 +33,6 @@ if TYPE_CHECKING:
 
 __all__ = ["FittedMap", "MapSurface", "relation_entries", "surface_label"]
 
-#: Two-sided 95 % normal quantile.
-Z95 = 1.959963984540054
 
 
 def surface_label(kind: str, pid: int) -> str:

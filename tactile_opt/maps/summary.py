@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from tactile_opt.maps.fitted import Z95, FittedMap, MapSurface
+from tactile_opt._intervals import Z95, dimension_text
+from tactile_opt.maps.fitted import FittedMap, MapSurface
 
 if TYPE_CHECKING:
     from tactile_opt.geometry import Primitive
@@ -21,14 +22,10 @@ __all__ = ["map_json", "map_lines"]
 
 
 def _surface_text(s: MapSurface, true: Primitive | None) -> str:
-    true_dims = true.dimensions() if true is not None else {}
-    parts = []
-    for k, v in s.dimensions.items():
-        text = f"{k} {v:.5f} ± {Z95 * s.std.get(k, float('nan')):.5f} (95 %)"
-        if k in true_dims:
-            t = true_dims[k]
-            text += f" (true {t:.5f}, error {100 * (v - t) / abs(t):+.2f} %)"
-        parts.append(text)
+    text = dimension_text(
+        s.dimensions, s.std, true.dimensions() if true is not None else None, label="(95 %)"
+    )
+    parts = [text] if text else []
     if s.kind == "plane":
         normal = np.asarray(s.wall.to_params()[3:6], dtype=float)
         parts.append("normal (" + ", ".join(f"{c:+.4f}" for c in normal) + ")")

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from tactile_opt._intervals import Z95, dimension_text
 from tactile_opt.runs.execution import RunOutcome
 
 if TYPE_CHECKING:
@@ -21,8 +22,6 @@ if TYPE_CHECKING:
 
 __all__ = ["INTERVALS", "Z95", "primitive_json", "report_json", "report_lines"]
 
-#: Two-sided 95 % normal quantile.
-Z95 = 1.959963984540054
 #: What the report's intervals are (printed once, and stored in the JSON).
 INTERVALS = (
     "± is a 95 % confidence interval (1.96 σ of the fitted dimension; for a plane, the 95 % "
@@ -66,6 +65,8 @@ def report_lines(outcome: RunOutcome) -> list[str]:
         ]
     lines += textwrap.wrap(INTERVALS, 96, initial_indent="  ", subsequent_indent="    ")
     truth = outcome.truth
+    # the kind column as wide as the longest kind in the map (9: "cylinder" and a space)
+    width = max([9, *(len(p.kind) + 1 for p in record.primitives)])
     for p in record.primitives:
         # a wall it identifies (within tolerance), else "~wall" for the closest one, whose true
         # dimensions the errors are then measured against
@@ -73,20 +74,12 @@ def report_lines(outcome: RunOutcome) -> list[str]:
         true = truth.get(wall) if wall is not None else None
         text = _plane_text(p, true) if p.kind == "plane" else _dimension_text(p, true)
         label = p.matched_label or (f"~{p.closest_label}" if p.closest_label else "-")
-        lines.append(f"  #{p.id:<3d} {p.kind:9s} {p.n_points:3d} pts  -> {label:13s} {text}")
+        lines.append(f"  #{p.id:<3d} {p.kind:{width}s} {p.n_points:3d} pts  -> {label:13s} {text}")
     return lines
 
 
 def _dimension_text(p: MappedSummary, true: Primitive | None) -> str:
-    true_dims = true.dimensions() if true is not None else {}
-    parts = []
-    for k, v in p.dimensions.items():
-        text = f"{k} {v:.5f} ± {Z95 * p.std.get(k, float('nan')):.5f}"
-        if k in true_dims:
-            t = true_dims[k]
-            text += f" (true {t:.5f}, error {100 * (v - t) / abs(t):+.2f} %)"
-        parts.append(text)
-    return "; ".join(parts)
+    return dimension_text(p.dimensions, p.std, true.dimensions() if true is not None else None)
 
 
 def plane_cone(p: MappedSummary) -> float:

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from tactile_opt._intervals import Z95
 from tactile_opt._io import write_text
 from tactile_opt.errors import InvalidInputError
 from tactile_opt.studies.store import ResultStore, StoredCase
@@ -39,8 +40,6 @@ __all__ = [
     "write_keeping_notes",
 ]
 
-#: Two-sided 95 % normal quantile.
-Z95 = 1.959963984540054
 
 #: The paper's reported numbers (Mazzini et al. 2009, section III and Table I).
 PAPER: dict[str, Any] = {

@@ -39,6 +39,7 @@ def test_no_design_of_fewer_touches_meets_the_tolerance() -> None:
         assert 1.96 * crb(c, sub, SIGMA).std["radius"] > TOL * 0.115
 
 
+@pytest.mark.slow
 def test_no_strategy_reaches_the_tolerance_in_fewer_touches_than_the_floor() -> None:
     env = generic()
     floor = crb_floor(env, TOL, SIGMA)

@@ -147,6 +147,7 @@ def test_unknown_criterion_in_the_gain() -> None:
 # -- truth-free completeness ----------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_complete_needs_the_plate_that_closes_the_pipe() -> None:
     strat, view = explored_generic(SIGMA, with_top=True)
     assert sorted(p.kind for p in view.map.primitives) == ["cylinder", "plane", "sphere"]

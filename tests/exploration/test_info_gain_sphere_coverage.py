@@ -58,6 +58,7 @@ def test_with_the_plain_coverage_one_side_would_pass() -> None:
     assert strat.uncovered(view).shape == (0, 3)
 
 
+@pytest.mark.slow
 def test_a_cap_tangent_to_the_bore_is_a_wall_on_its_own_side_only(monkeypatch) -> None:
     # the body touched only above z = 0.2 m: no touch within a radius of the cap's north pole
     strat, view = explored_generic(SIGMA, body_above=0.2)

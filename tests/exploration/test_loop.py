@@ -39,6 +39,7 @@ def test_same_seed_same_run() -> None:
     assert not np.array_equal(a.touch_points[:5], c.touch_points[:5])
 
 
+@pytest.mark.slow
 def test_best_cone_identifies_the_generic_shape() -> None:
     rec = explore(GENERIC, "best-cone", seed=2, max_touches=200)
     assert rec.identified and rec.oracle_identified

@@ -50,6 +50,7 @@ def test_touches_are_found_on_the_path(lab_run) -> None:
     assert gap.max() < 1e-6  # the path passes through each true contact point
 
 
+@pytest.mark.slow
 def test_explore_html_opens_in_a_browser(chromium, tmp_path: Path, monkeypatch, capsys) -> None:
     seen = {}
     real = run_html.run_page

@@ -85,6 +85,7 @@ def test_dense_touches_give_one_primitive_per_wall(env: Environment, seed: int) 
     check_batch_one_per_wall(env, *dense_touches(env, seed))
 
 
+@pytest.mark.slow
 def test_dense_generic_set_seed_0_is_not_fragmented_incrementally() -> None:
     """Seed 0 of the dense generic sets (20–40 touches per wall), one touch at a time: four
     primitives before the map was re-segmented at its support milestones (spheres of 38 and
@@ -102,6 +103,7 @@ def test_dense_touches_give_one_primitive_per_wall_many(env: Environment, seed: 
     check_batch_one_per_wall(env, *dense_touches(env, seed))
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
     reason="known defect: 50 dense junction touches (seed 8) fragment into five 7–9-touch "
@@ -120,6 +122,7 @@ def test_dense_junction_sets_give_both_bores(seed: int) -> None:
     assert one_per_wall(JUNCTION, batch, labels), describe(batch)
 
 
+@pytest.mark.slow
 def test_dense_generic_set_does_not_fragment() -> None:
     """Seed 0 of the regression: ten primitives (chance cylinders of 8–18 touches) before."""
     rng = np.random.default_rng(0)
@@ -146,6 +149,7 @@ def generic_labels(pts: np.ndarray) -> np.ndarray:
     return np.array(["body", "cap", "top"])[np.argmin(d, axis=1)]
 
 
+@pytest.mark.slow
 @settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=SEEDS)
 def test_dense_generic_sets_give_one_primitive_per_wall(seed: int) -> None:

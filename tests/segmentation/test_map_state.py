@@ -137,6 +137,7 @@ def test_point_index_out_of_range() -> None:
         m.primitive_of_point(0)
 
 
+@pytest.mark.slow
 def test_same_seed_same_map() -> None:
     from tactile_opt.environments import junction
     from tactile_opt.segmentation import random_touch_set

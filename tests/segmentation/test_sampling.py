@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -33,6 +34,7 @@ def _two_bores(seed: int) -> tuple[np.ndarray, np.ndarray]:
     return np.vstack([main, lateral]), np.r_[np.zeros(14, int), np.ones(20, int)]
 
 
+@pytest.mark.slow
 @settings(max_examples=5, deadline=None)
 @given(seed=st.integers(0, 2**16))
 def test_consensus_is_one_of_two_interleaved_bores(seed: int) -> None:

@@ -54,7 +54,9 @@ def test_no_split_of_a_plain_cylinder():
     assert tangent_split(pts, cyl, SIGMA, min_points=6) is None
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize(
+    "seed", [0, pytest.param(1, marks=pytest.mark.slow), pytest.param(2, marks=pytest.mark.slow)]
+)
 def test_cap_ring_is_not_swallowed_by_the_cylinder(seed):
     """Touches fed in a random order: the body's cylinder grows long and explains the cap's
     first ring; the map must still find the sphere and give each point to the side of the

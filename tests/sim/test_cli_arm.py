@@ -13,6 +13,7 @@ from tactile_opt.environments import lab_tank
 pytestmark = pytest.mark.sim
 
 
+@pytest.mark.slow
 def test_explore_on_the_arm_maps_the_true_walls(
     capsys: pytest.CaptureFixture,
 ) -> None:
@@ -46,6 +47,7 @@ def test_explore_rejects_a_bad_medium(capsys: pytest.CaptureFixture, extra, mess
     assert message in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_explore_on_the_arm_in_water(capsys: pytest.CaptureFixture) -> None:
     argv = ["explore", "--env", "lab_tank", "--strategy", "best-cone", "--prober", "arm",
             "--medium", "water", "--seed", "0", "--max-touches", "6", "--json"]  # fmt: skip

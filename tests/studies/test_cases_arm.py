@@ -33,6 +33,7 @@ def test_judged_environment_erodes_the_walls_and_the_mean_circle() -> None:
         assert radii[label].radius == pytest.approx(p.radius - TIP)
 
 
+@pytest.mark.slow
 @pytest.mark.sim
 def test_a_tiny_arm_case_runs_through_run_case() -> None:
     config = tiny_config(strategies=("best-cone",), trials=1, max_touches=5, prober="arm")

@@ -147,6 +147,7 @@ def test_sigkill_then_resume_stores_every_case_once_identically(tmp_path: Path) 
     assert _results(killed) == _results(reference)
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_process_pool_records(tmp_path: Path) -> None:
     distributed = pytest.importorskip("distributed")
     pool, dask = tmp_path / "pool.sqlite", tmp_path / "dask.sqlite"
@@ -172,6 +173,7 @@ with ResultStore(sys.argv[1]) as db:
 """
 
 
+@pytest.mark.slow
 def test_results_do_not_depend_on_the_hash_seed(tmp_path: Path) -> None:
     outs = []
     for hash_seed in ("0", "12345"):
