@@ -65,12 +65,12 @@ def test_duplicates_are_merged_and_nan_raises() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 4 target (>= 95 %, grey-zone criterion) met at seed 1 but "
-                   "94 % at seed 0; figures in benchmarks/results/segmentation.md",
-                   strict=False)
 @pytest.mark.parametrize("seed", [0, 1])
 @pytest.mark.parametrize("env", [junction(), generic()], ids=lambda e: e.name)
 def test_fifty_random_sets_right_kinds(env, seed: int) -> None:
+    """Issue 4's target: >= 95 % of 50 random sets get the right kinds (grey-zone criterion)
+    at both seeds (it was 94 % at seed 0 when this was an expected failure; it passes since
+    the kind registry's model choice and the replacement pass)."""
     rows = evaluate(env, 50, SIGMA, seed, (20, 80))
     assert sum(r.shared for r in rows) == 0
     assert np.mean([r.correct_grey for r in rows]) >= 0.95
