@@ -18,6 +18,9 @@ starts. The pair is replaced by that fit when
    gate ``gate·σ`` and refitting (:data:`TRIM_ROUNDS` rounds, at most
    ``replacement_release`` of the union released: short pieces of a taper or a bend absorb
    the touches of the neighbouring pipes near the edges, which the larger model leaves), and
+   at most that fraction of *each* piece (the larger model must be the surface of both: a
+   near-cylindrical cone through a bore and the seam of the cap tangent to it, releasing the
+   rest of the cap, is not), and
 2. it wins on the BIC against the two pieces. With nothing released,
 
    .. math:: χ^2_K + k_K \ln N \;\le\; χ^2_a + χ^2_b + (k_a + k_b) \ln N
@@ -152,6 +155,11 @@ def try_replacement(
     res, keep = trimmed
     if keep.size - res.dof < 1 or not consistent(res, s.sigma, keep.size - res.dof):
         return None
+    kept = set(keep.tolist())
+    for piece in (a, b):  # the surface of both pieces, not one piece and the other's seam
+        lost = sum(1 for i in piece.indices if i not in kept)
+        if lost > s.replacement_release * len(piece.indices):
+            return None
     if keep.size == idx.size:
         wins = union_wins(rs, a, b, res, 0)
     else:
