@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 import pytest
 from env_cases import probe_touch_labels
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from tactile_opt.environments import (
@@ -42,6 +42,7 @@ def test_every_family_is_listed() -> None:
 
 @settings(max_examples=5, deadline=None)
 @given(family=st.sampled_from(sorted(FITTING_FAMILIES)), seed=st.integers(0, 10**6))
+@example(family="tee", seed=116620)  # a branch touched by 4 % of random paths
 def test_a_random_draw_is_reachable_and_every_wall_is_touched(family: str, seed: int) -> None:
     env = fitting(family, seed)
     assert {s.primitive.kind for s in env.walls} == KINDS[family]
@@ -49,7 +50,12 @@ def test_a_random_draw_is_reachable_and_every_wall_is_touched(family: str, seed:
         warnings.simplefilter("error")  # no wall under the reach threshold
         report = check_environment(env, n_paths=1000)  # no construction surface leaks
     assert min(report.walls.values()) >= MIN_REACH_FRACTION
-    labels = probe_touch_labels(env, 80, seed=seed, restart_every=8)
+    # enough random paths that a wall touched by a fraction f of the check's paths is missed
+    # with probability < 1e-6, at half that rate (the probe's paths turn away from the wall
+    # just touched; a tee's branch, f = 0.07, got 0 touches in 80 paths in 4 of 10 seeds)
+    rate = 0.5 * min(report.walls.values())
+    n_paths = max(80, math.ceil(math.log(1e-6) / math.log1p(-rate)))
+    labels = probe_touch_labels(env, n_paths, seed=seed, restart_every=8)
     assert set(labels) == {s.label for s in env.walls}
 
 
