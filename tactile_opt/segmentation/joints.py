@@ -29,7 +29,14 @@ from tactile_opt.fitting import FitResult
 from tactile_opt.geometry import Cone, Cylinder, Torus
 from tactile_opt.geometry.frames import axis_angle
 
-__all__ = ["EdgeCircle", "coaxial_cone", "coaxial_edge", "tangent_point", "tangent_torus"]
+__all__ = [
+    "EdgeCircle",
+    "coaxial_cone",
+    "coaxial_edge",
+    "elbow_pieces",
+    "tangent_point",
+    "tangent_torus",
+]
 
 
 @dataclass(frozen=True)
@@ -118,3 +125,38 @@ def tangent_point(cylinder: Cylinder, torus: Torus) -> FloatArray:
     centre on the axis line, shape (3,) [m]."""
     q = torus.center - cylinder.point
     return cylinder.point + float(q @ cylinder.axis) * cylinder.axis
+
+
+def elbow_pieces(
+    legs: tuple[Cylinder, Cylinder], bend: Torus, points: FloatArray
+) -> np.ndarray:
+    """Which piece of an elbow each point lies on: 0 the first leg, 1 the bend, 2 the second
+    leg; shape (N,) of int.
+
+    The pieces meet at the seam planes through the bend's centre and each leg's tangent point
+    (the foot of the perpendicular from the centre to the leg's axis). A point belongs to the
+    bend when its azimuth about the bend's axis lies in the wedge between the two seams, else
+    to the leg whose seam is nearer in azimuth. Near a seam a tangent leg and the bend are
+    almost the same surface, so the nearer surface cannot tell them apart; the seams can.
+    """
+    pts = np.asarray(points, dtype=float)
+    axis = bend.axis
+    feet = []
+    for leg in legs:
+        q = bend.center - leg.point
+        foot = leg.point + (q @ leg.axis) * leg.axis
+        d = foot - bend.center
+        d -= (d @ axis) * axis
+        feet.append(d / max(np.linalg.norm(d), 1e-300))
+    e1 = feet[0]
+    e2 = np.cross(axis, e1)
+    end = float(np.mod(np.arctan2(feet[1] @ e2, feet[1] @ e1), 2 * np.pi))
+    if end > np.pi:  # the bend turns the other way about the axis
+        e2, end = -e2, 2 * np.pi - end
+    rel = pts - bend.center
+    u = np.mod(np.arctan2(rel @ e2, rel @ e1), 2 * np.pi)
+    out = np.where(u <= end, 1, 0)
+    beyond = u > end
+    # outside the wedge: the nearer seam in azimuth (0 at u = 0 = 2π, the second at ``end``)
+    out[beyond & (u - end < 2 * np.pi - u)] = 2
+    return out.astype(np.int64)

@@ -43,7 +43,7 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -54,7 +54,15 @@ from tactile_opt.fitting import DEFAULT_KINDS, ConstrainedFitResult, FitResult
 from tactile_opt.segmentation.consolidation import consolidate, grow_all
 from tactile_opt.segmentation.mapped import MappedPrimitive, dimension_std
 from tactile_opt.segmentation.regions import Region, RegionSet
-from tactile_opt.segmentation.relations import RELATIONS, Relation, RelationLink, detect_relation
+from tactile_opt.segmentation.relations import (
+    ELBOW,
+    RELATIONS,
+    ElbowFit,
+    Relation,
+    RelationLink,
+    detect_elbow,
+    detect_relation,
+)
 from tactile_opt.segmentation.resegmentation import due, resegment
 from tactile_opt.segmentation.settings import MapSettings
 from tactile_opt.segmentation.trial_joins import join_far
@@ -172,7 +180,7 @@ class MapState:
     def _init(self, settings: MapSettings) -> None:
         self._rs = RegionSet(settings)
         self._mapped: dict[int, tuple[int, MappedPrimitive]] = {}
-        self._joint: dict[tuple, ConstrainedFitResult | None] = {}
+        self._joint: dict[tuple, ConstrainedFitResult | ElbowFit | None] = {}
 
     # -- settings ------------------------------------------------------------------------------
     @property
@@ -377,7 +385,7 @@ class MapState:
 
     def _with_relations(self, base: dict[int, MappedPrimitive]) -> dict[int, MappedPrimitive]:
         out = dict(base)
-        used: set[int] = set()
+        used = self._with_elbows(base, out)
         for rel in RELATIONS:
             for ia, a in base.items():
                 for ib, b in base.items():
@@ -394,6 +402,52 @@ class MapState:
                     for j, (mp, partner) in enumerate(((a, ib), (b, ia))):
                         out[mp.id] = _related(mp, joint, j, rel.name, partner)
         return out
+
+    def _with_elbows(
+        self, base: dict[int, MappedPrimitive], out: dict[int, MappedPrimitive]
+    ) -> set[int]:
+        """Publish every whole elbow (a torus with a tangent leg at each end) from its joint
+        fit into ``out``; the ids used."""
+        used: set[int] = set()
+        cyls = [i for i, mp in base.items() if mp.kind == "cylinder"]
+        for it, t in base.items():
+            if t.kind != "torus":
+                continue
+            for ia in cyls:
+                for ib in cyls:
+                    if ia >= ib or used & {ia, ib, it}:
+                        continue
+                    elbow = self._elbow_fit(base[ia], t, base[ib])
+                    if elbow is None:
+                        continue
+                    used.update((ia, ib, it))
+                    joint = elbow.joint
+                    pool = np.concatenate([base[ia].indices, t.indices, base[ib].indices])
+                    for j, (mp, partner) in enumerate(((base[ia], it), (t, ia), (base[ib], it))):
+                        links = (RelationLink.of(ELBOW, joint, j, partner),)
+                        if j == 1:
+                            links += (RelationLink.of(ELBOW, joint, 1, ib),)
+                        out[mp.id] = replace(
+                            _related(mp, joint, j, ELBOW, partner),
+                            indices=np.sort(pool[elbow.members[j]]),
+                            relations=links,
+                        )
+        return used
+
+    def _elbow_fit(
+        self, a: MappedPrimitive, t: MappedPrimitive, b: MappedPrimitive
+    ) -> ElbowFit | None:
+        """The cached joint elbow fit of legs ``a``, ``b`` and bend ``t`` (None: none)."""
+        assert all(isinstance(m.fit, FitResult) for m in (a, t, b))
+        regions = self._rs.regions
+        key = (ELBOW, *((m.id, regions[m.id].version, len(m.indices)) for m in (a, t, b)))
+        if key not in self._joint:
+            pts = self._rs.pts
+            self._joint[key] = detect_elbow(
+                (a.fit, b.fit), t.fit, (pts[a.indices], pts[b.indices]), pts[t.indices],
+                self.sigma,
+            )
+        return self._joint[key]
 
     def _joint_fit(
         self, rel: Relation, a: MappedPrimitive, b: MappedPrimitive

@@ -13,9 +13,14 @@ name                           kinds                detected when
 ``cylinder-coaxial-cone``      cylinder, cone       one axis; a half-angle above 0 (a reducer)
 ``cylinder-tangent-torus``     cylinder, torus      tube radius = radius; axis tangent to the
                                                     centre circle (an elbow's end)
+``elbow``                      cylinder, torus,     both cylinders tangent to the torus (a
+                               cylinder             whole elbow: :func:`detect_elbow`)
 ============================== ==================== =========================================
 
-The last two are tested in :mod:`~tactile_opt.segmentation.joints`. A primitive that takes
+``elbow`` joins three primitives and is tried before the pairwise relations: a bend's radius
+is poorly determined by its own touches (a 45° bend needs several times the touches of a 90°
+one), and both legs' tangency leaves it the only free parameter of the bend. The tangency
+tests are in :mod:`~tactile_opt.segmentation.joints`. A primitive that takes
 part in a relation carries a :class:`RelationLink` (the relation, its partner's id and the
 joint fit's residuals), never a string to parse.
 """
@@ -35,6 +40,7 @@ from tactile_opt.fitting import (
     FitResult,
     fit_cylinder_coaxial_cone,
     fit_cylinder_tangent_torus,
+    fit_elbow,
     fit_intersecting_cylinders,
     fit_plane_perpendicular,
     fit_sphere_tangent_cylinder,
@@ -42,13 +48,29 @@ from tactile_opt.fitting import (
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.geometry import Cylinder, Plane, Sphere
 from tactile_opt.geometry.frames import axis_angle
-from tactile_opt.segmentation.joints import coaxial_cone, tangent_torus
+from tactile_opt.segmentation.joints import coaxial_cone, elbow_pieces, tangent_torus
 from tactile_opt.segmentation.seeds import consistent
 
-__all__ = ["RELATIONS", "Relation", "RelationLink", "detect_relation", "related_by"]
+__all__ = [
+    "ELBOW",
+    "ELBOW_CONSTRAINTS",
+    "RELATIONS",
+    "ElbowFit",
+    "Relation",
+    "RelationLink",
+    "detect_elbow",
+    "detect_relation",
+    "related_by",
+]
 
 #: Number of standard deviations within which a relation is "supported by the data".
 N_STD = 3.0
+#: Name of the three-primitive relation of a whole elbow, and its number of constraints.
+ELBOW = "elbow"
+ELBOW_CONSTRAINTS = 8
+ELBOW_KINDS = ("cylinder", "torus", "cylinder")
+#: Most re-partitions of an elbow's touches by its fitted seams (:func:`detect_elbow`).
+ELBOW_ROUNDS = 3
 
 
 @dataclass(frozen=True)
@@ -206,3 +228,68 @@ def detect_relation(
     n = first_points.shape[0] + second_points.shape[0]
     dof = kind_spec(first.kind).dof + kind_spec(second.kind).dof - relation.n_constraints
     return joint if consistent(joint, sigma, n - dof) else None
+
+
+@dataclass(frozen=True, eq=False)
+class ElbowFit:
+    """A whole elbow's joint fit and the touches of each piece.
+
+    Attributes
+    ----------
+    joint : ConstrainedFitResult
+        :func:`~tactile_opt.fitting.fit_elbow`'s result: primitives (leg, bend, leg).
+    members : tuple of three (N_j,) int ndarrays
+        Indices into the concatenated input points (first leg, bend, second leg) of the
+        points fitted to each piece: the seams' partition (:func:`elbow_pieces`).
+    """
+
+    joint: ConstrainedFitResult
+    members: tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def detect_elbow(
+    legs: tuple[FitResult, FitResult],
+    bend: FitResult,
+    leg_points: tuple[FloatArray, FloatArray],
+    bend_points: FloatArray,
+    sigma: float,
+) -> ElbowFit | None:
+    """The joint fit of a whole elbow (:func:`~tactile_opt.fitting.fit_elbow`: primitives
+    leg, bend, leg) if both legs look tangent to the bend
+    (:func:`~tactile_opt.segmentation.joints.tangent_torus`) and the joint fit is consistent
+    with the noise ``sigma`` [m]; None otherwise (never raises on a failed fit).
+
+    The touches are re-partitioned between the pieces by the fitted seams
+    (:func:`~tactile_opt.segmentation.joints.elbow_pieces`) and the elbow refitted, up to
+    :data:`ELBOW_ROUNDS` times or until the partition holds: near a seam the tangent surfaces
+    nearly coincide, so the nearest-surface assignment of the map mixes the pieces there, and
+    a bend holding leg touches is biased in its radius.
+    """
+    if bend.kind != "torus" or any(leg.kind != "cylinder" for leg in legs):
+        return None
+    if not (bend.converged and all(leg.converged for leg in legs)):
+        return None
+    if not all(tangent_torus(leg, bend, sigma) for leg in legs):
+        return None
+    pts = np.concatenate([leg_points[0], bend_points, leg_points[1]])
+    n0, n1 = len(leg_points[0]), len(bend_points)
+    members = (np.arange(n0), np.arange(n0, n0 + n1), np.arange(n0 + n1, len(pts)))
+    initial = (legs[0].primitive, bend.primitive, legs[1].primitive)
+    joint = None
+    for _ in range(ELBOW_ROUNDS + 1):
+        if any(len(m) < kind_spec(k).dof for m, k in zip(members, ELBOW_KINDS, strict=True)):
+            return None
+        try:
+            joint = fit_elbow(*(pts[m] for m in members), sigma=sigma, initial=initial)
+        except TactileOptError:
+            return None
+        if not joint.converged:
+            return None
+        piece = elbow_pieces((joint.primitives[0], joint.primitives[2]), joint.primitives[1], pts)
+        moved = tuple(np.flatnonzero(piece == j) for j in range(3))
+        if all(np.array_equal(a, b) for a, b in zip(moved, members, strict=True)):
+            break
+        members, initial = moved, tuple(joint.primitives)  # type: ignore[assignment]
+    assert joint is not None
+    dof = 2 * kind_spec("cylinder").dof + kind_spec("torus").dof - ELBOW_CONSTRAINTS
+    return ElbowFit(joint, members) if consistent(joint, sigma, len(pts) - dof) else None

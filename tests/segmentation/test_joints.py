@@ -5,24 +5,31 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import example, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
-from joint_cases import elbow_pair, reducer_pair
+from joint_cases import elbow_pair, elbow_triple, reducer_pair
 
 from tactile_opt.fitting import fit
-from tactile_opt.geometry import Cylinder
+from tactile_opt.geometry import Cylinder, Torus
 from tactile_opt.geometry.frames import axis_angle
 from tactile_opt.segmentation.joints import (
     coaxial_cone,
     coaxial_edge,
+    elbow_pieces,
     tangent_point,
     tangent_torus,
 )
-from tactile_opt.segmentation.relations import RELATIONS, detect_relation
+from tactile_opt.segmentation.relations import RELATIONS, detect_elbow, detect_relation
+from tactile_opt.segmentation.seeds import chi2_bound
 
 SIGMA = 1e-3
 SEEDS = st.integers(0, 2**32 - 1)
 BY_NAME = {r.name: r for r in RELATIONS}
+
+
+def _chi2_of_truth(groups) -> float:
+    """``Σ d² / σ²`` of the points of each (primitive, points) group on the generating one."""
+    return float(sum(np.sum(p.signed_distance(x) ** 2) for p, x in groups) / SIGMA**2)
 
 
 def _tilted(cyl: Cylinder, angle: float, rng: np.random.Generator) -> tuple[Cylinder, np.ndarray]:
@@ -72,6 +79,9 @@ def test_a_reducer_is_detected_and_a_tilted_pipe_is_not(seed: int) -> None:
 def test_an_elbow_end_is_detected_and_a_shifted_pipe_is_not(seed: int) -> None:
     rng = np.random.default_rng(seed)
     cyl, tor, pc, pt = elbow_pair(rng, 25, 40, SIGMA)
+    # the relation's χ² test rejects a true relation at its level ALPHA by design (seed 250:
+    # even the generating pair has χ² = 97 on 57 dof); such draws say nothing about detection
+    assume(_chi2_of_truth(((cyl, pc), (tor, pt))) <= chi2_bound(len(pc) + len(pt) - 8))
     fc, ft = fit(pc, "cylinder"), fit(pt, "torus")
     assert tangent_torus(fc, ft, SIGMA)
     joint = detect_relation(BY_NAME["cylinder-tangent-torus"], fc, ft, pc, pt, SIGMA)
@@ -87,3 +97,54 @@ def test_an_elbow_end_is_detected_and_a_shifted_pipe_is_not(seed: int) -> None:
     wide = Cylinder(cyl.point, cyl.axis, 1.1 * cyl.radius)
     pw = wide.project(pc)
     assert not tangent_torus(fit(pw, "cylinder"), ft, SIGMA)
+
+
+@settings(max_examples=6, deadline=None)
+@given(seed=SEEDS)
+def test_a_whole_elbow_is_detected_and_a_leg_off_the_bend_plane_is_not(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    (c1, tor, c2), (p1, pt, p2) = elbow_triple(rng, 25, 40, SIGMA)
+    n = len(p1) + len(pt) + len(p2)
+    assume(_chi2_of_truth(((c1, p1), (tor, pt), (c2, p2))) <= chi2_bound(n - 9))  # as above
+    f1, ft, f2 = fit(p1, "cylinder"), fit(pt, "torus"), fit(p2, "cylinder")
+    elbow = detect_elbow((f1, f2), ft, (p1, p2), pt, SIGMA)
+    assert elbow is not None
+    joint = elbow.joint
+    bend = joint.primitives[1]
+    # the seams give every touch back to the piece that generated it, but for touches next
+    # to a seam (within 10 mm: ten times the noise, the seams' own uncertainty)
+    pts = np.concatenate([p1, pt, p2])
+    got = np.zeros(len(pts), dtype=int)
+    for j, m in enumerate(elbow.members):
+        got[m] = j
+    made = np.repeat([0, 1, 2], [len(p1), len(pt), len(p2)])
+    legs = (joint.primitives[0], joint.primitives[2])
+    for q in pts[got != made]:
+        seam = min(abs((q - c.point - ((tor.center - c.point) @ c.axis) * c.axis) @ c.axis)
+                   for c in legs)
+        assert seam < 0.01
+    # the joint bend radius within 4 of its own standard deviations of the truth (tolerance
+    # from the fit's stated uncertainty, which the 1 mm noise sets)
+    r_std = float(np.sqrt(joint.covariances[1][6, 6]))
+    assert abs(bend.major_radius - tor.major_radius) <= 4 * r_std + 1e-9
+    # the second leg moved out of the bend's plane by 8 combined standard deviations of the
+    # fits' positions (at least 10 mm): not an elbow any more
+    pos = np.sqrt(sum(np.trace(f.covariance[:3, :3]) for f in (f2, ft)))
+    shift = max(0.01, 8 * (pos + SIGMA)) * tor.axis
+    fs = fit(p2 + shift, "cylinder")
+    assert detect_elbow((f1, fs), ft, (p1, p2 + shift), pt, SIGMA) is None
+
+
+def test_elbow_pieces_split_at_the_seams() -> None:
+    """Points on each piece of an exact elbow (both turning senses) are given to that piece,
+    also right next to the seams, where the tangent surfaces almost coincide."""
+    rng = np.random.default_rng(5)
+    (c1, tor, c2), _ = elbow_triple(rng, 5, 5, 0.0)
+    bend = float(np.arccos(np.clip(c1.axis @ c2.axis, -1.0, 1.0)))
+    for sense in (1.0, -1.0):
+        t = Torus(tor.center, sense * tor.axis, tor.major_radius, tor.minor_radius)
+        pb = tor.sample(rng, 50, major_range=(1e-4, bend - 1e-4))
+        p1 = c1.sample(rng, 30, height_range=(-2 * c1.radius, -1e-4))
+        p2 = c2.sample(rng, 30, height_range=(1e-4, 2 * c2.radius))
+        label = elbow_pieces((c1, c2), t, np.concatenate([p1, pb, p2]))
+        assert label.tolist() == [0] * 30 + [1] * 50 + [2] * 30
