@@ -14,10 +14,10 @@ at least ``s₁ / √n`` per dimension, ``s₁`` from the Cramér–Rao bound
 touches ``n₁ = (s₁ / (tolerance · dimension))²`` at which that standard deviation equals the
 tolerance, for touches spread over the wall as random probe paths from the workspace reach it
 (``--paths`` straight paths, the distribution of
-:func:`tactile_opt.environments.reach_report`). At ``n₁`` a fit is still off by more than the
-tolerance about one time in three; the oracle, which stops the first time every error is
-within tolerance, can be lucky earlier, so ``n₁`` is a scale, not a hard bound. A wall needs
-at least its kind's parameter count + 1 touches in any case.
+:func:`tactile_opt.environments.probe_hits`, as in ``reach_report``). At ``n₁`` a fit is
+still off by more than the tolerance about one time in three; the oracle, which stops the
+first time every error is within tolerance, can be lucky earlier, so ``n₁`` is a scale, not
+a hard bound. A wall needs at least its kind's parameter count + 1 touches in any case.
 
 The floor of a draw is the sum over its walls of ``max(n₁, dof + 1)``, for free fits of every
 wall. For the elbows it is also given with the bend held tangent to both legs (the legs taken
@@ -37,7 +37,13 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_opt.environments import FITTING_FAMILIES, Environment, fitting, junction
+from tactile_opt.environments import (
+    FITTING_FAMILIES,
+    Environment,
+    fitting,
+    junction,
+    probe_hits,
+)
 from tactile_opt.fitting import crb
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.geometry import Cone, Cylinder, Primitive, Torus
@@ -46,15 +52,9 @@ RESULTS = Path(__file__).parent / "results" / "fitting_floor.md"
 
 
 def wall_hits(env: Environment, n_paths: int, seed: int) -> dict[str, np.ndarray]:
-    """Noise-free contact points of ``n_paths`` random straight probe paths, per wall label."""
-    rng = np.random.default_rng(seed)
-    ws = env.workspace
-    origins = ws.sample(rng, n_paths, within=env.contains)
-    d = rng.normal(size=(n_paths, 3))
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    reach = ws.exit_distance(origins, d)
-    ok = reach > 0
-    hits = env.cast_rays(origins[ok], d[ok], max_distance=reach[ok])
+    """Noise-free contact points of ``n_paths`` random straight probe paths
+    (:func:`~tactile_opt.environments.probe_hits`), per wall label."""
+    hits = probe_hits(env, n_paths, seed)
     out: dict[str, list[np.ndarray]] = {}
     for lab, hit, p in zip(hits.labels, hits.hit, hits.points, strict=True):
         if hit:

@@ -17,6 +17,7 @@ from tactile_opt.environments.checks import (
     MIN_REACH_FRACTION,
     ReachReport,
     check_environment,
+    probe_hits,
     reach_report,
 )
 from tactile_opt.environments.describe import describe
@@ -89,6 +90,7 @@ __all__ = [
     "lab_tank",
     "load",
     "loads",
+    "probe_hits",
     "reach_report",
     "save",
 ]

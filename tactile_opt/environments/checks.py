@@ -23,13 +23,23 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tactile_opt.environments.environment import Environment
 from tactile_opt.errors import ConfigError, EnvironmentWarning, InvalidInputError
 
-__all__ = ["MIN_REACH_FRACTION", "ReachReport", "check_environment", "reach_report"]
+if TYPE_CHECKING:
+    from tactile_opt.geometry.csg import RayHits
+
+__all__ = [
+    "MIN_REACH_FRACTION",
+    "ReachReport",
+    "check_environment",
+    "probe_hits",
+    "reach_report",
+]
 
 #: Reachable fraction under which a wall gets a warning (one path in fifty).
 MIN_REACH_FRACTION = 0.02
@@ -81,11 +91,13 @@ class ReachReport:
         }
 
 
-def reach_report(env: Environment, *, n_paths: int = N_PATHS, seed: int = 0) -> ReachReport:
-    """Sample ``n_paths`` straight probe paths from the workspace and count their contacts.
+def probe_hits(env: Environment, n_paths: int, seed: int = 0) -> RayHits:
+    """First contacts of ``n_paths`` straight probe paths from the workspace.
 
     Start points are uniform in the free space inside the workspace, directions uniform on
-    the sphere; each path ends where it leaves the workspace.
+    the sphere; each path ends where it leaves the workspace. Returns the
+    :class:`~tactile_opt.geometry.csg.RayHits` of the paths that start with room to move (at most
+    ``n_paths``).
 
     Raises
     ------
@@ -103,7 +115,21 @@ def reach_report(env: Environment, *, n_paths: int = N_PATHS, seed: int = 0) -> 
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     reach = ws.exit_distance(origins, d)
     ok = reach > 0
-    hits = env.cast_rays(origins[ok], d[ok], max_distance=reach[ok])
+    return env.cast_rays(origins[ok], d[ok], max_distance=reach[ok])
+
+
+def reach_report(env: Environment, *, n_paths: int = N_PATHS, seed: int = 0) -> ReachReport:
+    """Sample ``n_paths`` straight probe paths from the workspace (:func:`probe_hits`) and
+    count their contacts.
+
+    Raises
+    ------
+    InvalidInputError
+        For a non-positive ``n_paths``.
+    DegenerateError
+        If the free space and the workspace hardly overlap.
+    """
+    hits = probe_hits(env, n_paths, seed)
     labels = [lab for lab, h in zip(hits.labels, hits.hit, strict=True) if h]
     n = float(n_paths)
     walls = {s.label: labels.count(s.label) / n for s in env.walls}

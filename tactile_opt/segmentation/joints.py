@@ -143,9 +143,7 @@ def elbow_pieces(
     axis = bend.axis
     feet = []
     for leg in legs:
-        q = bend.center - leg.point
-        foot = leg.point + (q @ leg.axis) * leg.axis
-        d = foot - bend.center
+        d = tangent_point(leg, bend) - bend.center
         d -= (d @ axis) * axis
         feet.append(d / max(np.linalg.norm(d), 1e-300))
     e1 = feet[0]

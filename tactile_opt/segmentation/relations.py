@@ -45,6 +45,7 @@ from tactile_opt.fitting import (
     fit_plane_perpendicular,
     fit_sphere_tangent_cylinder,
 )
+from tactile_opt.fitting.constrained import CONSTRAINTS
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.geometry import Cylinder, Plane, Sphere
 from tactile_opt.geometry.frames import axis_angle
@@ -53,7 +54,6 @@ from tactile_opt.segmentation.seeds import consistent
 
 __all__ = [
     "ELBOW",
-    "ELBOW_CONSTRAINTS",
     "RELATIONS",
     "ElbowFit",
     "Relation",
@@ -65,10 +65,8 @@ __all__ = [
 
 #: Number of standard deviations within which a relation is "supported by the data".
 N_STD = 3.0
-#: Name of the three-primitive relation of a whole elbow, and its number of constraints.
+#: Name of the three-primitive relation of a whole elbow (its joint fit's constraint name).
 ELBOW = "elbow"
-ELBOW_CONSTRAINTS = 8
-ELBOW_KINDS = ("cylinder", "torus", "cylinder")
 #: Most re-partitions of an elbow's touches by its fitted seams (:func:`detect_elbow`).
 ELBOW_ROUNDS = 3
 
@@ -275,9 +273,9 @@ def detect_elbow(
     n0, n1 = len(leg_points[0]), len(bend_points)
     members = (np.arange(n0), np.arange(n0, n0 + n1), np.arange(n0 + n1, len(pts)))
     initial = (legs[0].primitive, bend.primitive, legs[1].primitive)
-    joint = None
-    for _ in range(ELBOW_ROUNDS + 1):
-        if any(len(m) < kind_spec(k).dof for m, k in zip(members, ELBOW_KINDS, strict=True)):
+    con = CONSTRAINTS[ELBOW]
+    for round_ in range(ELBOW_ROUNDS + 1):
+        if any(len(m) < kind_spec(k).dof for m, k in zip(members, con.kinds, strict=True)):
             return None
         try:
             joint = fit_elbow(*(pts[m] for m in members), sigma=sigma, initial=initial)
@@ -285,11 +283,12 @@ def detect_elbow(
             return None
         if not joint.converged:
             return None
+        if round_ == ELBOW_ROUNDS:
+            break  # the last refit: keep the partition it was made on
         piece = elbow_pieces((joint.primitives[0], joint.primitives[2]), joint.primitives[1], pts)
         moved = tuple(np.flatnonzero(piece == j) for j in range(3))
         if all(np.array_equal(a, b) for a, b in zip(moved, members, strict=True)):
             break
         members, initial = moved, tuple(joint.primitives)  # type: ignore[assignment]
-    assert joint is not None
-    dof = 2 * kind_spec("cylinder").dof + kind_spec("torus").dof - ELBOW_CONSTRAINTS
+    dof = sum(kind_spec(k).dof for k in con.kinds) - con.n_eq
     return ElbowFit(joint, members) if consistent(joint, sigma, len(pts) - dof) else None

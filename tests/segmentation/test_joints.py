@@ -120,8 +120,7 @@ def test_a_whole_elbow_is_detected_and_a_leg_off_the_bend_plane_is_not(seed: int
     made = np.repeat([0, 1, 2], [len(p1), len(pt), len(p2)])
     legs = (joint.primitives[0], joint.primitives[2])
     for q in pts[got != made]:
-        seam = min(abs((q - c.point - ((tor.center - c.point) @ c.axis) * c.axis) @ c.axis)
-                   for c in legs)
+        seam = min(abs((q - tangent_point(c, tor)) @ c.axis) for c in legs)
         assert seam < 0.01
     # the joint bend radius within 4 of its own standard deviations of the truth (tolerance
     # from the fit's stated uncertainty, which the 1 mm noise sets)
