@@ -75,6 +75,18 @@ def _spreads(a: FitResult, b: FitResult) -> tuple[float, float]:
     return float(pos), float(ang)
 
 
+def _spread_at(c: FitResult, other: FitResult, at: FloatArray) -> float:
+    """Combined position standard deviation [m] of the cylinder fit ``c``'s axis line and of
+    ``other``'s reference point, compared at ``at``: the line's own position spread plus its
+    direction's spread carried over the lever from the cylinder's reference point to ``at``
+    (a shallow cone's apex lies far beyond the touches, where an axis tilt within the
+    uncertainty moves the line by more than its position spread)."""
+    pos, _ = _spreads(c, other)
+    cyl: Cylinder = c.primitive  # type: ignore[assignment]
+    lever = float((np.asarray(at) - cyl.point) @ cyl.axis)
+    return float(np.hypot(pos, np.sqrt(_trace(c.covariance, slice(3, 6))) * lever))
+
+
 def _off_line(point: FloatArray, line_point: FloatArray, axis: FloatArray) -> float:
     """Distance [m] of ``point`` from the line ``line_point + t·axis``."""
     q = np.asarray(point) - np.asarray(line_point)
@@ -86,11 +98,12 @@ def coaxial_cone(c: FitResult, k: FitResult, sigma: float, n_std: float = 3.0) -
     docstring), with touch noise ``sigma`` [m]?"""
     cyl: Cylinder = c.primitive  # type: ignore[assignment]
     cone: Cone = k.primitive  # type: ignore[assignment]
-    pos, ang = _spreads(c, k)
+    _, ang = _spreads(c, k)
     if axis_angle(cyl.axis, cone.axis) > n_std * ang + 1e-9:
         return False
     if cone.half_angle <= n_std * k.std["half_angle"]:
         return False  # not distinguishable from a cylinder: no edge
+    pos = _spread_at(c, k, cone.apex)
     return _off_line(cone.apex, cyl.point, cyl.axis) <= n_std * (pos + sigma)
 
 
@@ -102,10 +115,10 @@ def tangent_torus(c: FitResult, t: FitResult, sigma: float, n_std: float = 3.0) 
     dr = abs(tor.minor_radius - cyl.radius)
     if dr > n_std * (np.hypot(t.std["minor_radius"], c.std["radius"]) + sigma):
         return False
-    pos, ang = _spreads(c, t)
+    _, ang = _spreads(c, t)
     if abs(0.5 * np.pi - axis_angle(cyl.axis, tor.axis)) > n_std * ang + 1e-9:
         return False
-    tol = n_std * (pos + sigma)
+    tol = n_std * (_spread_at(c, t, tor.center) + sigma)
     if abs(float((cyl.point - tor.center) @ tor.axis)) > tol:
         return False  # the pipe's axis is off the bend's plane
     lever = _off_line(tor.center, cyl.point, cyl.axis)

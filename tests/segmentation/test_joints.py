@@ -54,6 +54,8 @@ def test_the_edge_and_the_tangent_point_of_the_generating_pairs() -> None:
 
 @settings(max_examples=8, deadline=None)
 @given(seed=SEEDS)
+@example(seed=49705)  # an 8.8° taper: its apex 0.65 m beyond the touches, where the pipe's axis
+# tilt within its uncertainty moves the axis line by 12 mm, more than its position spread
 def test_a_reducer_is_detected_and_a_tilted_pipe_is_not(seed: int) -> None:
     rng = np.random.default_rng(seed)
     cyl, _, pc, pk = reducer_pair(rng, 25, 25, SIGMA)
