@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from tactile_opt.fitting import fit
@@ -47,6 +47,16 @@ def test_a_fragmented_plane_is_replaced_by_one_plane(seed: int) -> None:
     (``9 ln 48 ≈ 35`` of description length against a χ² gain of about 9): it is adopted,
     under the id of the region it shares the most touches with."""
     rs = _plane_set(np.random.default_rng(seed), 48, 4)
+    # the criterion keeps the fragments when their 9 extra parameters buy more χ² than
+    # 9 ln 48 − resegment_evidence ≈ 25 (χ²₉ beyond that: p ≈ 0.002, seed 2222): such draws
+    # favour the fragments by design and say nothing about re-segmentation
+    one = fit(rs.points, "plane", sigma=SIGMA).primitive.signed_distance(rs.points)
+    parts = sum(
+        float(np.sum(r.fit.primitive.signed_distance(rs.pts[r.indices]) ** 2))
+        for r in rs.regions.values()
+    )
+    gain = (float(one @ one) - parts) / SIGMA**2
+    assume(gain < 9 * np.log(48) - rs.settings.resegment_evidence)
     old = set(rs.regions)
     assert resegment(rs)
     assert [r.fit.kind for r in rs.regions.values()] == ["plane"]
