@@ -19,7 +19,9 @@
    batch mode);
 9. ``consensus seeds``: sample-consensus seeds among the unexplained points
    (:mod:`~tactile_opt.segmentation.sampling`);
-10. ``drop unsupported``: small cylinders resting on other walls' touches are dissolved
+10. ``elbow seeds``: the bend tangent to two cylinders of one radius whose axes meet, when
+   it explains more touches (:func:`~tactile_opt.segmentation.elbow_seeds.elbow_seeds`);
+11. ``drop unsupported``: small cylinders resting on other walls' touches are dissolved
    (:func:`~tactile_opt.segmentation.sphere_cylinder.drop_unsupported`).
 
 :func:`grow_all` is the batch fit and grow of every stored point (seeds in order of
@@ -37,6 +39,7 @@ import numpy as np
 from tactile_opt.errors import TactileOptError
 from tactile_opt.fitting import FitResult, fit
 from tactile_opt.fitting.parameterisations import kind_spec
+from tactile_opt.segmentation.elbow_seeds import elbow_seeds
 from tactile_opt.segmentation.merging import merge_all
 from tactile_opt.segmentation.regions import RegionSet
 from tactile_opt.segmentation.replacement import replace_by_larger
@@ -434,5 +437,6 @@ PASSES: tuple[ConsolidationPass, ...] = (
     ConsolidationPass("re-choose duplicates", _plain(rechoose_duplicates)),
     ConsolidationPass("re-seed", _reseed_pass),
     ConsolidationPass("consensus seeds", lambda rs, rnd: consensus_seeds(rs, rnd.full)),
+    ConsolidationPass("elbow seeds", _plain(elbow_seeds)),
     ConsolidationPass("drop unsupported", _plain(drop_unsupported)),
 )

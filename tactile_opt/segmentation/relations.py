@@ -47,7 +47,7 @@ from tactile_opt.fitting import (
 )
 from tactile_opt.fitting.constrained import CONSTRAINTS
 from tactile_opt.fitting.parameterisations import kind_spec
-from tactile_opt.geometry import Cylinder, Plane, Sphere
+from tactile_opt.geometry import Cylinder, Plane, Sphere, Torus
 from tactile_opt.geometry.frames import axis_angle
 from tactile_opt.segmentation.joints import coaxial_cone, elbow_pieces, tangent_torus
 from tactile_opt.segmentation.seeds import consistent
@@ -60,6 +60,7 @@ __all__ = [
     "RelationLink",
     "detect_elbow",
     "detect_relation",
+    "fit_elbow_pieces",
     "related_by",
 ]
 
@@ -273,7 +274,23 @@ def detect_elbow(
     n0, n1 = len(leg_points[0]), len(bend_points)
     members = (np.arange(n0), np.arange(n0, n0 + n1), np.arange(n0 + n1, len(pts)))
     initial = (legs[0].primitive, bend.primitive, legs[1].primitive)
+    return fit_elbow_pieces(pts, members, initial, sigma)  # type: ignore[arg-type]
+
+
+def fit_elbow_pieces(
+    points: FloatArray,
+    members: tuple[np.ndarray, np.ndarray, np.ndarray],
+    initial: tuple[Cylinder, Torus, Cylinder],
+    sigma: float,
+) -> ElbowFit | None:
+    """The joint elbow fit of ``points`` split into (leg, bend, leg) by ``members`` (index
+    arrays into ``points``), started from ``initial``; the split is renewed by the fitted
+    seams (:func:`~tactile_opt.segmentation.joints.elbow_pieces`) up to :data:`ELBOW_ROUNDS`
+    times or until it holds (:func:`detect_elbow`). None unless the last fit converged and is
+    consistent with the noise ``sigma`` [m]."""
     con = CONSTRAINTS[ELBOW]
+    pts = np.asarray(points, dtype=float)
+    joint = None
     for round_ in range(ELBOW_ROUNDS + 1):
         if any(len(m) < kind_spec(k).dof for m, k in zip(members, con.kinds, strict=True)):
             return None
@@ -290,5 +307,7 @@ def detect_elbow(
         if all(np.array_equal(a, b) for a, b in zip(moved, members, strict=True)):
             break
         members, initial = moved, tuple(joint.primitives)  # type: ignore[assignment]
+    assert joint is not None
+    n = sum(len(m) for m in members)
     dof = sum(kind_spec(k).dof for k in con.kinds) - con.n_eq
-    return ElbowFit(joint, members) if consistent(joint, sigma, len(pts) - dof) else None
+    return ElbowFit(joint, members) if consistent(joint, sigma, n - dof) else None
