@@ -3,17 +3,18 @@
 Usage::
 
     python benchmarks/bench_field_mode.py [--seeds 5] [--first-seed 1000] [--workers 2]
-        [--envs junction,generic,lab_tank,elbow90,reducer] [--arms oracle,confidence[,motion]]
+        [--envs junction,generic,lab_tank,elbow90,tee] [--arms oracle,confidence[,touches]]
         [--max-touches 400] [--report-only]
 
 Each environment is explored by ``info-gain`` at 1 mm noise and 1 % tolerance twice per seed:
 with the paper's oracle stop and with the truth-free stop (``stop="confidence"``: simultaneous
 95 % intervals within tolerance, χ² adequacy of the fitted kinds, and the strategy's
-completeness test), the latter twice: as it is (``confidence``), and with the predicted walls
-and free space verified by the tip's own sweeps (``motion``: ``verify_by_motion`` and
-``coverage_mode``). A fitting family (``elbow90``, ``reducer``) is drawn afresh from each
-seed (random dimensions). Seeds start at ``--first-seed`` (default 1000): settings are chosen
-on development seeds 0–9, never on the seeds reported here.
+completeness test, its walls and free space verified by the tip's own sweeps: info-gain's
+``truth_free_options``, ``coverage_mode`` and ``verify_by_motion``). On request a third arm,
+``touches``, is the truth-free stop with both off (walls covered by touches, the rule before
+issue 16's motion planning). A fitting family (``elbow90``, ``tee``, ``reducer``, ...) is drawn
+afresh from each seed (random dimensions). Seeds start at ``--first-seed`` (default 1000):
+settings were chosen on development seeds 0–3, never on the seeds reported here.
 
 Touches, path [m] and modelled motion time [s] are reported separately; a *false stop* is a
 truth-free stop the oracle does not confirm. Cases are stored one JSON line each in
@@ -37,14 +38,14 @@ sys.path.insert(0, str(ROOT.parent))  # run from a checkout without installing
 
 from _run_tables import failure_lines, write_report  # noqa: E402
 
-ENVS = ("junction", "generic", "lab_tank", "elbow90", "reducer")
-#: The runs compared, by label: (stop rule, info-gain options). ``motion`` is the truth-free stop
-#: with free space and predicted walls verified by the tip's sweeps (``verify_by_motion``),
-#: planned by ``coverage_mode``.
+ENVS = ("junction", "generic", "lab_tank", "elbow90", "tee")
+#: The runs compared, by label: (stop rule, info-gain options). ``confidence`` takes info-gain's
+#: truth-free defaults (walls and free space verified by the tip's sweeps); ``touches`` turns
+#: them off (the completeness test met by touches alone).
 ARMS = {
     "oracle": ("oracle", {}),
     "confidence": ("confidence", {}),
-    "motion": ("confidence", {"coverage_mode": True, "verify_by_motion": True}),
+    "touches": ("confidence", {"coverage_mode": False, "verify_by_motion": False}),
 }
 STOPS = tuple(ARMS)
 STRATEGY = "info-gain"
@@ -186,11 +187,12 @@ def main() -> None:
         f"{seeds.stop - 1} ({args.seeds} per environment and stop rule; the goal is 20), "
         f"touch limit {args.max_touches}; this invocation ran {len(todo)} new cases in "
         f"{wall:.0f} s (the others were stored by earlier invocations).",
-        "No setting was tuned on these seeds: the `confidence` rule's settings come "
-        "from earlier rounds (issue 9, development seeds 100–139 and 200–239); the `motion` "
-        "arm adds no new threshold (info-gain's existing free_coverage 0.05 m, a standoff of "
-        "half of it); the "
-        "seeds here are fresh (≥ 1000), the fittings drawn afresh from each seed.",
+        "No setting was tuned on these seeds: the truth-free rule's thresholds come from "
+        "earlier rounds (issue 9, development seeds 100–139 and 200–239); its verification "
+        "by motion adds none (info-gain's existing free_coverage 0.05 m, a standoff of half "
+        "of it) and was built on development seeds 0–3 (junction, generic, lab_tank, "
+        "elbow90, reducer); the seeds here are fresh (≥ 1000), the fittings drawn afresh "
+        "from each seed.",
         "",
         *table,
         "",

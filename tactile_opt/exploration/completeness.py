@@ -20,7 +20,9 @@ is complete when
    ``free_coverage`` of the path the tip has travelled (:meth:`unexplored`: the map claims
    free space only where the tip has verified it). This catches the wall that is missing
    altogether — the plate closing the generic shape's cylinder, a cap the cylinder fit
-   absorbed — which (1) and (2) cannot see.
+   absorbed — which (1) and (2) cannot see. A point the tip was sent to (``coverage_mode``)
+   and could not reach, because a wall stopped the line on the way, is accounted for: the
+   touch shows the map's free space wrong there, not a wall left unseen.
 
 Only the map, the touches and the tip's own path are used: a robot can evaluate it.
 
@@ -62,6 +64,8 @@ class Completeness(PredictedWalls):
     touch_sides: bool
     complete_trims: str
     verify_by_motion: bool
+    #: Free-space spots a line aimed at them could not reach: a touch on the way (m, 3) [m].
+    _blocked: list[FloatArray]
 
     def _complete_rays(self, view: View) -> Iterator[tuple[FloatArray, ...]]:
         """Per sampled visited position ``p``: ``(p, dirs, room, t, which)`` of the fixed
@@ -191,8 +195,12 @@ class Completeness(PredictedWalls):
                 continue
             q = p + np.minimum(room[free], self.max_unknown)[:, None] * dirs[free]
             near, _ = tree.query(q, distance_upper_bound=self.free_coverage)
-            if not np.all(np.isfinite(near)):
-                yield q[~np.isfinite(near)]
+            q = q[~np.isfinite(near)]
+            if len(q) and self._blocked:
+                gap = np.linalg.norm(q[:, None, :] - np.asarray(self._blocked)[None], axis=2)
+                q = q[np.min(gap, axis=1) > self.free_coverage]
+            if len(q):
+                yield q
 
     def complete(self, view: View) -> bool:
         """No unexplained touch pending, no predicted contact left uncovered and no free

@@ -46,9 +46,13 @@ touch off every map surface (a wall seen once, e.g. the lateral bore grazed earl
 main bore was still unmapped) seeds a new lattice; each touch seeds at most one.
 
 With ``coverage_mode``, once every mapped wall is identified (or given up) and no lattice
-grows, the objective has no information term left to weigh; the tip then goes straight to the
-nearest place the completeness test below flags (:meth:`InfoGainSearch.uncovered`,
-:meth:`InfoGainSearch.unexplored`), along an allowed direction.
+grows on a wall still wanted, the objective has no information term left to weigh; the tip
+then goes straight to the nearest place the completeness test below flags
+(:meth:`InfoGainSearch.uncovered`, :meth:`InfoGainSearch.unexplored`), along an allowed
+direction whose straight line stays in the workspace. With ``verify_by_motion`` a flagged wall
+is approached to half ``free_coverage`` short of where the map puts it: the sweep verifies
+that nothing stands closer, without a touch. Both are on by default when the run stops by
+the truth-free rule (:attr:`InfoGainSearch.truth_free_options`).
 
 The truth-free completeness test that ``stop="confidence"`` asks of this strategy is
 :mod:`~tactile_opt.exploration.completeness`.
@@ -59,6 +63,7 @@ from __future__ import annotations
 import copy
 import itertools
 from collections.abc import Sequence
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -126,6 +131,11 @@ class InfoGainSearch(Completeness, Strategy):
 
     name = "info-gain"
     Options = InfoGainOptions
+    #: Under the truth-free stop the completeness test's walls and free space are verified by
+    #: the tip's own sweeps, planned as motion (``coverage_mode``, ``verify_by_motion``), not
+    #: by a lattice of touches (issue 16: 68 touches instead of 167 on the junction's
+    #: development seed 0).
+    truth_free_options = MappingProxyType({"coverage_mode": True, "verify_by_motion": True})
     criterion: str
     weight: float
     touch_cost: float
@@ -167,6 +177,8 @@ class InfoGainSearch(Completeness, Strategy):
         self._reseeded: set[int] = set()
         self._tree: tuple[int, Any] | None = None
         self._bumped = False
+        self._cover_aim: FloatArray | None = None
+        self._blocked: list[FloatArray] = []
         self.last_scores: dict[str, Any] = {}
 
     # -- the objective ---------------------------------------------------------------------------
@@ -185,18 +197,7 @@ class InfoGainSearch(Completeness, Strategy):
         d = np.atleast_2d(np.asarray(directions, dtype=float))
         room = view.workspace.exit_distance(np.broadcast_to(p, d.shape), d)
         prims = view.map.primitives
-        sides = self.free_sides(view, from_touches=True)
-        t, which = first_exits(
-            [m.primitive for m in prims],
-            sides,
-            p,
-            d,
-            room,
-            holes=self.holes(view),
-            hole_radius=self.miss_radius,
-            unions=self.unions(view, sides),
-            union_margin=self.union_margin,
-        )
+        t, which = self.predicted_contacts(view, d, room)
         hit = which >= 0
         x = p + np.where(hit, t, 0.0)[:, None] * d
         gain = np.zeros(d.shape[0])
@@ -239,12 +240,36 @@ class InfoGainSearch(Completeness, Strategy):
             "score": score,
         }
 
+    def predicted_contacts(
+        self, view: View, directions: FloatArray, room: FloatArray
+    ) -> tuple[FloatArray, np.ndarray]:
+        """Where lines from the tip along ``directions`` (M, 3), each within its ``room``
+        (M,) [m], first meet a wall the map predicts: distance ``t`` (M,) [m] (``inf``: none)
+        and the index into ``view.map.primitives`` (M,) (-1: none)."""
+        sides = self.free_sides(view, from_touches=True)
+        return first_exits(
+            [m.primitive for m in view.map.primitives],
+            sides,
+            np.asarray(view.position, dtype=float),
+            directions,
+            room,
+            holes=self.holes(view),
+            hole_radius=self.miss_radius,
+            unions=self.unions(view, sides),
+            union_margin=self.union_margin,
+        )
+
     def wanted(self, view: View, mp: Any) -> bool:
         """Whether touches on map primitive ``mp`` still carry information worth a path: it is
-        not identified (under the run's rule) and fewer than ``max_usd_points`` touches have
-        failed to identify it (beyond that its kind is likely wrong; it is given up, as Best
-        Cone gives up a lattice)."""
-        return mp.n_points < self.max_usd_points and not view.identified(mp.id)
+        not identified (under the run's rule), and either fewer than ``max_usd_points`` touches
+        have failed to identify it or its fit is still adequate (converged: residuals
+        consistent with the noise, :mod:`~tactile_opt.fitting.convergence`). Beyond the count
+        a fit that fails its χ² test is likely of the wrong kind, and is given up, as Best
+        Cone gives up a lattice; an adequate one is a wall whose dimension the noise hides
+        longer (a shallow taper's half-angle, a short bend's radius), and is not."""
+        if view.identified(mp.id):
+            return False
+        return mp.n_points < self.max_usd_points or bool(mp.fit.converged)
 
     # -- choosing ----------------------------------------------------------------------------
     def _directions(self, view: View) -> FloatArray:
@@ -315,6 +340,7 @@ class InfoGainSearch(Completeness, Strategy):
     def next_path(self, view: View) -> Sequence[Motion]:
         self._pending_lattice = None
         self._aim = None
+        self._cover_aim = None
         if view.map.n_points == 0:
             self._last_kind = "line"
             return [Line(self.random_direction(view=view))]
@@ -324,7 +350,11 @@ class InfoGainSearch(Completeness, Strategy):
         if lattice is not None and self.off_map(view, lattice[1].points[0]):
             # seed phase: the map knows nothing where the lattice grows
             return self._take_lattice(*lattice)
-        if self.coverage_mode and lattice is None:
+        if self.coverage_mode and (
+            lattice is None or self._score_lattice(view, *lattice) == -np.inf
+        ):
+            # a lattice left on a wall already identified carries nothing: it does not hold
+            # the tip back from what the completeness test flags
             line = self._coverage_line(view)
             if line is not None:
                 self._last_kind = "line"
@@ -368,14 +398,30 @@ class InfoGainSearch(Completeness, Strategy):
             ok &= u @ away >= np.cos(self.allowed_half_angle)
         if self._bumped and self._last_free is not None:
             ok &= u @ self._last_free >= 0.0
+        # the straight line to the spot must stay in the workspace (an arm's reach is no convex
+        # set: a spot seen from elsewhere may lie behind its inner boundary from here)
+        pos = np.broadcast_to(view.position, u.shape)
+        short = np.zeros(len(spots))
+        if self.verify_by_motion:
+            short[: len(walls)] = 0.5 * self.free_coverage
+        reach = dist - short
+        ok &= view.workspace.exit_distance(pos, u) >= reach - 1e-9
+        if np.any(ok):
+            # nor may the map predict a wall on the way: the line would touch it and stop
+            # short, the spot unverified, and the same spot would be chosen again
+            sel = np.flatnonzero(ok)
+            t, _ = self.predicted_contacts(view, u[sel], reach[sel])
+            lim = reach[sel] - np.where(sel < len(walls), self.free_coverage, 0.0)
+            ok[sel] = ~(t < lim)
         if not np.any(ok):
             return None
         j = int(np.argmin(np.where(ok, dist, np.inf)))
         self.last_scores = {"coverage": spots[j]}
+        if j >= len(walls):
+            self._cover_aim = spots[j]
         if self.verify_by_motion and j < len(walls):
             # sweep to just short of the predicted wall: verified by motion, no touch needed
-            reach = max(float(dist[j]) - 0.5 * self.free_coverage, self.min_travel)
-            return Line(u[j], max_travel=reach)
+            return Line(u[j], max_travel=max(float(reach[j]), self.min_travel))
         return Line(u[j], max_travel=float(dist[j]) + self.free_coverage)
 
     def _new_lattice(self, point: FloatArray, free: FloatArray) -> UsdLattice:
@@ -411,6 +457,10 @@ class InfoGainSearch(Completeness, Strategy):
         self._pending_lattice = None
         if self._aim is not None:
             self._judge_aim(hit, view)
+        if self._cover_aim is not None and hit is not None:
+            # a wall stood between the tip and the free space it went to verify: the map's
+            # free space is wrong there (the touch itself says so), not a wall left unseen
+            self._blocked.append(self._cover_aim)
         self._bumped = hit is not None and outcome.length < self.min_travel
         if hit is None:
             return

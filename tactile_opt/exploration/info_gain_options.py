@@ -70,7 +70,7 @@ class InfoGainOptions(StrategyOptions):
         40,
         COUNT,
         "lattice vertices after which a lattice is abandoned, and supporting points after "
-        "which an unidentified primitive is given up",
+        "which an unidentified primitive whose fit fails its chi-square test is given up",
     )
     allowed_half_angle: float = option(
         1.3962634015954636,

@@ -268,7 +268,12 @@ def _setup(
     probe_seed, strategy_seed = np.random.SeedSequence(seed).spawn(2)
     if prober is None:
         prober = GeometricProbe(env, rng=np.random.default_rng(probe_seed), noise=noise)
-    strat = make_strategy(strategy, rng=np.random.default_rng(strategy_seed), options=options)
+    strat = make_strategy(
+        strategy,
+        rng=np.random.default_rng(strategy_seed),
+        options=options,
+        truth_free=stop == "confidence",
+    )
     world = MapState(
         sigma=sigma if sigma is not None else max(noise, defaults.MIN_SIGMA), tolerance=tolerance
     )

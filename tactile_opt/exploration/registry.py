@@ -37,6 +37,7 @@ def make_strategy(
     *,
     rng: np.random.Generator,
     options: Mapping[str, Any] | None = None,
+    truth_free: bool = False,
     **more: Any,
 ) -> Strategy:
     """Build the strategy ``name`` with its ``options`` (a Strategy instance passes through).
@@ -49,6 +50,10 @@ def make_strategy(
         The strategy's random stream.
     options : mapping, optional
         Option names to values (see :func:`strategy_options`); ``**more`` adds to them.
+    truth_free : bool, default False
+        The run stops by the truth-free rule: the strategy's
+        :attr:`~tactile_opt.exploration.strategy.Strategy.truth_free_options` are its defaults
+        (``options`` win over them).
 
     Raises
     ------
@@ -67,7 +72,10 @@ def make_strategy(
                 f"an instance of {type(name).__name__}"
             )
         return name
-    return strategy_class(name)(rng=rng, **merged)
+    cls = strategy_class(name)
+    if truth_free:
+        merged = {**cls.truth_free_options, **merged}
+    return cls(rng=rng, **merged)
 
 
 def strategy_class(name: str) -> type[Strategy]:

@@ -9,8 +9,9 @@ environment's ground truth.
 from __future__ import annotations
 
 import abc
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
@@ -102,6 +103,10 @@ class Strategy(abc.ABC):
     name: ClassVar[str]
     #: The options dataclass: declares every option once, with its default and range.
     Options: ClassVar[type[StrategyOptions]] = NoOptions
+    #: Option defaults of a run stopped by the truth-free rule (``stop="confidence"``): what
+    #: the strategy needs to verify its own completeness cheaply; options given explicitly
+    #: win (see :func:`~tactile_opt.exploration.registry.make_strategy`).
+    truth_free_options: ClassVar[Mapping[str, Any]] = MappingProxyType({})
 
     def __init__(self, *, rng: np.random.Generator, **options: Any) -> None:
         if not isinstance(rng, np.random.Generator):
