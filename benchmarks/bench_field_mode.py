@@ -3,16 +3,17 @@
 Usage::
 
     python benchmarks/bench_field_mode.py [--seeds 5] [--first-seed 1000] [--workers 2]
-        [--envs junction,generic,lab_tank,elbow90,tee] [--arms oracle,confidence[,touches]]
+        [--envs junction,generic,lab_tank,elbow90,tee,oval_casing] [--arms oracle,confidence[,touches]]
         [--max-touches 400] [--report-only]
 
 Each environment is explored by ``info-gain`` at 1 mm noise and 1 % tolerance twice per seed:
 with the paper's oracle stop and with the truth-free stop (``stop="confidence"``: simultaneous
 95 % intervals within tolerance, χ² adequacy of the fitted kinds, and the strategy's
-completeness test, its walls and free space verified by the tip's own sweeps: info-gain's
-``truth_free_options``, ``coverage_mode`` and ``verify_by_motion``). On request a third arm,
-``touches``, is the truth-free stop with both off (walls covered by touches, the rule before
-issue 16's motion planning). A fitting family (``elbow90``, ``tee``, ``reducer``, ...) is drawn
+completeness test, the tip sent straight to what that test flags: info-gain's
+``truth_free_options``, ``coverage_mode``). On request a third arm, ``touches``, is the
+truth-free stop without it (the rule before: flagged places reached only through the
+objective's lines), and a fourth, ``openings``, covers each bore to half its radius
+(``bore_coverage`` 0.5: a reducing tee's branch is not passed over). A fitting family (``elbow90``, ``tee``, ``reducer``, ...) is drawn
 afresh from each seed (random dimensions). Seeds start at ``--first-seed`` (default 1000):
 settings were chosen on development seeds 0–3, never on the seeds reported here.
 
@@ -38,14 +39,15 @@ sys.path.insert(0, str(ROOT.parent))  # run from a checkout without installing
 
 from _run_tables import failure_lines, write_report  # noqa: E402
 
-ENVS = ("junction", "generic", "lab_tank", "elbow90", "tee")
+ENVS = ("junction", "generic", "lab_tank", "elbow90", "tee", "oval_casing")
 #: The runs compared, by label: (stop rule, info-gain options). ``confidence`` takes info-gain's
-#: truth-free defaults (walls and free space verified by the tip's sweeps); ``touches`` turns
-#: them off (the completeness test met by touches alone).
+#: truth-free defaults (the tip sent to what the completeness test flags); ``touches`` turns
+#: that off; ``openings`` covers every bore to half its radius.
 ARMS = {
     "oracle": ("oracle", {}),
     "confidence": ("confidence", {}),
-    "touches": ("confidence", {"coverage_mode": False, "verify_by_motion": False}),
+    "touches": ("confidence", {"coverage_mode": False}),
+    "openings": ("confidence", {"bore_coverage": 0.5}),
 }
 STOPS = tuple(ARMS)
 STRATEGY = "info-gain"
@@ -188,11 +190,11 @@ def main() -> None:
         f"touch limit {args.max_touches}; this invocation ran {len(todo)} new cases in "
         f"{wall:.0f} s (the others were stored by earlier invocations).",
         "No setting was tuned on these seeds: the truth-free rule's thresholds come from "
-        "earlier rounds (issue 9, development seeds 100–139 and 200–239); its verification "
-        "by motion adds none (info-gain's existing free_coverage 0.05 m, a standoff of half "
-        "of it) and was built on development seeds 0–3 (junction, generic, lab_tank, "
-        "elbow90, reducer); the seeds here are fresh (≥ 1000), the fittings drawn afresh "
-        "from each seed.",
+        "earlier rounds (issue 9, development seeds 100–139 and 200–239); the coverage "
+        "mode that goes to what the completeness test flags adds none and was built on "
+        "development seeds 0–3 (junction, generic, lab_tank, elbow90, reducer, tee); the "
+        "seeds here are fresh (≥ 1000; 1000–1001 were seen by an earlier, discarded "
+        "version), the fittings drawn afresh from each seed.",
         "",
         *table,
         "",

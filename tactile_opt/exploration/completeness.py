@@ -59,6 +59,7 @@ class Completeness(PredictedWalls):
 
     coverage: float
     sphere_coverage: float
+    bore_coverage: float
     max_unknown: float
     min_travel: float
     touch_sides: bool
@@ -159,10 +160,21 @@ class Completeness(PredictedWalls):
 
     def _covered_within(self, primitive: Any) -> float:
         """Distance from a touch within which the completeness test counts a predicted
-        contact on ``primitive`` as covered [m]."""
+        contact on ``primitive`` as covered [m]: ``coverage``, on a sphere at most
+        ``sphere_coverage`` times its radius, on another curved wall at most
+        ``bore_coverage`` times its smallest radius when that is set (a pipe of 0.1 m radius
+        is covered all round by four touches at the plain 0.25 m, and a tee's branch mouth
+        can be passed over; 0.5 finds it, at touches that grow as the inverse square)."""
         if primitive.kind == "sphere":
             return min(self.coverage, self.sphere_coverage * float(primitive.radius))
-        return self.coverage
+        radii = [
+            abs(float(v))
+            for k, v in primitive.dimensions().items()
+            if "radius" in k or k.startswith("semi")
+        ]
+        if not radii or self.bore_coverage <= 0.0:
+            return self.coverage
+        return min(self.coverage, self.bore_coverage * min(radii))
 
     def unexplored(self, view: View) -> FloatArray:
         """Free space the map claims but the tip has not verified, shape (K, 3) [m].

@@ -49,10 +49,15 @@ With ``coverage_mode``, once every mapped wall is identified (or given up) and n
 grows on a wall still wanted, the objective has no information term left to weigh; the tip
 then goes straight to the nearest place the completeness test below flags
 (:meth:`InfoGainSearch.uncovered`, :meth:`InfoGainSearch.unexplored`), along an allowed
-direction whose straight line stays in the workspace. With ``verify_by_motion`` a flagged wall
-is approached to half ``free_coverage`` short of where the map puts it: the sweep verifies
-that nothing stands closer, without a touch. Both are on by default when the run stops by
-the truth-free rule (:attr:`InfoGainSearch.truth_free_options`).
+direction whose straight line stays in the workspace and meets no predicted wall on the way:
+the place whose line settles the most flagged places per metre (a touch covers the flagged
+walls within ``coverage``, a line's end the flagged free space within ``free_coverage``). A
+free-space place the line could not reach, a wall touched on the way, is accounted for. This
+is on by default when the run stops by the truth-free rule
+(:attr:`InfoGainSearch.truth_free_options`). With ``verify_by_motion`` a flagged wall is
+approached only to half ``free_coverage`` short of where the map puts it, without a touch:
+that shows nothing stands closer, not that the wall is there (an opening passes), so it is
+off by default.
 
 The truth-free completeness test that ``stop="confidence"`` asks of this strategy is
 :mod:`~tactile_opt.exploration.completeness`.
@@ -131,16 +136,18 @@ class InfoGainSearch(Completeness, Strategy):
 
     name = "info-gain"
     Options = InfoGainOptions
-    #: Under the truth-free stop the completeness test's walls and free space are verified by
-    #: the tip's own sweeps, planned as motion (``coverage_mode``, ``verify_by_motion``), not
-    #: by a lattice of touches (issue 16: 68 touches instead of 167 on the junction's
-    #: development seed 0).
-    truth_free_options = MappingProxyType({"coverage_mode": True, "verify_by_motion": True})
+    #: Under the truth-free stop the tip goes straight to what the completeness test flags,
+    #: a line chosen for the flagged places it settles per metre (``coverage_mode``). Not
+    #: ``verify_by_motion``: a sweep that stops short of a predicted wall shows that nothing
+    #: stands closer, not that the wall is there, and it passed a tee's branch mouth as the
+    #: run pipe's wall (a false stop with the branch never touched).
+    truth_free_options = MappingProxyType({"coverage_mode": True})
     criterion: str
     weight: float
     touch_cost: float
     coverage: float
     sphere_coverage: float
+    bore_coverage: float
     max_unknown: float
     n_directions: int
     spacing: float
@@ -241,16 +248,21 @@ class InfoGainSearch(Completeness, Strategy):
         }
 
     def predicted_contacts(
-        self, view: View, directions: FloatArray, room: FloatArray
+        self,
+        view: View,
+        directions: FloatArray,
+        room: FloatArray,
+        origin: FloatArray | None = None,
     ) -> tuple[FloatArray, np.ndarray]:
-        """Where lines from the tip along ``directions`` (M, 3), each within its ``room``
-        (M,) [m], first meet a wall the map predicts: distance ``t`` (M,) [m] (``inf``: none)
-        and the index into ``view.map.primitives`` (M,) (-1: none)."""
+        """Where lines from ``origin`` (3,) [m] (default: the tip) along ``directions``
+        (M, 3), each within its ``room`` (M,) [m], first meet a wall the map predicts:
+        distance ``t`` (M,) [m] (``inf``: none) and the index into ``view.map.primitives``
+        (M,) (-1: none)."""
         sides = self.free_sides(view, from_touches=True)
         return first_exits(
             [m.primitive for m in view.map.primitives],
             sides,
-            np.asarray(view.position, dtype=float),
+            np.asarray(view.position if origin is None else origin, dtype=float),
             directions,
             room,
             holes=self.holes(view),
@@ -355,10 +367,10 @@ class InfoGainSearch(Completeness, Strategy):
         ):
             # a lattice left on a wall already identified carries nothing: it does not hold
             # the tip back from what the completeness test flags
-            line = self._coverage_line(view)
-            if line is not None:
+            cover = self._coverage_path(view)
+            if cover is not None:
                 self._last_kind = "line"
-                return [line]
+                return cover
         d = self._directions(view)
         s = self.score_lines(view, d)
         i = int(np.argmax(s["score"]))
@@ -378,10 +390,12 @@ class InfoGainSearch(Completeness, Strategy):
             self._aim = (mp.id, np.asarray(view.position) + float(s["t"][i]) * d[i])
         return [Line(d[i], max_travel=travel)]
 
-    def _coverage_line(self, view: View) -> Line | None:
-        """With every mapped wall identified (or given up), a line to the nearest place the
-        completeness test flags (:meth:`uncovered`, :meth:`unexplored`) along an allowed
-        direction; None when there is a wall to learn or nothing is flagged."""
+    def _coverage_path(self, view: View) -> list[Motion] | None:
+        """With every mapped wall identified (or given up), a path to a place the
+        completeness test flags (:meth:`uncovered`, :meth:`unexplored`; :meth:`_best_spot`):
+        a back-off from the wall just touched (``free_coverage``, so that the line may run
+        along that wall), then a straight line; None when there is a wall to learn or nothing
+        is flagged that a straight line reaches."""
         prims = view.map.primitives
         if not prims or any(self.wanted(view, mp) for mp in prims):
             return None
@@ -389,40 +403,68 @@ class InfoGainSearch(Completeness, Strategy):
         spots = np.vstack([walls, self.unexplored(view)])
         if not len(spots):
             return None
-        v = spots - view.position
+        lead, start = self._back_off(view)
+        v = spots - start
         dist = np.linalg.norm(v, axis=1)
         ok = dist > self.min_travel
         u = v / np.where(ok, dist, 1.0)[:, None]
-        away = self._wall_normal(view)
-        if away is not None:
-            ok &= u @ away >= np.cos(self.allowed_half_angle)
-        if self._bumped and self._last_free is not None:
-            ok &= u @ self._last_free >= 0.0
-        # the straight line to the spot must stay in the workspace (an arm's reach is no convex
-        # set: a spot seen from elsewhere may lie behind its inner boundary from here)
-        pos = np.broadcast_to(view.position, u.shape)
-        short = np.zeros(len(spots))
-        if self.verify_by_motion:
-            short[: len(walls)] = 0.5 * self.free_coverage
-        reach = dist - short
-        ok &= view.workspace.exit_distance(pos, u) >= reach - 1e-9
+        is_wall = np.arange(len(spots)) < len(walls)
+        # verify_by_motion stops short of a flagged wall; a touch aims a little beyond it
+        reach = dist - np.where(is_wall & self.verify_by_motion, 0.5 * self.free_coverage, 0.0)
+        # the straight line must stay in the workspace (an arm's reach is no convex set: a
+        # spot seen from elsewhere may lie behind its inner boundary from here)
+        ok &= view.workspace.exit_distance(np.broadcast_to(start, u.shape), u) >= reach - 1e-9
+        which = np.full(len(spots), -1)
         if np.any(ok):
             # nor may the map predict a wall on the way: the line would touch it and stop
             # short, the spot unverified, and the same spot would be chosen again
             sel = np.flatnonzero(ok)
-            t, _ = self.predicted_contacts(view, u[sel], reach[sel])
-            lim = reach[sel] - np.where(sel < len(walls), self.free_coverage, 0.0)
-            ok[sel] = ~(t < lim)
+            margin = np.where(is_wall[sel], self.free_coverage, 0.0)
+            t, which[sel] = self.predicted_contacts(view, u[sel], reach[sel] + margin, start)
+            ok[sel] = ~(t < reach[sel] - margin)
         if not np.any(ok):
             return None
-        j = int(np.argmin(np.where(ok, dist, np.inf)))
+        j = self._best_spot(spots, len(walls), dist, ok)
         self.last_scores = {"coverage": spots[j]}
-        if j >= len(walls):
+        if not is_wall[j]:
             self._cover_aim = spots[j]
-        if self.verify_by_motion and j < len(walls):
-            # sweep to just short of the predicted wall: verified by motion, no touch needed
-            return Line(u[j], max_travel=max(float(reach[j]), self.min_travel))
-        return Line(u[j], max_travel=float(dist[j]) + self.free_coverage)
+        elif which[j] >= 0 and self.miss_radius > 0 and not self.verify_by_motion:
+            # aimed at a predicted wall: no contact there is a miss, a hole in that wall
+            self._aim = (prims[int(which[j])].id, spots[j])
+        if self.verify_by_motion and is_wall[j]:
+            # sweep to just short of the predicted wall: nothing stands closer, no touch
+            return [*lead, Line(u[j], max_travel=max(float(reach[j]), self.min_travel))]
+        return [*lead, Line(u[j], max_travel=float(dist[j]) + self.free_coverage)]
+
+    def _back_off(self, view: View) -> tuple[list[Motion], FloatArray]:
+        """The move off the wall the tip rests on (along its free side, ``free_coverage``
+        at most, within the workspace and short of any predicted wall) and where it ends
+        (3,) [m]; no move when the tip is in free space."""
+        start = np.asarray(view.position, dtype=float)
+        away = self._last_free if self._bumped else self._wall_normal(view)
+        if away is None:
+            return [], start
+        away = np.asarray(away, dtype=float)[None, :]
+        back = min(self.free_coverage, float(view.workspace.exit_distance(start[None], away)[0]))
+        t, _ = self.predicted_contacts(view, away, np.array([back]))
+        back = min(back, 0.5 * float(t[0])) if np.isfinite(t[0]) else back
+        if back <= self.min_travel:
+            return [], start
+        start = start + back * away[0]
+        return [MoveTo(start)], start
+
+    def _best_spot(self, spots: FloatArray, n_walls: int, dist: FloatArray, ok: np.ndarray) -> int:
+        """Index of the flagged place (``spots`` (K, 3), walls first) whose line settles the
+        most flagged places per metre, among the ``ok`` ones: a touch there covers the flagged
+        walls within ``coverage`` of it, a line there verifies the flagged free space within
+        ``free_coverage`` of its end; the cost is ``dist`` (K,) [m] plus ``touch_cost``."""
+        gap = np.linalg.norm(spots[:, None, :] - spots[None, :, :], axis=2)
+        wall = np.arange(len(spots)) < n_walls
+        same = wall[:, None] == wall[None, :]
+        radius = np.where(wall, self.coverage, self.free_coverage)[:, None]
+        settled = np.count_nonzero(same & (gap <= radius), axis=1)
+        score = np.where(ok, settled / (dist + self.touch_cost), -np.inf)
+        return int(np.argmax(score))
 
     def _new_lattice(self, point: FloatArray, free: FloatArray) -> UsdLattice:
         return UsdLattice(self.spacing, point, free, self.rng, arc_lead=self.arc_lead)

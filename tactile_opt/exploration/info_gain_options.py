@@ -61,6 +61,15 @@ class InfoGainOptions(StrategyOptions):
         "the completeness test's coverage on a sphere, relative to its radius (capped at "
         "coverage; 1: a touch covers the 60 degree arc about it)",
     )
+    bore_coverage: float = option(
+        0.0,
+        NONNEGATIVE,
+        "the completeness test's coverage on any other curved wall (cylinder, torus, "
+        "elliptic cylinder), relative to its smallest radius, capped at coverage (0: no "
+        "cap). An opening narrower than the coverage can be passed over: 0.5 finds a "
+        "reducing tee's branch (at least half the run's radius) but costs touches as the "
+        "inverse square",
+    )
     max_unknown: float = option(
         0.5, POSITIVE, "travel cap of a line along which the map predicts no contact [m]"
     )

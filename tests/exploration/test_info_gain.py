@@ -248,7 +248,7 @@ def test_after_a_bump_the_next_line_backs_off_along_the_approach() -> None:
         assert not np.any(into) if bumped else np.any(into)
 
 
-def test_coverage_mode_heads_for_the_nearest_flagged_place() -> None:
+def test_coverage_mode_heads_straight_for_a_flagged_place() -> None:
     rng = np.random.default_rng(6)
     phi, z = rng.uniform(0, 2 * np.pi, 20), rng.uniform(0.0, 0.1, 20)
     pts = np.column_stack([0.115 * np.cos(phi), 0.115 * np.sin(phi), z])
@@ -264,8 +264,8 @@ def test_coverage_mode_heads_for_the_nearest_flagged_place() -> None:
         spots = np.vstack([strat.uncovered(view), strat.unexplored(view)])
         assert len(spots)  # the band of touches leaves the rest of the pipe flagged
         (line,) = strat.next_path(view)
-        if known:  # every wall identified: straight to the nearest flagged place
-            j = np.argmin(np.linalg.norm(spots - pos, axis=1))
+        if known:  # every wall identified: straight to a flagged place (which: _best_spot)
+            j = np.flatnonzero(np.all(spots == strat.last_scores["coverage"], axis=1))[0]
             v = spots[j] - pos
             np.testing.assert_allclose(line.direction, v / np.linalg.norm(v), atol=1e-12)
             assert line.max_travel == pytest.approx(np.linalg.norm(v) + strat.free_coverage)
