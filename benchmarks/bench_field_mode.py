@@ -48,6 +48,7 @@ ARMS = {
     "confidence": ("confidence", {}),
     "touches": ("confidence", {"coverage_mode": False}),
     "openings": ("confidence", {"bore_coverage": 0.5}),
+    "bores": ("confidence", {"bore_coverage": 1.0}),
 }
 STOPS = tuple(ARMS)
 STRATEGY = "info-gain"
@@ -119,6 +120,8 @@ def _table(rows: list[dict], envs: list[str], arms: list[str]) -> tuple[list[str
         ok_oracle = [r["touches"] for r in by.get("oracle", []) if r["stopped"]]
         for stop in arms:
             rs = by[stop]
+            if not rs:
+                continue  # an arm not run in this environment: see "Not run"
             stopped = [r for r in rs if r["stopped"]]
             free = stop in falses
             false = [r for r in stopped if not r["oracle_ok"]] if free else []
@@ -207,7 +210,15 @@ def main() -> None:
         + f" (goal ≤ {100 * FALSE_GOAL:g} % overall).",
     ]
     if missing:
-        lines.append(f"Not run yet (the machine's time ran out): {', '.join(missing)}.")
+        per: dict[str, int] = {}
+        for i in missing:
+            env, _, arm, _ = i.split("/")
+            per[f"{env}/{arm}"] = per.get(f"{env}/{arm}", 0) + 1
+        lines.append(
+            "Not run (cases of this command not in the store): "
+            + ", ".join(f"{k} ×{n}" for k, n in per.items())
+            + "."
+        )
     if failed:
         lines.append(f"Failed cases (error recorded): {', '.join(r['id'] for r in failed)}.")
     lines += failure_lines(

@@ -20,7 +20,9 @@ STOP_RULES: dict[str, str] = {
     "confidence": (
         "truth-free: stop when every mapped primitive's simultaneous 95 % confidence "
         "intervals lie within the tolerance and the strategy finds nothing left to explore "
-        "(what a robot in a well can use)"
+        "(info-gain: every wall it predicts touched within its coverage, every free "
+        "direction travelled, and the tip sent straight to what is left; what a robot in a "
+        "well can use)"
     ),
 }
 

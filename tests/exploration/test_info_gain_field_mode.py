@@ -120,3 +120,28 @@ def test_the_coverage_line_goes_where_it_settles_most_per_metre() -> None:
     ok[:5] = False  # the cluster out of reach: the best of the rest
     rest = np.where(ok, settled / (dist + strat.touch_cost), -np.inf)
     assert strat._best_spot(spots, 6, dist, ok) == np.argmax(rest)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    radius=st.floats(0.02, 1.0),
+    ratio=st.floats(0.05, 2.0),
+    coverage=st.floats(0.01, 1.0),
+)
+def test_a_bore_is_covered_to_a_share_of_its_radius_when_asked(
+    radius: float, ratio: float, coverage: float
+) -> None:
+    from tactile_opt.geometry import Cylinder, Plane, Torus
+
+    z = np.array([0.0, 0.0, 1.0])
+    pipe = Cylinder(np.zeros(3), z, radius)
+    bend = Torus(np.zeros(3), z, 3.0 * radius, radius)
+    plate = Plane(np.zeros(3), z)
+    plain = InfoGainSearch(rng=np.random.default_rng(0), coverage=coverage)
+    tight = InfoGainSearch(rng=np.random.default_rng(0), coverage=coverage, bore_coverage=ratio)
+    for wall in (pipe, bend, plate):
+        assert plain._covered_within(wall) == coverage  # 0: no cap
+    expect = min(coverage, ratio * radius)
+    assert tight._covered_within(pipe) == pytest.approx(expect)
+    assert tight._covered_within(bend) == pytest.approx(expect)  # the tube's radius, not R
+    assert tight._covered_within(plate) == coverage  # a plane has no radius
