@@ -3,7 +3,8 @@
 Usage::
 
     python benchmarks/bench_field_mode.py [--seeds 5] [--first-seed 1000] [--workers 2]
-        [--envs junction,generic,lab_tank,elbow90,tee,oval_casing] [--arms oracle,confidence[,touches]]
+        [--envs junction,generic,lab_tank,elbow90,tee,oval_casing]
+        [--arms oracle,confidence[,touches,openings,bores]]
         [--max-touches 400] [--report-only]
 
 Each environment is explored by ``info-gain`` at 1 mm noise and 1 % tolerance twice per seed:
@@ -13,8 +14,9 @@ completeness test, the tip sent straight to what that test flags: info-gain's
 ``truth_free_options``, ``coverage_mode``). On request a third arm, ``touches``, is the
 truth-free stop without it (the rule before: flagged places reached only through the
 objective's lines), and a fourth, ``openings``, covers each bore to half its radius
-(``bore_coverage`` 0.5: a reducing tee's branch is not passed over). A fitting family (``elbow90``, ``tee``, ``reducer``, ...) is drawn
-afresh from each seed (random dimensions). Seeds start at ``--first-seed`` (default 1000):
+(``bore_coverage`` 0.5: a reducing tee's branch is not passed over), a fifth, ``bores``, to
+its radius. A fitting family (``elbow90``, ``tee``, ``reducer``, ...) is drawn afresh from
+each seed (random dimensions). Seeds start at ``--first-seed`` (default 1000):
 settings were chosen on development seeds 0–3, never on the seeds reported here.
 
 Touches, path [m] and modelled motion time [s] are reported separately; a *false stop* is a
