@@ -129,7 +129,7 @@ class InfoGainSearch(Completeness, Strategy):
     rng : numpy.random.Generator
         The strategy's random stream.
     **options
-        See :class:`~tactile_opt.exploration.info_gain_options.InfoGainOptions` (23 options,
+        See :class:`~tactile_opt.exploration.info_gain_options.InfoGainOptions` (24 options,
         e.g. ``criterion``, ``weight`` ``λ`` [nat], ``touch_cost`` ``ℓ_0`` [m], ``coverage``
         [m], ``n_directions``, ``spacing`` [m], ``complete_trims``, ``arc_lead`` [rad]).
     """
