@@ -47,10 +47,10 @@ main bore was still unmapped) seeds a new lattice; each touch seeds at most one.
 
 With ``coverage_mode``, once every mapped wall is identified (or given up) and no lattice
 grows on a wall still wanted, the objective has no information term left to weigh; the tip
-then goes straight to the nearest place the completeness test below flags
-(:meth:`InfoGainSearch.uncovered`, :meth:`InfoGainSearch.unexplored`), along an allowed
-direction whose straight line stays in the workspace and meets no predicted wall on the way:
-the place whose line settles the most flagged places per metre (a touch covers the flagged
+then backs off the wall it rests on and goes straight to a place the completeness test below
+flags (:meth:`InfoGainSearch.uncovered`, :meth:`InfoGainSearch.unexplored`), along a line that
+stays in the workspace and meets no predicted wall on the way: the place whose line settles
+the most flagged places per metre (a touch covers the flagged
 walls within ``coverage``, a line's end the flagged free space within ``free_coverage``). A
 free-space place the line could not reach, a wall touched on the way, is accounted for. This
 is on by default when the run stops by the truth-free rule
@@ -362,11 +362,10 @@ class InfoGainSearch(Completeness, Strategy):
         if lattice is not None and self.off_map(view, lattice[1].points[0]):
             # seed phase: the map knows nothing where the lattice grows
             return self._take_lattice(*lattice)
-        if self.coverage_mode and (
-            lattice is None or self._score_lattice(view, *lattice) == -np.inf
-        ):
-            # a lattice left on a wall already identified carries nothing: it does not hold
-            # the tip back from what the completeness test flags
+        lattice_score = -np.inf if lattice is None else self._score_lattice(view, *lattice)
+        if self.coverage_mode and lattice_score == -np.inf:
+            # no lattice, or one left on a wall already identified, which carries nothing: it
+            # does not hold the tip back from what the completeness test flags
             cover = self._coverage_path(view)
             if cover is not None:
                 self._last_kind = "line"
@@ -376,7 +375,7 @@ class InfoGainSearch(Completeness, Strategy):
         i = int(np.argmax(s["score"]))
         best = float(s["score"][i])
         self.last_scores = {k: v[i] for k, v in s.items()}
-        if lattice is not None and self._score_lattice(view, *lattice) > best:
+        if lattice is not None and lattice_score > best:
             return self._take_lattice(*lattice)
         self._last_kind = "line"
         if s["room"][i] < self.min_travel:  # boxed in at the workspace boundary
