@@ -78,6 +78,7 @@ class Completeness(PredictedWalls):
         dirs = fibonacci_directions(_COMPLETE_RAYS)
         holes = self.holes(view) if self.complete_trims in ("misses", "all") else None
         unions = self.unions(view, sides) if self.complete_trims in ("unions", "all") else None
+        sections = self.sections(view)
         for p in visited[::step]:
             room = view.workspace.exit_distance(np.broadcast_to(p, dirs.shape), dirs)
             t, which = first_exits(
@@ -90,6 +91,7 @@ class Completeness(PredictedWalls):
                 hole_radius=self.miss_radius,
                 unions=unions,
                 union_margin=self.union_margin,
+                sections=sections,
             )
             yield p, dirs, room, t, which
 

@@ -269,6 +269,7 @@ class InfoGainSearch(Completeness, Strategy):
             hole_radius=self.miss_radius,
             unions=self.unions(view, sides),
             union_margin=self.union_margin,
+            sections=self.sections(view),
         )
 
     def wanted(self, view: View, mp: Any) -> bool:

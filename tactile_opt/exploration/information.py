@@ -129,6 +129,7 @@ def first_exits(
     hole_radius: float = 0.0,
     unions: Sequence[Sequence[int]] | None = None,
     union_margin: float = 0.005,
+    sections: Sequence[Sequence[tuple[FloatArray, FloatArray]]] | None = None,
 ) -> tuple[FloatArray, np.ndarray]:
     """Where rays from ``origin`` first leave the free side of any of ``primitives``.
 
@@ -141,7 +142,11 @@ def first_exits(
     the crossings within ``hole_radius`` of them. Where two bores join, the free space is
     their union: ``unions[k]`` lists the primitives ``j`` whose free side (deeper than
     ``union_margin``) has no wall of ``primitives[k]`` (the main bore's surface inside the
-    lateral bore, and the lateral's inside the main).
+    lateral bore, and the lateral's inside the main). Where a fitting's pieces meet at a
+    seam, each is a wall on its own side only: ``sections[k]`` lists half-spaces
+    ``(point, normal)`` outside of which (deeper than ``union_margin``) ``primitives[k]`` is
+    no wall (an elbow's bend beyond its seam with a leg, the leg's infinite cylinder beyond it
+    into the bend).
 
     Parameters
     ----------
@@ -164,7 +169,10 @@ def first_exits(
     unions : sequence of sequence of int, optional
         Per primitive, the indices of the primitives it is joined to by a union (see above).
     union_margin : float
-        Depth [m] into a joined primitive's free side beyond which a crossing is void.
+        Depth [m] into a joined primitive's free side (or beyond a seam) past which a crossing
+        is void.
+    sections : sequence of sequence of ((3,) ndarray, (3,) ndarray), optional
+        Per primitive, the half-spaces ``(x − point)·normal >= −union_margin`` it is a wall in.
 
     Returns
     -------
@@ -190,7 +198,8 @@ def first_exits(
             after = prim.signed_distance(o + (np.where(ok, t, 0.0) + eps)[:, None] * d)
             ok &= (np.sign(before) == side) & (np.sign(after) == -side)
             x = o + np.where(ok, t, 0.0)[:, None] * d
-            ok = _trim(ok, x, k, primitives, free_sides, holes, hole_radius, unions, union_margin)
+            ok = _trim(ok, x, k, primitives, free_sides, holes, hole_radius, unions, union_margin,
+                       sections)
             best_t = np.where(ok, t, best_t)
             which = np.where(ok, k, which)
     return best_t, which
@@ -206,10 +215,19 @@ def _trim(
     hole_radius: float,
     unions: Sequence[Sequence[int]] | None,
     union_margin: float,
+    sections: Sequence[Sequence[tuple[FloatArray, FloatArray]]] | None = None,
 ) -> np.ndarray:
-    """``ok`` without the crossings ``x`` (M, 3) of ``primitives[k]`` in its holes or deeper
-    than ``union_margin`` in the free side of a primitive it is joined to (see
-    :func:`first_exits`)."""
+    """``ok`` without the crossings ``x`` (M, 3) of ``primitives[k]`` in its holes, outside its
+    section, or deeper than ``union_margin`` in the free side of a primitive it is joined to
+    within that one's section (see :func:`first_exits`)."""
+
+    def inside(j: int) -> np.ndarray:
+        out = np.ones(x.shape[0], dtype=bool)
+        for point, normal in () if sections is None else sections[j]:
+            out &= (x - point) @ normal >= -union_margin
+        return out
+
+    ok = ok & inside(k)
     tree = None if holes is None else holes[k]
     if tree is not None and hole_radius > 0 and np.any(ok):
         gap, _ = tree.query(x[ok], distance_upper_bound=hole_radius)
@@ -219,5 +237,5 @@ def _trim(
     for j in () if unions is None else unions[k]:
         if not np.any(ok):
             break
-        ok = ok & ~(free_sides[j] * primitives[j].signed_distance(x) > union_margin)
+        ok = ok & ~((free_sides[j] * primitives[j].signed_distance(x) > union_margin) & inside(j))
     return ok

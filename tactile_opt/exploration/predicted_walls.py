@@ -7,6 +7,10 @@ surface but a wall is not, so the prediction is trimmed by what the run has seen
   inside the other's rock side are bores that meet — the free space is their union, and
   neither is predicted inside the other's free side (the lateral bore's cylinder where it
   passes through the main bore, the main bore's where the lateral leaves it);
+* *sections* (:meth:`PredictedWalls.sections`): where the map has joined a cylinder to a cone
+  or a torus (a reducer's edge, an elbow's tangent end), each is a wall on its own side of
+  the seam plane only — the bend's torus is no wall where the leg goes on, nor the leg's
+  cylinder inside the bend;
 * *misses* (:meth:`PredictedWalls.holes`): a line aimed at a primitive's predicted contact
   that touched nothing, or touched off that primitive's surface, leaves a hole of radius
   ``miss_radius`` there, so a wrong prediction (a plane fitted to a curved patch) is not
@@ -27,6 +31,7 @@ import numpy as np
 
 from tactile_opt._validation import FloatArray
 from tactile_opt.exploration.strategy import View
+from tactile_opt.segmentation.joints import seam_plane
 from tactile_opt.segmentation.relations import related_by
 
 __all__ = ["PredictedWalls", "fibonacci_directions"]
@@ -40,6 +45,8 @@ _FREE_SAMPLES = 25
 #: join two primitives by a union of free spaces.
 _UNION_SUPPORT = 3
 _UNION_FRACTION = 0.25
+#: Relations that join a cylinder to a fitting's other piece at a seam plane.
+_SEAM_RELATIONS = frozenset({"elbow", "cylinder-tangent-torus", "cylinder-coaxial-cone"})
 
 
 def fibonacci_directions(m: int) -> FloatArray:
@@ -172,6 +179,36 @@ class PredictedWalls:
             if deep[j][k] >= need_k and deep[k][j] >= need_j:
                 out[j].append(k)
                 out[k].append(j)
+        return out
+
+    @staticmethod
+    def sections(view: View) -> list[list[tuple[FloatArray, FloatArray]]]:
+        """Per map primitive, the half-spaces ``(point (3,), normal (3,))`` it is a wall in
+        (``(x − point)·normal >= 0``): one per seam with a piece of the same fitting.
+
+        A cylinder related to a cone (``cylinder-coaxial-cone``) or a torus
+        (``cylinder-tangent-torus``, ``elbow``) meets it at a seam plane
+        (:func:`~tactile_opt.segmentation.joints.seam_plane`). The cylinder is a wall on the
+        side of its own touches, the other piece on the other side: the fitted surfaces are
+        infinite, the fitting's pieces are not, and an elbow's torus predicted past its seam
+        is where the leg's straight wall really is.
+        """
+        prims = view.map.primitives
+        out: list[list[tuple[FloatArray, FloatArray]]] = [[] for _ in prims]
+        pts = view.map.points
+        for i, j in itertools.permutations(range(len(prims)), 2):
+            cyl, other = prims[i], prims[j]
+            if cyl.kind != "cylinder" or other.kind not in ("cone", "torus"):
+                continue
+            if not related_by(cyl, other) & _SEAM_RELATIONS:
+                continue
+            point, normal = seam_plane(cyl.primitive, other.primitive)
+            own = (pts[list(cyl.indices)] - point) @ normal
+            far = (pts[list(other.indices)] - point) @ normal
+            if len(own) and len(far) and float(np.mean(own)) < float(np.mean(far)):
+                normal = -normal
+            out[i].append((point, normal))
+            out[j].append((point, -normal))
         return out
 
     def holes(self, view: View) -> list[Any]:

@@ -34,6 +34,7 @@ __all__ = [
     "coaxial_cone",
     "coaxial_edge",
     "elbow_pieces",
+    "seam_plane",
     "tangent_point",
     "tangent_torus",
 ]
@@ -138,6 +139,20 @@ def tangent_point(cylinder: Cylinder, torus: Torus) -> FloatArray:
     centre on the axis line, shape (3,) [m]."""
     q = torus.center - cylinder.point
     return cylinder.point + float(q @ cylinder.axis) * cylinder.axis
+
+
+def seam_plane(cylinder: Cylinder, other: Cone | Torus) -> tuple[FloatArray, FloatArray]:
+    """The plane where a fitting's cylinder ends and its cone or torus begins: a point on it
+    and its unit normal (the cylinder's axis, either sense), shapes (3,), (3,).
+
+    A reducer's edge circle lies in it (:func:`coaxial_edge`); an elbow's seam plane passes
+    through the bend's centre and the leg's tangent point (:func:`tangent_point`) and holds the
+    bend's axis (:func:`elbow_pieces`).
+    """
+    if isinstance(other, Cone):
+        edge = coaxial_edge(cylinder, other)
+        return edge.center, np.asarray(edge.normal, dtype=float)
+    return tangent_point(cylinder, other), np.asarray(cylinder.axis, dtype=float)
 
 
 def elbow_pieces(
