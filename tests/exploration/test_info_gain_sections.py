@@ -111,3 +111,22 @@ def test_unrelated_pieces_have_no_sections() -> None:
     for mp in view.map.primitives:
         mp.relations = ()
     assert InfoGainSearch(rng=np.random.default_rng(0)).sections(view) == [[], [], []]
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=SEEDS)
+def test_a_union_of_the_pieces_voids_only_within_the_joined_piece_section(seed: int) -> None:
+    """The pieces of an elbow can look like bores that meet (each one's touches deep in the
+    other's rock), and be joined by a union. The leg's wall inside the torus's tube past the
+    seam is then still a wall: the torus's free side counts only within its own section."""
+    view, (_, tor, c2), at = _elbow_view(seed)
+    strat = InfoGainSearch(rng=np.random.default_rng(0))
+    e1, e2 = orthonormal_frame(c2.axis)
+    phi = np.linspace(0.0, 2 * np.pi, RAYS, endpoint=False)
+    dirs = np.outer(np.cos(phi), e1) + np.outer(np.sin(phi), e2)
+    prims = [m.primitive for m in view.map.primitives]
+    joined = [[1, 2], [0, 2], [0, 1]]
+    t, which = first_exits(prims, [-1.0] * 3, at, dirs, np.full(RAYS, 10.0), unions=joined,
+                           union_margin=MARGIN, sections=strat.sections(view))
+    np.testing.assert_array_equal(which, 2)
+    np.testing.assert_allclose(t, tor.minor_radius, rtol=1e-9)
