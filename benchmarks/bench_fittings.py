@@ -95,6 +95,7 @@ def load_rows(store: ResultStore, plan: Sequence[Case]) -> list[dict[str, Any]]:
                 "status": row.status,
                 "error": error,
                 "wall_s": row.wall_s,
+                "commit": row.git_commit,
                 **row.metrics,
             }
         )
@@ -157,6 +158,23 @@ def table_lines(
     return lines
 
 
+def commit_lines(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """Which commit of the code ran each family and strategy (a store can hold rows of
+    several: a re-run of one strategy keeps the other's rows)."""
+    seen: dict[str, set[str]] = {}
+    for r in rows:
+        key = f"{r['family']}/{r['strategy']}"
+        full = r.get("commit") or "unknown"
+        head, _, rest = full.partition("+")
+        seen.setdefault(key, set()).add(head[:7] + (f"+{rest}" if rest else ""))
+    by_commit: dict[str, list[str]] = {}
+    for key, commits in sorted(seen.items()):
+        by_commit.setdefault(", ".join(sorted(commits)), []).append(key)
+    return ["", "Code measured (git commit, `+dirty`: with uncommitted changes): "
+            + "; ".join(f"{c}: {', '.join(keys)}" for c, keys in sorted(by_commit.items()))
+            + "."]
+
+
 def failure_lines(rows: Sequence[dict[str, Any]]) -> list[str]:
     """Every run that was not identified: crashed runs with their error, the others counted
     by stop reason."""
@@ -200,6 +218,7 @@ def report(args: argparse.Namespace, rows: Sequence[dict[str, Any]], n_planned: 
         "",
         *table_lines(rows, args.families, args.strategies),
         *failure_lines(rows),
+        *commit_lines(rows),
     ]
     if len(rows) < n_planned:
         lines += ["", f"Incomplete: {n_planned - len(rows)} planned runs are not in the store "
