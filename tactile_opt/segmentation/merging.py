@@ -21,6 +21,9 @@ from tactile_opt.segmentation.seeds import _robust_inliers, consistent
 if TYPE_CHECKING:
     from tactile_opt.segmentation.regions import Region, RegionSet
 
+#: Refits of a union that takes back the claimed points it explains (:func:`_union_without`).
+_TAKE_BACK_ROUNDS = 2
+
 __all__ = [
     "apply_merge",
     "merge_all",
@@ -50,31 +53,43 @@ def merge_candidates(rs: RegionSet, a: Region, b: Region) -> bool:
 
 def try_merge(rs: RegionSet, a: Region, b: Region) -> tuple[FitResult, list[int]] | None:
     """The union fit of two regions (and the points it keeps) if one surface explains
-    them, allowing up to ``merge_release`` of the points to be released."""
+    them, allowing up to ``merge_release`` of the points to be released. Points that a third
+    region's surface explains (:func:`_claimed`) may be released beyond that share: the union
+    is then also fitted without them first (from each region's fit and from the automatic
+    start), and takes back those it explains."""
     s = rs.settings
     idx = np.asarray(a.indices + b.indices)
     lim = s.gate_width
     best: tuple[FitResult, list[int]] | None = None
-    least = int(np.ceil((1.0 - s.merge_release) * idx.size))
-    for start in (a.fit, b.fit):
-        keep = idx
+    claimed = _claimed(rs, idx, (a.id, b.id))
+    least = int(np.ceil((1.0 - s.merge_release) * (idx.size - claimed.sum())))
+    starts: list[tuple[str, FitResult | None, bool]] = [(a.fit.kind, a.fit, False),
+                                                       (b.fit.kind, b.fit, False)]
+    if claimed.any() and (~claimed).sum() > max(a.fit.dof, b.fit.dof):
+        starts += [(k, f, True) for k, f in ((a.fit.kind, a.fit), (b.fit.kind, b.fit),
+                                             (a.fit.kind, None), (b.fit.kind, None))]
+    for kind, start, unclaimed in starts:
         try:
-            res = fit(rs.pts[keep], start.kind, sigma=s.sigma, initial=start)
+            if unclaimed:
+                res, keep = _union_without(rs, idx, claimed, kind, start)
+            else:
+                keep = idx
+                res = fit(rs.pts[keep], kind, sigma=s.sigma, initial=start)
             out = np.abs(res.residuals) > lim
             if out.any() and out.mean() <= s.merge_release:
                 keep = keep[~out]
-                res = fit(rs.pts[keep], start.kind, sigma=s.sigma, initial=res)
+                res = fit(rs.pts[keep], kind, sigma=s.sigma, initial=res)
             if not consistent(res, s.sigma, keep.size - res.dof):
                 # a touch of another wall pulls the union fit: let the majority win
-                robust = _robust_inliers(rs.pts[idx], start.kind, s.sigma, res,
-                                         res.dof + 1, least)
+                robust = _robust_inliers(rs.pts[idx], kind, s.sigma, res, res.dof + 1, least)
                 if robust is not None:
                     res, keep = robust[0], idx[robust[1]]
         except TactileOptError:
             continue
         if not consistent(res, s.sigma, keep.size - res.dof):
             continue
-        if keep.size < (1.0 - s.merge_release) * idx.size:
+        released = ~np.isin(idx, keep)
+        if (released & ~claimed).sum() > s.merge_release * idx.size:
             continue
         if a.fit.kind != b.fit.kind and not union_wins(rs, a, b, res, idx.size - keep.size):
             continue
@@ -83,6 +98,35 @@ def try_merge(rs: RegionSet, a: Region, b: Region) -> tuple[FitResult, list[int]
         ):
             best = (res, [int(i) for i in keep])
     return best
+
+
+def _union_without(
+    rs: RegionSet, idx: np.ndarray, claimed: np.ndarray, kind: str, start: FitResult | None
+) -> tuple[FitResult, np.ndarray]:
+    """The union of ``idx`` fitted without its ``claimed`` points (from ``start``, or the
+    automatic start when None), then with those within the gate of the fit, twice: the fit and
+    the points it keeps."""
+    s = rs.settings
+    keep = idx[~claimed]
+    res = fit(rs.pts[keep], kind, sigma=s.sigma, initial=start)
+    for _ in range(_TAKE_BACK_ROUNDS):
+        near = np.abs(res.primitive.signed_distance(rs.pts[idx])) <= s.gate_width
+        back = idx[near | ~claimed]
+        if np.array_equal(back, keep):
+            break
+        keep = back
+        res = fit(rs.pts[keep], kind, sigma=s.sigma, initial=res)
+    return res, keep
+
+
+def _claimed(rs: RegionSet, idx: np.ndarray, pair: tuple[int, int]) -> np.ndarray:
+    """Which of the points ``idx`` another region's surface (not one of ``pair``) explains
+    within the gate, shape (len(idx),) bool: a union may release them to that wall."""
+    out = np.zeros(idx.size, dtype=bool)
+    for rid, r in rs.regions.items():
+        if rid not in pair:
+            out |= np.abs(r.fit.primitive.signed_distance(rs.pts[idx])) <= rs.settings.gate_width
+    return out
 
 
 def union_wins(rs: RegionSet, a: Region, b: Region, res: FitResult, released: int) -> bool:

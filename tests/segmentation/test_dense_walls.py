@@ -11,7 +11,7 @@ from collections import Counter
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from touch_cases import generic_walls
 
@@ -78,6 +78,7 @@ SEEDS = st.integers(0, 2**32 - 1)
     suppress_health_check=[HealthCheck.too_slow],
 )  # fmt: skip
 @given(env=st.just(GENERIC), seed=SEEDS)
+@example(env=GENERIC, seed=1423)  # a split cap the merge could not rejoin (merging._claimed)
 def test_dense_touches_give_one_primitive_per_wall(env: Environment, seed: int) -> None:
     """Batch segmentation, fixed examples in the default suite (reproducible CI); the random
     search over many examples is the ``slow`` property below. The incremental map is checked on
@@ -115,7 +116,9 @@ def test_dense_junction_set_known_fragmentation() -> None:
     assert one_per_wall(JUNCTION, segment(pts, SIGMA).primitives, labels)
 
 
-@pytest.mark.parametrize("seed", [0, 3, 9])
+# 5081: three cylinders (10, 10, 21 touches) before a union fit could release the touches
+# another wall explains (merging._claimed)
+@pytest.mark.parametrize("seed", [0, 3, 9, 5081])
 def test_dense_junction_sets_give_both_bores(seed: int) -> None:
     pts, labels = dense_touches(JUNCTION, seed)
     batch = segment(pts, SIGMA).primitives

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from tactile_opt.fitting import fit
-from tactile_opt.geometry import Plane
+from tactile_opt.geometry import Cylinder, Plane, Sphere
 from tactile_opt.segmentation import MapSettings
-from tactile_opt.segmentation.merging import merge_all, merge_candidates, try_merge
+from tactile_opt.segmentation.merging import _claimed, merge_all, merge_candidates, try_merge
 from tactile_opt.segmentation.regions import RegionSet
 
 SIGMA = 0.001
@@ -44,3 +46,50 @@ def test_two_perpendicular_walls_do_not_merge() -> None:
     assert not merge_candidates(rs, a, b)
     assert try_merge(rs, a, b) is None
     assert not merge_all(rs) and sorted(rs.regions) == [0, 1]
+
+
+def _split_cap(seed: int, with_body_region: bool) -> RegionSet:
+    """A generic shape's cap (sphere r 0.115 at the origin, lower hemisphere, 30 touches) held
+    as two sphere regions that each took 3 touches of the body above it (z 0.05–0.3 m); with
+    ``with_body_region`` the body's other 30 touches are a cylinder region too. The body
+    touches pull each sphere fit off the cap (the dense generic set of seed 1423: spheres of
+    0.130 and 0.150 m that one union fit could not explain)."""
+    rng = np.random.default_rng(seed)
+    cap = Sphere([0, 0, 0], 0.115).sample(rng, 30, direction=(0, 0, -1), cap_angle=np.pi / 2)
+    body = Cylinder([0, 0, 0], [0, 0, 1], 0.115).sample(rng, 36, height_range=(0.05, 0.3))
+    pts = np.vstack([cap, body]) + rng.normal(0.0, SIGMA, (66, 3))
+    rs = RegionSet(MapSettings(SIGMA))
+    for p in pts:
+        rs.append(p)
+    halves = (np.r_[0:15, 30:33], np.r_[15:30, 33:36])
+    for idx in halves:
+        rs.new_region(idx, fit(pts[idx], "sphere", sigma=SIGMA))
+    if with_body_region:
+        rs.new_region(np.arange(36, 66), fit(pts[36:], "cylinder", sigma=SIGMA))
+    return rs
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_a_split_cap_merges_releasing_the_touches_another_wall_explains(seed: int) -> None:
+    rs = _split_cap(seed, with_body_region=True)
+    idx = np.asarray(rs.regions[0].indices + rs.regions[1].indices)
+    # the property holds when the body's fit explains its 6 strays (each beyond its 3σ gate
+    # with probability 0.27 %: then it is an outlier of the union like any other)
+    assume(bool(np.all(_claimed(rs, idx, (0, 1))[idx >= 30])))
+    merged = try_merge(rs, rs.regions[0], rs.regions[1])
+    assert merged is not None
+    res, kept = merged
+    # the body's touches released; of the cap's, at most one beyond the 3σ gate (or near the
+    # seam, where the body explains it too): P(one of 30 beyond 3σ) ≈ 8 %, two ≈ 0.3 %
+    assert set(kept) <= set(range(30)) and len(kept) >= 29
+    assert abs(res.primitive.radius - 0.115) < 5 * SIGMA
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_a_split_cap_does_not_merge_when_nothing_explains_the_rest(seed: int) -> None:
+    """6 of 36 touches (17 %) off the union, more than ``merge_release`` (10 %), and no other
+    wall to take them: the union is not one surface's."""
+    rs = _split_cap(seed, with_body_region=False)
+    assert try_merge(rs, rs.regions[0], rs.regions[1]) is None
