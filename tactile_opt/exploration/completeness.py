@@ -79,6 +79,7 @@ class Completeness(PredictedWalls):
         holes = self.holes(view) if self.complete_trims in ("misses", "all") else None
         unions = self.unions(view, sides) if self.complete_trims in ("unions", "all") else None
         sections = self.sections(view)
+        touched = self.touch_trees(view)
         for p in visited[::step]:
             room = view.workspace.exit_distance(np.broadcast_to(p, dirs.shape), dirs)
             t, which = first_exits(
@@ -92,6 +93,8 @@ class Completeness(PredictedWalls):
                 unions=unions,
                 union_margin=self.union_margin,
                 sections=sections,
+                touched=touched,
+                touched_radius=self.min_separation,
             )
             yield p, dirs, room, t, which
 

@@ -270,6 +270,8 @@ class InfoGainSearch(Completeness, Strategy):
             unions=self.unions(view, sides),
             union_margin=self.union_margin,
             sections=self.sections(view),
+            touched=self.touch_trees(view),
+            touched_radius=self.min_separation,
         )
 
     def wanted(self, view: View, mp: Any) -> bool:

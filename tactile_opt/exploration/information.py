@@ -130,6 +130,8 @@ def first_exits(
     unions: Sequence[Sequence[int]] | None = None,
     union_margin: float = 0.005,
     sections: Sequence[Sequence[tuple[FloatArray, FloatArray]]] | None = None,
+    touched: Sequence[Any] | None = None,
+    touched_radius: float = 0.0,
 ) -> tuple[FloatArray, np.ndarray]:
     """Where rays from ``origin`` first leave the free side of any of ``primitives``.
 
@@ -146,7 +148,10 @@ def first_exits(
     seam, each is a wall on its own side only: ``sections[k]`` lists half-spaces
     ``(point, normal)`` outside of which (deeper than ``union_margin``) ``primitives[k]`` is
     no wall (an elbow's bend beyond its seam with a leg, the leg's infinite cylinder beyond it
-    into the bend).
+    into the bend). A touch overrules a union: within ``touched_radius`` of one of
+    ``primitives[k]``'s own touches (``touched[k]``, a k-d tree or None) its crossing is never
+    void (a tee's branch cylinder, infinite, reaches through the run's far wall, which the
+    union alone would remove even where the tip has touched it).
 
     Parameters
     ----------
@@ -173,6 +178,10 @@ def first_exits(
         is void.
     sections : sequence of sequence of ((3,) ndarray, (3,) ndarray), optional
         Per primitive, the half-spaces ``(x − point)·normal >= −union_margin`` it is a wall in.
+    touched : sequence of cKDTree or None, optional
+        Per primitive, its supporting touches.
+    touched_radius : float
+        Radius [m] about each touch within which a union does not void its primitive.
 
     Returns
     -------
@@ -197,9 +206,16 @@ def first_exits(
             before = prim.signed_distance(o + (np.where(ok, t, 0.0) - eps)[:, None] * d)
             after = prim.signed_distance(o + (np.where(ok, t, 0.0) + eps)[:, None] * d)
             ok &= (np.sign(before) == side) & (np.sign(after) == -side)
+            was = ok.copy()
             x = o + np.where(ok, t, 0.0)[:, None] * d
             ok = _trim(ok, x, k, primitives, free_sides, holes, hole_radius, unions, union_margin,
                        sections)
+            if touched is not None and touched[k] is not None and touched_radius > 0:
+                # a crossing next to the primitive's own touch is a wall whatever the union says
+                gap, _ = touched[k].query(x, distance_upper_bound=touched_radius)
+                kept = _trim(was, x, k, primitives, free_sides, holes, hole_radius, None,
+                             union_margin, sections)
+                ok |= kept & np.isfinite(gap)
             best_t = np.where(ok, t, best_t)
             which = np.where(ok, k, which)
     return best_t, which

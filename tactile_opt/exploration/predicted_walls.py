@@ -11,6 +11,9 @@ surface but a wall is not, so the prediction is trimmed by what the run has seen
   or a torus (a reducer's edge, an elbow's tangent end), each is a wall on its own side of
   the seam plane only — the bend's torus is no wall where the leg goes on, nor the leg's
   cylinder inside the bend;
+* a touch overrules a union: next to a primitive's own touch (within ``min_separation``) it is
+  predicted whatever the union says (a tee's branch cylinder reaches through the run's far
+  wall, where the tip has touched it);
 * *misses* (:meth:`PredictedWalls.holes`): a line aimed at a primitive's predicted contact
   that touched nothing, or touched off that primitive's surface, leaves a hole of radius
   ``miss_radius`` there, so a wrong prediction (a plane fitted to a curved patch) is not
@@ -70,6 +73,8 @@ class PredictedWalls:
     _missed: dict[int, list[FloatArray]]
     _holes: tuple[tuple, list[Any]] | None
     _tree: tuple[int, Any] | None
+    _touch_trees: tuple[tuple, list[Any]] | None = None
+    min_separation: float
 
     def free_sides(self, view: View, *, from_touches: bool = False) -> list[float]:
         """Sign of each map primitive's signed distance on its free side.
@@ -180,6 +185,20 @@ class PredictedWalls:
                 out[j].append(k)
                 out[k].append(j)
         return out
+
+    def touch_trees(self, view: View) -> list[Any]:
+        """Per map primitive, a k-d tree of its supporting touches (None without any): a
+        union never voids a primitive next to its own touch (:func:`~.information.first_exits`,
+        within ``min_separation``)."""
+        from scipy.spatial import cKDTree
+
+        pts = view.map.points
+        key = tuple((m.id, hash(tuple(m.indices))) for m in view.map.primitives)
+        if self._touch_trees is None or self._touch_trees[0] != key:
+            trees = [cKDTree(pts[list(m.indices)]) if m.n_points else None
+                     for m in view.map.primitives]
+            self._touch_trees = (key, trees)
+        return self._touch_trees[1]
 
     @staticmethod
     def sections(view: View) -> list[list[tuple[FloatArray, FloatArray]]]:

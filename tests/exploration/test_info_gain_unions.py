@@ -212,3 +212,27 @@ def test_the_completeness_test_uses_unions_but_not_misses_by_default() -> None:
     s = InfoGainSearch(rng=np.random.default_rng(0))
     assert s.complete_trims == "unions"
     assert s.describe()["lattice_on_unknown"] is True
+
+
+def test_a_touch_overrules_the_union_next_to_it() -> None:
+    """A tee: the run (axis z) and a branch (axis x, open towards +x only); the branch's
+    infinite cylinder reaches through the run's far wall at x = −0.115, where the union voids
+    the run. Where the tip has touched that wall, the run is predicted there again; elsewhere
+    in the branch's free side it stays void."""
+    from scipy.spatial import cKDTree
+
+    from tactile_opt.exploration.information import first_exits
+
+    run = Cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.115)
+    branch = Cylinder([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], 0.1)
+    dirs = np.array([[-1.0, 0.0, 0.0], [-np.cos(0.3), np.sin(0.3), 0.0]])
+    room = np.full(2, 0.2)  # short of the branch's own wall (0.34 m along the tilted ray)
+    kw = {"unions": [[1], [0]], "union_margin": MARGIN}
+    t, which = first_exits([run, branch], [-1.0, -1.0], np.zeros(3), dirs, room, **kw)
+    np.testing.assert_array_equal(which, -1)  # voided by the union
+    touched = [cKDTree(np.array([[-0.115, 0.0, 0.0]])), None]
+    t, which = first_exits([run, branch], [-1.0, -1.0], np.zeros(3), dirs, room, **kw,
+                           touched=touched, touched_radius=0.02)
+    # the touched spot is a wall again; 0.3 rad round the bore (34 mm away) it is not
+    np.testing.assert_array_equal(which, [0, -1])
+    assert abs(t[0] - 0.115) < 1e-12
