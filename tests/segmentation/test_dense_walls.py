@@ -116,6 +116,19 @@ def test_dense_junction_set_known_fragmentation() -> None:
     assert one_per_wall(JUNCTION, segment(pts, SIGMA).primitives, labels)
 
 
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect: in the dense generic set of seed 5276 a band of 10 body touches "
+    "near the top plate is fitted as a sphere (r 0.123 m), 7 body touches stay unexplained "
+    "and no cylinder is mapped (the 20 body touches alone fit one cylinder at chi2 11.5); "
+    "1 generic set of 400 (5060-5459) fragments so",
+)
+def test_dense_generic_set_known_band_as_sphere() -> None:
+    pts, labels = dense_touches(GENERIC, 5276)
+    assert one_per_wall(GENERIC, segment(pts, SIGMA).primitives, labels)
+
+
 # 5081: three cylinders (10, 10, 21 touches) before a union fit could release the touches
 # another wall explains (merging._claimed)
 @pytest.mark.parametrize("seed", [0, 3, 9, 5081])
