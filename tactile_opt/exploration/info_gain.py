@@ -307,8 +307,21 @@ class InfoGainSearch(Completeness, Strategy):
             # is wrong about it, so trust the measured approach instead and back off
             keep &= d @ self._last_free >= 0.0
         p = np.broadcast_to(view.position, d.shape)
-        keep &= view.workspace.exit_distance(p, d) >= self.min_travel
-        return d[keep] if np.any(keep) else d[:1]
+        roomy = view.workspace.exit_distance(p, d) >= self.min_travel
+        keep &= roomy
+        if np.any(keep):
+            return d[keep]
+        # the wall and back-off filters leave no direction with room (the tip at the edge of
+        # the workspace, facing out): any direction that can move beats one that cannot
+        return d[roomy] if np.any(roomy) else d[:1]
+
+    def _roomy_direction(self, view: View) -> FloatArray:
+        """A random direction with room to move: from the hemisphere off the last wall if it
+        has one, else from anywhere (on the workspace's edge that hemisphere can face out,
+        and a line that cannot move is tried again and again)."""
+        d = self.random_direction(self._wall_normal(view), view=view)
+        room = view.workspace.exit_distance(view.position[None, :], d[None, :])[0]
+        return d if room >= self.min_travel else self.random_direction(view=view)
 
     def _wall_normal(self, view: View) -> FloatArray | None:
         return free_side_normal(view, self._last_touch, self._last_free)
@@ -382,7 +395,7 @@ class InfoGainSearch(Completeness, Strategy):
             return self._take_lattice(*lattice)
         self._last_kind = "line"
         if s["room"][i] < self.min_travel:  # boxed in at the workspace boundary
-            return [Line(self.random_direction(self._wall_normal(view), view=view))]
+            return [Line(self._roomy_direction(view))]
         travel = None if s["primitive"][i] >= 0 else self.max_unknown
         if travel is not None and travel >= s["room"][i]:
             travel = None
