@@ -54,9 +54,9 @@ def merge_candidates(rs: RegionSet, a: Region, b: Region) -> bool:
 def try_merge(rs: RegionSet, a: Region, b: Region) -> tuple[FitResult, list[int]] | None:
     """The union fit of two regions (and the points it keeps) if one surface explains
     them, allowing up to ``merge_release`` of the points to be released. Points that a third
-    region's surface explains (:func:`_claimed`) may be released beyond that share: the union
-    is then also fitted without them first (from each region's fit and from the automatic
-    start), and takes back those it explains."""
+    region's surface explains (:func:`_claimed`) may be released beyond that share: when no
+    union holds with them, it is fitted without them first (from each region's fit and from
+    the automatic start of each kind) and takes back those it explains."""
     s = rs.settings
     idx = np.asarray(a.indices + b.indices)
     lim = s.gate_width
@@ -66,9 +66,12 @@ def try_merge(rs: RegionSet, a: Region, b: Region) -> tuple[FitResult, list[int]
     starts: list[tuple[str, FitResult | None, bool]] = [(a.fit.kind, a.fit, False),
                                                        (b.fit.kind, b.fit, False)]
     if claimed.any() and (~claimed).sum() > max(a.fit.dof, b.fit.dof):
-        starts += [(k, f, True) for k, f in ((a.fit.kind, a.fit), (b.fit.kind, b.fit),
-                                             (a.fit.kind, None), (b.fit.kind, None))]
+        kinds = dict.fromkeys((a.fit.kind, b.fit.kind))
+        starts += [(a.fit.kind, a.fit, True), (b.fit.kind, b.fit, True),
+                   *((k, None, True) for k in kinds)]
     for kind, start, unclaimed in starts:
+        if unclaimed and best is not None:
+            break  # the union holds with the claimed points in it: nothing to release
         try:
             if unclaimed:
                 res, keep = _union_without(rs, idx, claimed, kind, start)
