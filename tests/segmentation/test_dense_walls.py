@@ -117,15 +117,25 @@ def test_dense_junction_set_known_fragmentation() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect: in the dense generic set of seed 5276 a band of 10 body touches "
-    "near the top plate is fitted as a sphere (r 0.123 m), 7 body touches stay unexplained "
-    "and no cylinder is mapped (the 20 body touches alone fit one cylinder at chi2 11.5); "
-    "1 generic set of 400 (5060-5459) fragments so",
+@pytest.mark.parametrize(
+    "seed",
+    [
+        pytest.param(5276, marks=pytest.mark.xfail(
+            strict=True,
+            reason="known defect: a band of 10 body touches near the top plate is fitted as a "
+            "sphere (r 0.123 m), 7 body touches stay unexplained and no cylinder is mapped "
+            "(the 20 body touches alone fit one cylinder at chi2 11.5)")),
+        pytest.param(2261, marks=pytest.mark.xfail(
+            strict=True,
+            reason="known defect: the body's 28 touches fail the cylinder's chi-square "
+            "adequacy test by chance (chi2 42.6 on 23 dof, p about 0.8 %) and a cone of "
+            "half-angle 0.0046 rad is mapped instead (BIC 58.1 against 59.3)")),
+    ],
 )
-def test_dense_generic_set_known_band_as_sphere() -> None:
-    pts, labels = dense_touches(GENERIC, 5276)
+def test_dense_generic_set_known_failures(seed: int) -> None:
+    """Dense generic sets that do not segment into the three walls (found by the random
+    property above; 1 of the 400 sets 5060–5459 fails so)."""
+    pts, labels = dense_touches(GENERIC, seed)
     assert one_per_wall(GENERIC, segment(pts, SIGMA).primitives, labels)
 
 
