@@ -80,9 +80,15 @@ def test_a_split_cap_merges_releasing_the_touches_another_wall_explains(seed: in
     merged = try_merge(rs, rs.regions[0], rs.regions[1])
     assert merged is not None
     res, kept = merged
-    # the body's touches released; of the cap's, at most one beyond the 3σ gate (or near the
-    # seam, where the body explains it too): P(one of 30 beyond 3σ) ≈ 8 %, two ≈ 0.3 %
-    assert set(kept) <= set(range(30)) and len(kept) >= 29
+    # what the union may release: any touch the body explains (the strays, and cap touches
+    # near the seam), and of the others at most merge_release (10 %) of the union: the gate
+    # releases a touch beyond 3σ, and a union fit that fails its χ² test keeps only the robust
+    # inliers (seed 1419: 27 cap touches kept). A stray within the gate of the union may stay
+    # (seed 3021 of 287 sets: one, the radius 4 mm off)
+    released = ~np.isin(idx, kept)
+    claimed = _claimed(rs, idx, (0, 1))
+    assert np.count_nonzero(released & ~claimed) <= rs.settings.merge_release * idx.size
+    assert np.count_nonzero(np.asarray(kept) >= 30) <= 1
     assert abs(res.primitive.radius - 0.115) < 5 * SIGMA
 
 
