@@ -206,16 +206,14 @@ def first_exits(
             before = prim.signed_distance(o + (np.where(ok, t, 0.0) - eps)[:, None] * d)
             after = prim.signed_distance(o + (np.where(ok, t, 0.0) + eps)[:, None] * d)
             ok &= (np.sign(before) == side) & (np.sign(after) == -side)
-            was = ok.copy()
             x = o + np.where(ok, t, 0.0)[:, None] * d
-            ok = _trim(ok, x, k, primitives, free_sides, holes, hole_radius, unions, union_margin,
-                       sections)
+            near = None
             if touched is not None and touched[k] is not None and touched_radius > 0:
                 # a crossing next to the primitive's own touch is a wall whatever the union says
                 gap, _ = touched[k].query(x, distance_upper_bound=touched_radius)
-                kept = _trim(was, x, k, primitives, free_sides, holes, hole_radius, None,
-                             union_margin, sections)
-                ok |= kept & np.isfinite(gap)
+                near = np.isfinite(gap)
+            ok = _trim(ok, x, k, primitives, free_sides, holes, hole_radius, unions, union_margin,
+                       sections, near)
             best_t = np.where(ok, t, best_t)
             which = np.where(ok, k, which)
     return best_t, which
@@ -232,10 +230,12 @@ def _trim(
     unions: Sequence[Sequence[int]] | None,
     union_margin: float,
     sections: Sequence[Sequence[tuple[FloatArray, FloatArray]]] | None = None,
+    near: np.ndarray | None = None,
 ) -> np.ndarray:
     """``ok`` without the crossings ``x`` (M, 3) of ``primitives[k]`` in its holes, outside its
     section, or deeper than ``union_margin`` in the free side of a primitive it is joined to
-    within that one's section (see :func:`first_exits`)."""
+    within that one's section, unless ``near`` (M,) marks them next to its own touches (see
+    :func:`first_exits`)."""
 
     def inside(j: int) -> np.ndarray:
         out = np.ones(x.shape[0], dtype=bool)
@@ -253,5 +253,6 @@ def _trim(
     for j in () if unions is None else unions[k]:
         if not np.any(ok):
             break
-        ok = ok & ~((free_sides[j] * primitives[j].signed_distance(x) > union_margin) & inside(j))
+        void = (free_sides[j] * primitives[j].signed_distance(x) > union_margin) & inside(j)
+        ok = ok & ~(void if near is None else void & ~near)
     return ok
