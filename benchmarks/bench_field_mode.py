@@ -5,7 +5,7 @@ Usage::
     python benchmarks/bench_field_mode.py [--seeds 5] [--first-seed 1000] [--workers 2]
         [--envs junction,generic,lab_tank,elbow90,tee,oval_casing]
         [--arms oracle,confidence[,touches,openings,bores]]
-        [--max-touches 400] [--report-only]
+        [--max-touches 400] [--max-path 100] [--report-only]
 
 Each environment is explored by ``info-gain`` at 1 mm noise and 1 % tolerance twice per seed:
 with the paper's oracle stop and with the truth-free stop (``stop="confidence"``: simultaneous
@@ -68,7 +68,7 @@ def one(args: tuple[str, str, int, int]) -> dict:
     from tactile_opt.runs.execution import execute
     from tactile_opt.runs.spec import RunSpec
 
-    env, arm, seed, max_touches = args
+    env, arm, seed, max_touches, max_path = args
     stop, options = ARMS[arm]
     out = {"id": case_id(env, arm, seed), "env": env, "stop": arm, "seed": seed}
     tic = time.perf_counter()
@@ -78,7 +78,7 @@ def one(args: tuple[str, str, int, int]) -> dict:
                 "environment": {"name": env},
                 "strategy": {"name": STRATEGY, "options": options},
                 "stop": stop,
-                "limits": {"max_touches": max_touches},
+                "limits": {"max_touches": max_touches, "max_path": max_path},
             }
         )
         rec = execute(spec, seed).record
@@ -149,6 +149,13 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--envs", default=",".join(ENVS))
     ap.add_argument("--max-touches", type=int, default=400)
+    ap.add_argument(
+        "--max-path",
+        type=float,
+        default=100.0,
+        help="path limit of a run [m] (default 100: the truth-free stop slides along every "
+        "bore, about 2 pi metres of path per metre of bore at pitch one radius)",
+    )
     ap.add_argument("--arms", default="oracle,confidence", help="which runs: " + ", ".join(ARMS))
     ap.add_argument(
         "--report-only", action="store_true", help="write the report from the stored cases"
@@ -159,7 +166,7 @@ def main() -> None:
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     done = _load()
     todo = [
-        (env, stop, seed, args.max_touches)
+        (env, stop, seed, args.max_touches, args.max_path)
         for seed in seeds
         for env in envs
         for stop in arms
@@ -185,21 +192,23 @@ def main() -> None:
     cmd = (
         f"python benchmarks/bench_field_mode.py --seeds {args.seeds} --first-seed "
         f"{args.first_seed} --workers {args.workers} --envs {','.join(envs)} "
-        f"--arms {','.join(arms)}"
+        f"--arms {','.join(arms)} --max-path {args.max_path:g}"
     )
     lines = [
         "# Field mode: truth-free stop vs oracle stop (issue 16)",
         "",
         f"`{cmd}` — {STRATEGY}, 1 mm noise, 1 % tolerance, seeds {seeds.start}–"
         f"{seeds.stop - 1} ({args.seeds} per environment and stop rule; the goal is 20), "
-        f"touch limit {args.max_touches}; this invocation ran {len(todo)} new cases in "
+        f"touch limit {args.max_touches}, path limit {args.max_path:g} m; this invocation ran {len(todo)} new cases in "
         f"{wall:.0f} s (the others were stored by earlier invocations).",
         "No setting was tuned on these seeds: the truth-free rule's thresholds come from "
         "earlier rounds (issue 9, development seeds 100–139 and 200–239); the coverage "
         "mode that goes to what the completeness test flags adds none and was built on "
         "development seeds 0–3 (junction, generic, lab_tank, elbow90, reducer, tee); the "
-        "seeds here are fresh (≥ 1000; 1000–1001 were seen by an earlier, discarded "
-        "version), the fittings drawn afresh from each seed.",
+        "wall sweeps (the tip slid along each bore, ``sweep_pitch`` 1) were built on "
+        "development seeds 0–2 and on the false stops of the 2000–2019 round (tee 2001, "
+        "2003, 2010; junction 2007, 2012; lab_tank 2002), so their figures come from the "
+        "fresh seeds 3000–3019; the fittings are drawn afresh from each seed.",
         "",
         *table,
         "",

@@ -46,6 +46,7 @@ from tactile_opt.exploration.predicted_walls import (
     fibonacci_directions,
 )
 from tactile_opt.exploration.strategy import View
+from tactile_opt.exploration.sweeps import WallSweeps
 
 __all__ = ["Completeness"]
 
@@ -54,7 +55,7 @@ _COMPLETE_RAYS = 48
 _COMPLETE_POSITIONS = 24
 
 
-class Completeness(PredictedWalls):
+class Completeness(WallSweeps, PredictedWalls):
     """The truth-free completeness test (module docstring)."""
 
     coverage: float
@@ -76,7 +77,10 @@ class Completeness(PredictedWalls):
         step = max(1, len(visited) // _COMPLETE_POSITIONS)
         sides = self.free_sides(view, from_touches=self.touch_sides)
         dirs = fibonacci_directions(_COMPLETE_RAYS)
-        holes = self.holes(view) if self.complete_trims in ("misses", "all") else None
+        if self.complete_trims in ("misses", "all"):
+            holes = self.holes(view)
+        else:  # where a slide lost the wall there is an opening, whatever the trims
+            holes = self.departure_holes(view)
         unions = self.unions(view, sides) if self.complete_trims in ("unions", "all") else None
         sections = self.sections(view)
         touched = self.touch_trees(view)
@@ -112,6 +116,21 @@ class Completeness(PredictedWalls):
         if not view.map.primitives or not len(pts):
             return
         reach = np.array([self._covered_within(mp.primitive) for mp in view.map.primitives])
+        from scipy.spatial import cKDTree
+
+        tree = cKDTree(np.vstack([pts, self.held_points()]))  # a slid wall is a touched wall
+        for _p, dirs, x, which in self._predicted(view):
+            near, _ = tree.query(x)
+            far = near > reach[which]
+            if np.any(far) and self.verify_by_motion:
+                far[far] = ~self._swept(x[far], dirs[far])
+            if np.any(far):
+                yield x[far]
+
+    def _predicted(self, view: View) -> Iterator[tuple[FloatArray, ...]]:
+        """Per sampled visited position, ``(p, dirs, x, which)``: the contacts ``x`` (K, 3)
+        the map predicts along the completeness rays ``dirs`` (K, 3) on map primitives
+        ``which`` (K,), the far hemisphere of a cap excluded (:meth:`caps`)."""
         caps = self.caps(view)
         for p, dirs, _room, t, which in self._complete_rays(view):
             hit = which >= 0
@@ -119,15 +138,26 @@ class Completeness(PredictedWalls):
                 on = hit & (which == k)
                 x = p + t[on, None] * dirs[on]
                 hit[np.flatnonzero(on)[(x - centre) @ axis > 0.0]] = False
-            if not np.any(hit):
-                continue
-            x = p + t[hit, None] * dirs[hit]
-            near = np.min(np.linalg.norm(x[:, None, :] - pts[None, :, :], axis=2), axis=1)
-            far = near > reach[which[hit]]
-            if np.any(far) and self.verify_by_motion:
-                far[far] = ~self._swept(x[far], dirs[hit][far])
-            if np.any(far):
-                yield x[far]
+            if np.any(hit):
+                yield p, dirs[hit], p + t[hit, None] * dirs[hit], which[hit]
+
+    def unswept_contacts(self, view: View) -> tuple[FloatArray, np.ndarray]:
+        """Predicted contacts on bores that no slide has passed within its sweep radius of
+        (:meth:`~tactile_opt.exploration.sweeps.WallSweeps.unswept`): ``(points (K, 3),
+        primitive index (K,))``; empty unless :meth:`sweeping`."""
+        out, idx = list(self._unswept(view)), []
+        if not out:
+            return np.empty((0, 3)), np.empty(0, dtype=int)
+        idx = [w for _, w in out]
+        return np.vstack([x for x, _ in out]), np.concatenate(idx)
+
+    def _unswept(self, view: View) -> Iterator[tuple[FloatArray, np.ndarray]]:
+        if not self.sweeping(view) or not view.map.primitives:
+            return
+        for _p, _dirs, x, which in self._predicted(view):
+            flag = self.unswept(view, x, which)
+            if np.any(flag):
+                yield x[flag], which[flag]
 
     def _swept(self, contacts: FloatArray, directions: FloatArray) -> np.ndarray:
         """Whether the tip's path has passed within ``free_coverage`` of the point half
@@ -189,10 +219,17 @@ class Completeness(PredictedWalls):
         (``room``: the workspace exit) when it is farther than ``free_coverage`` from the path
         the tip has travelled. A wall the map has not found yet (a plate closing an
         open-ended cylinder, a cap the cylinder's fit absorbed) leaves such points: the map
-        says "free" where the tip has never been.
+        says "free" where the tip has never been. Also the free space behind each place a
+        slide lost the wall (:meth:`~.sweeps.WallSweeps.departure_spots`).
         """
-        out = list(self._unexplored(view))
+        out = list(self._unexplored_or_behind(view))
         return np.vstack(out) if out else np.empty((0, 3))
+
+    def _unexplored_or_behind(self, view: View) -> Iterator[FloatArray]:
+        yield from self._unexplored(view)
+        behind = self.departure_spots(view)
+        if len(behind):
+            yield behind
 
     def _unexplored(self, view: View) -> Iterator[FloatArray]:
         """:meth:`unexplored`, one visited position at a time (lazily)."""
@@ -227,4 +264,6 @@ class Completeness(PredictedWalls):
             return False
         if next(self._uncovered(view), None) is not None:
             return False
-        return next(self._unexplored(view), None) is None
+        if next(self._unswept(view), None) is not None:
+            return False
+        return next(self._unexplored_or_behind(view), None) is None

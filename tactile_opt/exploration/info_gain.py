@@ -57,7 +57,10 @@ is on by default when the run stops by the truth-free rule
 (:attr:`InfoGainSearch.truth_free_options`). With ``verify_by_motion`` a flagged wall is
 approached only to half ``free_coverage`` short of where the map puts it, without a touch:
 that shows nothing stands closer, not that the wall is there (an opening passes), so it is
-off by default.
+off by default. With ``sweep_pitch`` (truth-free default 1) and a prober that can slide, a
+bore's wall is verified by sliding the tip along it instead
+(:mod:`~tactile_opt.exploration.sweeps`): the slides come first, the lines then go to what is
+still flagged.
 
 The truth-free completeness test that ``stop="confidence"`` asks of this strategy is
 :mod:`~tactile_opt.exploration.completeness`.
@@ -129,7 +132,7 @@ class InfoGainSearch(Completeness, Strategy):
     rng : numpy.random.Generator
         The strategy's random stream.
     **options
-        See :class:`~tactile_opt.exploration.info_gain_options.InfoGainOptions` (24 options,
+        See :class:`~tactile_opt.exploration.info_gain_options.InfoGainOptions` (25 options,
         e.g. ``criterion``, ``weight`` ``λ`` [nat], ``touch_cost`` ``ℓ_0`` [m], ``coverage``
         [m], ``n_directions``, ``spacing`` [m], ``complete_trims``, ``arc_lead`` [rad]).
     """
@@ -140,8 +143,10 @@ class InfoGainSearch(Completeness, Strategy):
     #: a line chosen for the flagged places it settles per metre (``coverage_mode``). Not
     #: ``verify_by_motion``: a sweep that stops short of a predicted wall shows that nothing
     #: stands closer, not that the wall is there, and it passed a tee's branch mouth as the
-    #: run pipe's wall (a false stop with the branch never touched).
-    truth_free_options = MappingProxyType({"coverage_mode": True})
+    #: run pipe's wall (a false stop with the branch never touched). ``sweep_pitch`` 1: the
+    #: tip slides along each bore in a helix of pitch one radius, which falls into any
+    #: opening holding a disc of half that radius (:mod:`~tactile_opt.exploration.sweeps`).
+    truth_free_options = MappingProxyType({"coverage_mode": True, "sweep_pitch": 1.0})
     criterion: str
     weight: float
     touch_cost: float
@@ -187,6 +192,7 @@ class InfoGainSearch(Completeness, Strategy):
         self._cover_aim: FloatArray | None = None
         self._blocked: list[FloatArray] = []
         self.last_scores: dict[str, Any] = {}
+        self._init_sweeps()
 
     # -- the objective ---------------------------------------------------------------------------
     def score_lines(self, view: View, directions: FloatArray) -> dict[str, FloatArray]:
@@ -369,6 +375,7 @@ class InfoGainSearch(Completeness, Strategy):
         self._pending_lattice = None
         self._aim = None
         self._cover_aim = None
+        self._sweep_plan = None
         if view.map.n_points == 0:
             self._last_kind = "line"
             return [Line(self.random_direction(view=view))]
@@ -414,6 +421,15 @@ class InfoGainSearch(Completeness, Strategy):
         prims = view.map.primitives
         if not prims or any(self.wanted(view, mp) for mp in prims):
             return None
+        if self.sweeping(view):
+            lead, start = self._back_off(view)
+            look = self.departure_path(view, start)
+            if look is not None:
+                return [*lead, *look]
+            spots, which = self.unswept_contacts(view)
+            sweep = self.sweep_path(view, spots, which, start) if len(spots) else None
+            if sweep is not None:
+                return [*lead, *sweep]
         walls = self.uncovered(view)
         spots = np.vstack([walls, self.unexplored(view)])
         if not len(spots):
@@ -496,6 +512,14 @@ class InfoGainSearch(Completeness, Strategy):
             for r in outcome.results:
                 self._travelled.append(_resample(np.asarray(r.path, dtype=float), _PATH_STEP))
         hit = outcome.touch_result
+        if self.observe_sweep(outcome) and hit is None:
+            # off the wall the slide followed (its last held point), or in the opening it
+            # fell into: no wall there to keep the next lines off
+            held = self._held[-1] if self._held and outcome.results[-1].held.size else None
+            gave = outcome.results[-1].departure is not None
+            self._last_touch = None if gave or held is None else held[-1]
+            self._last_free, self._bumped = None, False
+            return
         upd = outcome.update
         if self._last_kind == "usd" and self._pending_lattice is not None:
             self.lattice = self._pending_lattice

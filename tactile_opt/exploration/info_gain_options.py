@@ -1,4 +1,4 @@
-"""The 22 options of the ``info-gain`` strategy (:class:`~tactile_opt.exploration.InfoGainSearch`),
+"""The 25 options of the ``info-gain`` strategy (:class:`~tactile_opt.exploration.InfoGainSearch`),
 each declared once with its default, its range and its meaning."""
 
 from __future__ import annotations
@@ -148,4 +148,11 @@ class InfoGainOptions(StrategyOptions):
     )
     complete_trims: str = option(
         "unions", Choice(TRIMS), "which trims of the predicted walls the completeness test uses"
+    )
+    sweep_pitch: float = option(
+        0.0,
+        NONNEGATIVE,
+        "with a prober that can slide: pitch of the helix the tip slides along a bore's wall, "
+        "relative to its radius; the completeness test asks every predicted contact on a bore "
+        "to lie within half of it from a slid path (0: no slides; truth-free default 1)",
     )

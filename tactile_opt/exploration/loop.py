@@ -26,7 +26,7 @@ from tactile_opt._validation import (
     as_tolerance,
 )
 from tactile_opt.errors import ConfigError, InvalidInputError
-from tactile_opt.exploration.motions import execute
+from tactile_opt.exploration.motions import can_slide, execute
 from tactile_opt.exploration.record import RunRecord, summarise_map
 from tactile_opt.exploration.registry import make_strategy
 from tactile_opt.exploration.stop_rules import STOP_RULES
@@ -240,7 +240,9 @@ class _Judge:
 
     def view(self) -> View:
         p = self.prober
-        return View(self.world, p.position, p.workspace, self.tolerance, self.identified)
+        return View(
+            self.world, p.position, p.workspace, self.tolerance, self.identified, can_slide(p)
+        )
 
     def done(self, strat: Strategy) -> bool:
         if self.stop == "oracle":

@@ -46,6 +46,9 @@ class View:
         ``identified(primitive_id) -> bool``: whether a mapped primitive counts as identified
         under the run's rule (the per-primitive oracle when the run stops by the oracle, as in
         the paper's simulations; the map's simultaneous 95 % confidence otherwise).
+    slides : bool
+        Whether the prober can slide the tip along a wall
+        (:class:`~tactile_opt.exploration.motions.Slide`).
     """
 
     map: MapState
@@ -53,6 +56,7 @@ class View:
     workspace: Workspace
     tolerance: float
     identified: Callable[[int], bool]
+    slides: bool = False
 
 
 @dataclass(frozen=True, eq=False)

@@ -34,6 +34,7 @@ from tactile_opt.errors import (
     OutsideFreeSpaceError,
     OutsideWorkspaceError,
 )
+from tactile_opt.probing.sliding import follow_wall
 from tactile_opt.probing.touch import ProbeResult, ProbeStatus, Touch
 
 logger = logging.getLogger(__name__)
@@ -224,6 +225,71 @@ class GeometricProbe:
         self._position = end
         return ProbeResult(
             status, None, np.vstack([at(self._draw_angles(limit)), end]), limit * rho, end
+        )
+
+    def move_slide(
+        self, points: ArrayLike, normals: ArrayLike, *, press: float = 0.005, reach: float = 0.03
+    ) -> ProbeResult:
+        """Press the tip onto the wall along ``normals[0]`` (within ``reach`` [m]) and slide it
+        along the commanded tip-centre path ``points`` (K, 3), pushed ``press`` [m] beyond the
+        predicted wall along ``normals`` (K, 3, into the wall) — see
+        :mod:`~tactile_opt.probing.sliding`.
+
+        Returns
+        -------
+        ProbeResult
+            ``"slid"`` (the path followed), ``"departed"`` (the wall gave way: ``departure``
+            is the commanded point where), ``"contact"`` (a wall across the path, the touch
+            measured with noise as any other) or ``"workspace"``; ``held`` is the commanded
+            path where the tip was held on the wall. No touch is recorded while sliding.
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 3)
+        nrm = np.asarray(normals, dtype=float).reshape(-1, 3)
+        press, reach = as_positive(press, "press"), as_positive(reach, "reach")
+        p0 = self._position
+        into = nrm[0]
+        room = float(self.workspace.exit_distance(p0[None, :], into[None, :])[0])
+        limit = min(reach, max(room - _WORKSPACE_MARGIN, 0.0))
+        hit = self._free.cast_rays(p0[None, :], into[None, :], max_distance=max(limit, 1e-9))
+        if not bool(hit.hit[0]):  # no wall where the slide was to begin
+            end = self._settle(p0 + limit * into, p0)
+            self._position = end
+            status: ProbeStatus = "departed" if limit == reach else "workspace"
+            return ProbeResult(
+                status, None, np.vstack([p0, end]), limit, end,
+                departure=end if status == "departed" else None,
+            )
+        start = np.asarray(hit.points[0], dtype=float)
+        trace = follow_wall(self._free, self.workspace, start, pts, nrm, press=press)
+        walk = np.vstack([p0, start, trace.wall])
+        held = trace.wall
+        if trace.status == "contact":
+            d = np.asarray(trace.direction)
+            contact = np.asarray(trace.stop)
+            last = walk[-1]
+            back = self._back_off(lambda b: contact - b * d, float(np.linalg.norm(contact - last)))
+            end = self._settle(contact - back * d, last)
+            touch = self._touch(contact, d, np.asarray(trace.normal), trace.label)
+            walk = np.vstack([walk, contact, end])
+            result_status: ProbeStatus = "contact"
+        elif trace.status == "departed":
+            touch = None
+            gave = np.asarray(trace.stop)
+            end = self._settle(gave - press * nrm[trace.held], walk[-1])
+            walk = np.vstack([walk, gave, end])
+            result_status = "departed"
+        else:
+            touch = None
+            k = max(trace.held - 1, 0)
+            end = walk[-1] - self.retract * nrm[k]
+            end = self._settle(end, p0)
+            walk = np.vstack([walk, end])
+            result_status = "slid" if trace.status == "slid" else "workspace"
+        self._position = end
+        length = float(np.sum(np.linalg.norm(np.diff(walk, axis=0), axis=1)))
+        return ProbeResult(
+            result_status, touch, walk, length, end, held=held,
+            departure=np.asarray(trace.stop) if trace.status == "departed" else None,
         )
 
     def _settle(self, end: FloatArray, start: FloatArray) -> FloatArray:

@@ -11,8 +11,10 @@ from tactile_opt._validation import FloatArray, as_points, as_vector3, frozen
 
 __all__ = ["ProbeResult", "ProbeStatus", "Touch"]
 
-#: How a probe motion ended: on a contact, at the workspace boundary, or at its travel limit.
-ProbeStatus = Literal["contact", "workspace", "max_travel"]
+#: How a probe motion ended: on a contact, at the workspace boundary, at its travel limit; a
+#: slide along a wall (:meth:`~tactile_opt.probing.GeometricProbe.move_slide`) also ends at
+#: the end of its path (``"slid"``) or where the wall gave way under the tip (``"departed"``).
+ProbeStatus = Literal["contact", "workspace", "max_travel", "slid", "departed"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,7 +68,7 @@ class ProbeResult:
 
     Parameters
     ----------
-    status : {"contact", "workspace", "max_travel"}
+    status : {"contact", "workspace", "max_travel", "slid", "departed"}
         Why the motion ended.
     touch : Touch or None
         The contact, when ``status == "contact"``.
@@ -76,6 +78,13 @@ class ProbeResult:
         Distance travelled by the tip, retraction included [m].
     end : (3,) ndarray
         Tip position when the motion is over (after retraction from a contact) [m].
+    held : (M, 3) ndarray, optional
+        A slide's tip centres while it was held on the wall (the wall verified there) [m];
+        empty for every other motion. Read without noise: they say where the wall was
+        verified, to the centimetre, and are no measurement for the map.
+    departure : (3,) ndarray or None
+        Where a slide lost the wall (``status == "departed"``): the commanded tip position
+        at which no wall pushed back [m].
     """
 
     status: ProbeStatus
@@ -83,11 +92,17 @@ class ProbeResult:
     path: FloatArray  # (K, 3) [m]
     length: float  # [m]
     end: FloatArray  # (3,) [m]
+    held: FloatArray | None = None  # (M, 3) [m]
+    departure: FloatArray | None = None  # (3,) [m]
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "path", frozen(np.array(as_points(self.path, "path"))))
         object.__setattr__(self, "end", as_vector3(self.end, "ProbeResult end"))
         object.__setattr__(self, "length", float(self.length))
+        held = np.empty((0, 3)) if self.held is None else np.asarray(self.held, dtype=float)
+        object.__setattr__(self, "held", frozen(np.array(held.reshape(-1, 3))))
+        if self.departure is not None:
+            object.__setattr__(self, "departure", as_vector3(self.departure, "departure"))
 
     @property
     def contact(self) -> bool:

@@ -69,8 +69,8 @@ def test_describe_lists_every_option_of_the_options_dataclass(name: str) -> None
         assert f.metadata["doc"] and str(f.metadata["valid"])
 
 
-def test_info_gain_describes_all_24_options_and_options_become_attributes() -> None:
-    assert len(dataclasses.fields(InfoGainOptions)) == 24
+def test_info_gain_describes_all_25_options_and_options_become_attributes() -> None:
+    assert len(dataclasses.fields(InfoGainOptions)) == 25
     s = make_strategy("info-gain", rng=RNG, options={"n_directions": 12, "criterion": "A"})
     assert s.n_directions == 12 and s.criterion == "A" and s.describe()["n_directions"] == 12
     assert isinstance(s.spacing, float)
