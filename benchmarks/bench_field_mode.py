@@ -199,7 +199,8 @@ def main() -> None:
         "",
         f"`{cmd}` — {STRATEGY}, 1 mm noise, 1 % tolerance, seeds {seeds.start}–"
         f"{seeds.stop - 1} ({args.seeds} per environment and stop rule; the goal is 20), "
-        f"touch limit {args.max_touches}, path limit {args.max_path:g} m; this invocation ran {len(todo)} new cases in "
+        f"touch limit {args.max_touches}, path limit {args.max_path:g} m; this invocation "
+        f"ran {len(todo)} new cases in "
         f"{wall:.0f} s (the others were stored by earlier invocations).",
         "No setting was tuned on these seeds: the truth-free rule's thresholds come from "
         "earlier rounds (issue 9, development seeds 100–139 and 200–239); the coverage "

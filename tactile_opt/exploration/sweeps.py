@@ -192,7 +192,9 @@ class WallSweeps:
         _pid, point, into, along = dep
         look = min(self.max_unknown, _LOOK)
         side = np.cross(into, along)
-        tilted = [math.cos(_TILT) * into + math.sin(_TILT) * v for v in (along, -along, side, -side)]
+        tilted = [
+            math.cos(_TILT) * into + math.sin(_TILT) * v for v in (along, -along, side, -side)
+        ]
         q = point + look * np.asarray([into, *tilted])
         q = q[view.workspace.contains(q)]
         tree = self._travelled_tree()  # type: ignore[attr-defined]

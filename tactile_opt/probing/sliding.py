@@ -70,6 +70,7 @@ def follow_wall(
     standoff: float = 0.01,
     lift: float = 0.001,
     block: int = 10,
+    drift_step: float = 0.001,
 ) -> SlideTrace:
     """Slide from the wall point ``start`` (3,) along ``points`` (K, 3) with ``normals``
     (K, 3) into the wall (module docstring).
@@ -98,9 +99,11 @@ def follow_wall(
         Height above the wall of the chords checked for walls across the path [m].
     block : int
         Points per update of the offset.
+    drift_step : float
+        Largest change of the offset per update [m].
     """
     offset = float((start - points[0]) @ normals[0])
-    last = start - lift * normals[0]
+    last = points[0] + (min(offset, 0.0) - lift) * normals[0]
     walls: list[FloatArray] = []
     for i in range(0, len(points), block):
         pts = points[i : i + block] + offset * normals[i : i + block]
@@ -110,8 +113,11 @@ def follow_wall(
         if event is not None:
             held = np.vstack(walls)
             return SlideTrace(event[0], i + k, held, *event[1:])
-        offset = float((wall[-1] - points[i + k - 1]) @ normals[i + k - 1])
-        last = wall[-1] - lift * nrm[-1]
+        # a map off by millimetres drifts slowly; a wall met deeper at once (a branch's wall
+        # past an opening's rim) is no drift: at most drift_step per block
+        seen = float((wall[-1] - points[i + k - 1]) @ normals[i + k - 1])
+        offset += float(np.clip(seen - offset, -drift_step, drift_step))
+        last = pts[-1] + (min(float((wall[-1] - pts[-1]) @ nrm[-1]), 0.0) - lift) * nrm[-1]
     return SlideTrace("slid", len(points), np.vstack(walls))
 
 
@@ -123,11 +129,13 @@ def _follow_block(free, workspace, last, points, normals, press, standoff, lift)
     hits = free.cast_rays(a, normals, max_distance=standoff + press)
     on = free_a & np.asarray(hits.hit, dtype=bool)
     wall = np.where(on[:, None], np.asarray(hits.points, dtype=float), np.nan)
-    # where the tip goes next: onto the wall, or (an opening, or rock in front of the wall
-    # that the chord meets) to the commanded point lifted off the wall: over an opening's rim
-    # the tip then gives way along the normal, it does not cut the rim's corner
-    target = np.where(on[:, None], wall - lift * normals, points - lift * normals)
-    origin = np.vstack([last, (wall - lift * normals)[:-1]])
+    # the chords run lift in front of the wall, or of the commanded path where the wall lies
+    # beyond it (a branch's wall just past an opening's rim): a wall in front of the path is
+    # met, an opening's rim is not cut
+    depth = np.minimum(np.einsum("ij,ij->i", wall - points, normals), 0.0)
+    lifted = points + (np.where(on, depth, 0.0) - lift)[:, None] * normals
+    target = lifted
+    origin = np.vstack([last, lifted[:-1]])
     # a chord from a point off the wall (after an opening or an obstacle) is never used
     origin = np.where(np.isfinite(origin).all(axis=1)[:, None], origin, points - lift * normals)
     step = target - origin
