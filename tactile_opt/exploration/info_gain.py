@@ -376,6 +376,7 @@ class InfoGainSearch(Completeness, Strategy):
         self._aim = None
         self._cover_aim = None
         self._sweep_plan = None
+        self._look = None
         if view.map.n_points == 0:
             self._last_kind = "line"
             return [Line(self.random_direction(view=view))]
@@ -428,7 +429,9 @@ class InfoGainSearch(Completeness, Strategy):
                 return [*lead, *look]
             spots, which = self.unswept_contacts(view)
             sweep = self.sweep_path(view, spots, which, start) if len(spots) else None
-            if sweep is not None:
+            if sweep is not None and self._sweep_plan is not None:
+                pid, points, normals, _ = self._sweep_plan
+                self._sweep_plan = (pid, points, normals, len(lead) + len(sweep))
                 return [*lead, *sweep]
         walls = self.uncovered(view)
         spots = np.vstack([walls, self.unexplored(view)])
@@ -538,6 +541,7 @@ class InfoGainSearch(Completeness, Strategy):
         self._pending_lattice = None
         if self._aim is not None:
             self._judge_aim(hit, view)
+        self.observe_look(None if hit is None else np.asarray(hit.touch.point), view)
         if self._cover_aim is not None and hit is not None:
             # a wall stood between the tip and the free space it went to verify: the map's
             # free space is wrong there (the touch itself says so), not a wall left unseen

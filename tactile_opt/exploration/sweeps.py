@@ -71,7 +71,7 @@ class WallSweeps:
     free_coverage: float
     _missed: dict[int, list[FloatArray]]
     _blocked: list[FloatArray]
-    _sweep_plan: tuple[int, FloatArray] | None
+    _sweep_plan: tuple[int, FloatArray, FloatArray, int] | None
     _held: list[FloatArray]
     _tried: list[FloatArray]
     _departures: list[tuple[int, FloatArray, FloatArray, FloatArray]]
@@ -82,6 +82,8 @@ class WallSweeps:
         self._held = []
         self._tried = []
         self._departures = []
+        self._closed: set[int] = set()
+        self._look: int | None = None
         self._sweep_tree = None
 
     def open_departures(self, view: View) -> list[tuple[Any, FloatArray]]:
@@ -98,7 +100,9 @@ class WallSweeps:
         prims = view.map.primitives
         sides = self.free_sides(view, from_touches=True)  # type: ignore[attr-defined]
         out = []
-        for dep in self._departures:
+        for i, dep in enumerate(self._departures):
+            if i in self._closed:
+                continue
             pid, point = dep[0], dep[1]
             explained = any(
                 mp.id != pid
@@ -110,14 +114,14 @@ class WallSweeps:
                 continue
             spots = self._behind(view, dep)
             if len(spots):
-                out.append((dep, spots))
+                out.append((i, dep, spots))
         return out
 
     def departure_holes(self, view: View) -> list[Any] | None:
         """Per map primitive, a k-d tree of the open places a slide along it lost the wall
         (:meth:`open_departures`), or None: the completeness rays do not predict that
         primitive within ``miss_radius`` of them. None when there is none."""
-        live = [dep for dep, _spots in self.open_departures(view)]
+        live = [dep for _i, dep, _spots in self.open_departures(view)]
         if not live:
             return None
         from scipy.spatial import cKDTree
@@ -163,7 +167,7 @@ class WallSweeps:
     def departure_spots(self, view: View) -> FloatArray:
         """Free space behind the open departures (:meth:`open_departures`) that no line has
         looked into, shape (K, 3) [m]."""
-        spots = [q for _dep, q in self.open_departures(view)]
+        spots = [q for _i, _dep, q in self.open_departures(view)]
         return np.vstack(spots) if spots else np.empty((0, 3))
 
     def departure_path(self, view: View, start: FloatArray) -> list[Motion] | None:
@@ -172,7 +176,7 @@ class WallSweeps:
         so that a wall met on the way settles the spot). A departure the map predicts a
         wall on the way to is given up (its spots booked as blocked). None when no
         departure is open."""
-        for (_pid, point, into, _along), spots in self.open_departures(view):
+        for i, (_pid, point, into, _along), spots in self.open_departures(view):
             mouth = point - (_PRESS + 0.5 * _STANDOFF) * into
             if not self._clear(view, start, mouth):
                 self._blocked.extend(spots)
@@ -181,8 +185,16 @@ class WallSweeps:
             v = spot - mouth
             dist = float(np.linalg.norm(v))
             self._cover_aim = spot  # type: ignore[attr-defined]
+            self._look = i
             return [MoveTo(mouth), Line(v / dist, max_travel=dist + self.free_coverage)]
         return None
+
+    def observe_look(self, point: FloatArray | None, view: View) -> None:
+        """After a look into a departure: a touch off every map surface (the wall behind
+        the opening, which the map now seeds a lattice on) closes that departure."""
+        i, self._look = self._look, None
+        if i is not None and point is not None and self.off_map(view, point):  # type: ignore[attr-defined]
+            self._closed.add(i)
 
     def _behind(self, view: View, dep: Any) -> FloatArray:
         """The spots behind one departure not settled yet, shape (K, 3) [m]:
@@ -238,7 +250,7 @@ class WallSweeps:
                 approach = points[0] - _STANDOFF * normals[0]
                 if not self._clear(view, start, approach):
                     continue
-                self._sweep_plan = (prims[int(k)].id, points)
+                self._sweep_plan = (prims[int(k)].id, points, normals, 2)
                 return [
                     MoveTo(approach),
                     Slide(points, normals, press=_PRESS, reach=_STANDOFF + _APPROACH),
@@ -317,27 +329,35 @@ class WallSweeps:
 
     def observe_sweep(self, outcome: Outcome) -> bool:
         """Book the outcome of a sweep path (held path, tried points, a departure); whether
-        the last path was one."""
+        the last path was one.
+
+        The planned points count as tried up to where the slide ended, and on: all of them
+        when it slid to the end or never began (a wall met on the way to it); ``_MIN_POINTS``
+        more at the workspace's edge, twice that after a wall across the path (the next
+        slide starts past it), none after a departure (the next starts past the hole)."""
         plan, self._sweep_plan = self._sweep_plan, None
         if plan is None:
             return False
-        pid, points = plan
+        pid, points, normals, n_motions = plan
         last = outcome.results[-1] if outcome.results else None
-        held = np.empty((0, 3)) if last is None else np.asarray(last.held)
+        slid = last is not None and len(outcome.results) == n_motions
+        held = np.asarray(last.held) if slid else np.empty((0, 3))
         if len(held):
             self._held.append(held)
-        if last is not None and last.departure is not None:
-            k = len(held)
+        k = len(held)
+        if not slid or last.status == "slid":
+            self._tried.append(points)
+        elif last.departure is not None:
             self._tried.append(points[: k + 1])
-            into = np.asarray(last.departure) - points[min(k, len(points) - 1)]
-            into /= max(float(np.linalg.norm(into)), 1e-12)
+            into = normals[min(k, len(points) - 1)]
             along = points[min(k + 1, len(points) - 1)] - points[max(k - 1, 0)]
             along = along - (along @ into) * into
             along /= max(float(np.linalg.norm(along)), 1e-12)
             self._missed.setdefault(pid, []).append(points[min(k, len(points) - 1)])
             self._departures.append((pid, np.asarray(last.departure), into, along))
         else:
-            self._tried.append(points)
+            skip = _MIN_POINTS if last.status == "workspace" else 2 * _MIN_POINTS
+            self._tried.append(points[: k + skip])
         return True
 
 

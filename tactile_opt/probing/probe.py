@@ -285,6 +285,12 @@ class GeometricProbe:
             end = self._settle(end, p0)
             walk = np.vstack([walk, end])
             result_status = "slid" if trace.status == "slid" else "workspace"
+        if not self.workspace.contains(end[None, :])[0]:
+            # backed off the wall out of the arm's reach: back along the slide to a place
+            # inside it (the start always is)
+            inside = walk[self.workspace.contains(walk) & self._free.contains(walk)]
+            end = inside[-1] if len(inside) else p0
+            walk = np.vstack([walk, end])
         self._position = end
         length = float(np.sum(np.linalg.norm(np.diff(walk, axis=0), axis=1)))
         return ProbeResult(

@@ -70,15 +70,16 @@ def follow_wall(
     standoff: float = 0.01,
     lift: float = 0.001,
     block: int = 10,
-    drift_step: float = 0.001,
+    max_slope: float = 0.001,
 ) -> SlideTrace:
     """Slide from the wall point ``start`` (3,) along ``points`` (K, 3) with ``normals``
     (K, 3) into the wall (module docstring).
 
     The tip follows the wall it is on, not the map: the commanded path is shifted along the
-    normals by the offset of the wall last held from the map's (updated every ``block``
-    points), so a map a few millimetres off far from its touches does not read as an
-    opening; only a wall that gives way by more than ``press`` from where it was does.
+    normals by the offset of the wall from the map's, extrapolated from the blocks of
+    ``block`` points already held, so a map millimetres off far from its touches does not
+    read as an opening; only a wall that gives way by more than ``press`` from where it was
+    does.
 
     Parameters
     ----------
@@ -99,26 +100,38 @@ def follow_wall(
         Height above the wall of the chords checked for walls across the path [m].
     block : int
         Points per update of the offset.
-    drift_step : float
-        Largest change of the offset per update [m].
+    max_slope : float
+        Largest change of the offset per commanded point [m] (0.2 m per metre at 5 mm
+        steps).
     """
-    offset = float((start - points[0]) @ normals[0])
-    last = points[0] + (min(offset, 0.0) - lift) * normals[0]
+    # the offset of the wall from the map along the path, extrapolated from the last two
+    # blocks (the median depth of each, so that a few points on a branch's wall past an
+    # opening's rim do not move it): a map millimetres off varies slowly along the path
+    known = [(0.0, float((start - points[0]) @ normals[0]))]
+    last = points[0] + (min(known[0][1], 0.0) - lift) * normals[0]
     walls: list[FloatArray] = []
     for i in range(0, len(points), block):
-        pts = points[i : i + block] + offset * normals[i : i + block]
+        idx = np.arange(i, min(i + block, len(points)), dtype=float)
+        offset = _extrapolate(known, idx, max_slope)
+        pts = points[i : i + block] + offset[:, None] * normals[i : i + block]
         nrm = normals[i : i + block]
         k, wall, event = _follow_block(free, workspace, last, pts, nrm, press, standoff, lift)
         walls.append(wall[:k])
         if event is not None:
             held = np.vstack(walls)
             return SlideTrace(event[0], i + k, held, *event[1:])
-        # a map off by millimetres drifts slowly; a wall met deeper at once (a branch's wall
-        # past an opening's rim) is no drift: at most drift_step per block
-        seen = float((wall[-1] - points[i + k - 1]) @ normals[i + k - 1])
-        offset += float(np.clip(seen - offset, -drift_step, drift_step))
+        depth = np.einsum("ij,ij->i", wall - points[i : i + block], nrm)
+        known = [known[-1], (float(np.mean(idx)), float(np.median(depth)))]
         last = pts[-1] + (min(float((wall[-1] - pts[-1]) @ nrm[-1]), 0.0) - lift) * nrm[-1]
     return SlideTrace("slid", len(points), np.vstack(walls))
+
+
+def _extrapolate(known: list[tuple[float, float]], idx: FloatArray, max_slope: float):
+    """Offsets at path indices ``idx`` on the line through the last two ``(index, offset)``
+    pairs, its slope clipped to ``max_slope`` per point."""
+    (i0, e0), (i1, e1) = known[0], known[-1]
+    slope = 0.0 if i1 <= i0 else float(np.clip((e1 - e0) / (i1 - i0), -max_slope, max_slope))
+    return e1 + slope * (idx - i1)
 
 
 def _follow_block(free, workspace, last, points, normals, press, standoff, lift):

@@ -142,7 +142,10 @@ class StrategySpec(_Options):
         ``-``).
     options : mapping
         Option names to values, checked by the strategy's options dataclass; options equal to
-        their defaults are dropped, so equal runs have equal specs.
+        their defaults are dropped, so equal runs have equal specs. An option the truth-free
+        stop gives another default (the strategy's ``truth_free_options``) is kept when
+        given: ``coverage_mode=False`` under ``stop="confidence"`` must not become that
+        stop's True.
     """
 
     name: str = d.STRATEGY
@@ -154,7 +157,10 @@ class StrategySpec(_Options):
         options = _frozen_options(self.options, "strategy options")
         cls = strategy_class(_name(self.name, "strategy"))
         object.__setattr__(self, "name", cls.name)
-        changed = cls.Options.from_mapping(options).changed()
+        checked = cls.Options.from_mapping(options)
+        changed = checked.changed()
+        values = checked.to_dict()
+        changed.update({k: values[k] for k in options if k in cls.truth_free_options})
         object.__setattr__(self, "options", MappingProxyType(dict(sorted(changed.items()))))
 
 

@@ -37,12 +37,6 @@ def test_without_sweeps_the_truth_free_stop_passes_over_the_branch() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect: on the fitted map (its axis millimetres off) the slide over the "
-    "branch mouth's rim ends on a rim contact instead of giving way, and the mouth is booked "
-    "as swept (a false stop at 25 touches)",
-)
 def test_with_sweeps_the_truth_free_stop_maps_the_branch() -> None:
     record, _ = _truth_free(2001)
     assert record.stop_reason == "identified"
