@@ -135,3 +135,23 @@ def test_a_prober_that_cannot_slide_gets_a_typed_error() -> None:
     assert can_slide(GeometricProbe(junction(), rng=np.random.default_rng(0)))
     with pytest.raises(InvalidInputError, match="cannot slide"):
         execute(NoSlide(), [Line([1.0, 0, 0], max_travel=0.01), Slide(pts, nrm)][1:])
+
+
+@settings(max_examples=25, deadline=None)
+@given(shift=st.floats(0.0, 0.008), angle=st.floats(0.0, 2 * math.pi))
+def test_a_slide_follows_the_wall_round_a_map_whose_axis_is_off_by_mm(
+    shift: float, angle: float
+) -> None:
+    """Far from its touches a fitted bore's axis can be millimetres off: the predicted wall
+    is then in front of the true one on one side and behind it on the other, by up to the
+    shift (8 mm here, more than the 5 mm press). The slide follows the wall it is on, so a
+    full turn round a closed stretch of the junction's main bore neither gives way nor
+    stops on the wall."""
+    env = junction()
+    pts, nrm = _helix(0.115, -0.05, -0.25, 0.1)
+    pts = pts + shift * np.array([math.cos(angle), math.sin(angle), 0.0])
+    # start on the side where the predicted wall is nearest the true one
+    probe = _probe(env, pts, nrm, standoff=0.03)
+    (r,) = execute(probe, [Slide(pts, nrm, reach=0.05)])
+    assert r.status == "slid", (r.status, len(r.held), len(pts))
+    assert np.allclose(np.linalg.norm(r.held[:, :2], axis=1), 0.115, atol=1e-6)

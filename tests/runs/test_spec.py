@@ -7,6 +7,7 @@ import copy
 import pickle
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -87,6 +88,23 @@ def test_options_equal_to_their_defaults_are_dropped() -> None:
     }
     assert ProberSpec("arm", {"medium": "vacuum"}) == ProberSpec("arm")
     assert StrategySpec("best_cone").name == "best-cone"
+
+
+def test_an_option_the_truth_free_stop_defaults_otherwise_is_kept_when_given() -> None:
+    """info-gain's ``coverage_mode`` and ``sweep_pitch`` default to False and 0, but to True
+    and 1 under ``stop="confidence"``: given as False / 0 they must reach that run (they were
+    dropped as class defaults, and the truth-free defaults took their place)."""
+    from tactile_opt.exploration.registry import make_strategy
+
+    given = {"coverage_mode": False, "sweep_pitch": 0.0}
+    spec = StrategySpec("info-gain", given)
+    assert dict(spec.options) == given
+    strat = make_strategy(
+        spec.name, rng=np.random.default_rng(0), options=spec.options, truth_free=True
+    )
+    assert strat.coverage_mode is False and strat.sweep_pitch == 0.0
+    default = make_strategy("info-gain", rng=np.random.default_rng(0), truth_free=True)
+    assert default.coverage_mode is True and default.sweep_pitch == 1.0
 
 
 BAD = [
