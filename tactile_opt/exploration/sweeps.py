@@ -86,15 +86,16 @@ class WallSweeps:
         self._look: int | None = None
         self._sweep_tree = None
 
-    def open_departures(self, view: View) -> list[tuple[Any, FloatArray]]:
+    def open_departures(self, view: View) -> list[tuple[int, Any, FloatArray]]:
         """The places a slide lost the wall that are still open, with the free space behind
-        each that no line has looked into: ``[(departure, spots (K, 3))]``, a departure as
-        ``(primitive id, point (3,), into (3,), along (3,))``.
+        each that no line has looked into: ``[(index, departure, spots (K, 3))]``, a
+        departure as ``(primitive id, point (3,), into (3,), along (3,))``.
 
         A departure is closed once it lies on the free side of another curved map primitive,
         or within ``_EXPLAINED`` of its surface (the branch whose mouth it was is mapped; the
         union of the two bores says where the wall is open), or once every line into it has
-        been travelled or met a wall (:meth:`_behind`: nothing there the map lacks)."""
+        been travelled or met a wall (:meth:`_behind`: nothing there the map lacks), or
+        once a look into it touched a wall off the map (:meth:`observe_look`)."""
         if not self._departures:
             return []
         prims = view.map.primitives
