@@ -266,4 +266,6 @@ class Completeness(WallSweeps, PredictedWalls):
             return False
         if next(self._unswept(view), None) is not None:
             return False
+        if len(self.disagreements(view)):
+            return False
         return next(self._unexplored_or_behind(view), None) is None

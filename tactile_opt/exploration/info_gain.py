@@ -433,7 +433,7 @@ class InfoGainSearch(Completeness, Strategy):
                 pid, points, normals, _ = self._sweep_plan
                 self._sweep_plan = (pid, points, normals, len(lead) + len(sweep))
                 return [*lead, *sweep]
-        walls = self.uncovered(view)
+        walls = np.vstack([self.uncovered(view), self.disagreements(view)])
         spots = np.vstack([walls, self.unexplored(view)])
         if not len(spots):
             return None
@@ -515,7 +515,7 @@ class InfoGainSearch(Completeness, Strategy):
             for r in outcome.results:
                 self._travelled.append(_resample(np.asarray(r.path, dtype=float), _PATH_STEP))
         hit = outcome.touch_result
-        if self.observe_sweep(outcome) and hit is None:
+        if self.observe_sweep(outcome, view.map.n_points - (hit is not None)) and hit is None:
             # off the wall the slide followed (its last held point), or in the opening it
             # fell into: no wall there to keep the next lines off
             held = self._held[-1] if self._held and outcome.results[-1].held.size else None

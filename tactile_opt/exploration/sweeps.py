@@ -19,6 +19,10 @@ With ``sweep_pitch`` ``s`` (relative to the bore's radius ``r``) and a prober th
 * ``coverage_mode`` slides a helix of pitch ``s·r`` over the band of the bore where such
   contacts are flagged (:meth:`WallSweeps.sweep_path`), within the workspace, on the bore's
   own section of a fitting and outside the bores the map joins it to;
+* a slide also reads where the wall is: a stretch of ``_WINDOW`` held points whose median
+  distance from the map's surface exceeds ``_OFF_MAP`` (2 σ) says the map is wrong there (a
+  cylinder fitted to touches on one side of an oval bore); the completeness test then asks
+  for a touch there (:meth:`WallSweeps.disagreements`), which the fit takes in;
 * where the wall gives way (a *departure*) the bore is not predicted within ``miss_radius``
   (a miss), and the free space behind it is flagged for lines that look in
   (:meth:`WallSweeps.departure_spots`): into the opening and tilted 45° to its sides, where
@@ -60,6 +64,12 @@ _LOOK = 0.3
 #: A departure within this of another curved map primitive's surface (or on its free side)
 #: is explained by it [m].
 _EXPLAINED = 0.01
+#: Held points per stretch whose median distance from the map is checked, the distance (in
+#: units of the noise σ) beyond which the stretch disagrees with the map, and the radius (as
+#: a share of ``coverage``) within which a later touch settles a disagreement.
+_WINDOW = 20
+_OFF_MAP = 2.0
+_SETTLE = 0.5
 
 
 class WallSweeps:
@@ -85,6 +95,8 @@ class WallSweeps:
         self._closed: set[int] = set()
         self._look: int | None = None
         self._sweep_tree = None
+        #: held stretches: (median point (3,), points (_WINDOW, 3), touches in the map then)
+        self._stretches: list[tuple[FloatArray, FloatArray, int]] = []
 
     def open_departures(self, view: View) -> list[tuple[int, Any, FloatArray]]:
         """The places a slide lost the wall that are still open, with the free space behind
@@ -328,9 +340,33 @@ class WallSweeps:
             keep &= np.min(gap, axis=1) > self.miss_radius
         return keep
 
-    def observe_sweep(self, outcome: Outcome) -> bool:
-        """Book the outcome of a sweep path (held path, tried points, a departure); whether
-        the last path was one.
+    def disagreements(self, view: View) -> FloatArray:
+        """Held stretches where the wall the slide read is not where the map puts it and no
+        touch has been taken since within ``_SETTLE · coverage``, shape (K, 3) [m] (each
+        stretch's median point): the median distance of its points from the nearest map
+        surface exceeds ``_OFF_MAP · σ``."""
+        prims = view.map.primitives
+        if not self._stretches or not prims:
+            return np.empty((0, 3))
+        pts = view.map.points
+        limit = _OFF_MAP * view.map.sigma
+        settle = _SETTLE * self.coverage  # type: ignore[attr-defined]
+        out = []
+        for centre, part, n_then in self._stretches:
+            later = pts[n_then:]
+            if len(later) and float(np.min(np.linalg.norm(later - centre, axis=1))) <= settle:
+                continue
+            off = min(
+                abs(float(np.median(mp.primitive.signed_distance(part)))) for mp in prims
+            )
+            if off > limit:
+                out.append(centre)
+        return np.asarray(out) if out else np.empty((0, 3))
+
+    def observe_sweep(self, outcome: Outcome, n_points: int) -> bool:
+        """Book the outcome of a sweep path (held path and its stretches, tried points, a
+        departure); whether the last path was one. ``n_points``: the touches in the map
+        before the path (a later touch settles a stretch's disagreement).
 
         The planned points count as tried up to where the slide ended, and on: all of them
         when it slid to the end or never began (a wall met on the way to it); ``_MIN_POINTS``
@@ -346,6 +382,9 @@ class WallSweeps:
         if len(held):
             self._held.append(held)
         k = len(held)
+        for j in range(0, len(held) - _WINDOW + 1, _WINDOW):
+            part = held[j : j + _WINDOW]
+            self._stretches.append((np.median(part, axis=0), part, int(n_points)))
         if not slid or last.status == "slid":
             self._tried.append(points)
         elif last.departure is not None:

@@ -262,7 +262,9 @@ class GeometricProbe:
         start = np.asarray(hit.points[0], dtype=float)
         trace = follow_wall(self._free, self.workspace, start, pts, nrm, press=press)
         walk = np.vstack([p0, start, trace.wall])
-        held = trace.wall
+        held = trace.wall  # the encoders' reading of the wall along the slide
+        if self.noise and len(held):
+            held = held + self.rng.normal(0.0, self.noise, held.shape)
         if trace.status == "contact":
             d = np.asarray(trace.direction)
             contact = np.asarray(trace.stop)

@@ -79,9 +79,9 @@ class ProbeResult:
     end : (3,) ndarray
         Tip position when the motion is over (after retraction from a contact) [m].
     held : (M, 3) ndarray, optional
-        A slide's tip centres while it was held on the wall (the wall verified there) [m];
-        empty for every other motion. Read without noise: they say where the wall was
-        verified, to the centimetre, and are no measurement for the map.
+        A slide's tip centres while it was held on the wall, as measured (noise included,
+        one reading per commanded point) [m]; empty for every other motion. They show where
+        the wall was verified, and whether it is where the map puts it.
     departure : (3,) ndarray or None
         Where a slide lost the wall (``status == "departed"``): the commanded tip position
         at which no wall pushed back [m].

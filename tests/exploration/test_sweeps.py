@@ -9,10 +9,19 @@ on (the benchmark reports fresh seeds).
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from tactile_opt.environments import junction
+from tactile_opt.exploration import InfoGainSearch, Outcome, View
+from tactile_opt.probing.touch import ProbeResult
 from tactile_opt.runs.execution import execute
 from tactile_opt.runs.spec import RunSpec
+from tactile_opt.segmentation import MapState
+
+SIGMA = 0.001  # touch noise [m]
 
 
 def _truth_free(seed: int, **options: float) -> tuple[object, object]:
@@ -41,3 +50,44 @@ def test_with_sweeps_the_truth_free_stop_maps_the_branch() -> None:
     record, _ = _truth_free(2001)
     assert record.stop_reason == "identified"
     assert record.oracle_identified  # run and branch both within 1 % of the truth
+
+
+def _bore_map(rng: np.random.Generator) -> MapState:
+    """The map of 30 touches (1 mm noise) spread over a 0.12 m bore along z, 0.3 m long."""
+    m = MapState(sigma=SIGMA)
+    th = rng.uniform(0.0, 2 * np.pi, 30)
+    z = rng.uniform(-0.15, 0.15, 30)
+    pts = np.column_stack([0.12 * np.cos(th), 0.12 * np.sin(th), z])
+    for p in pts + rng.normal(0.0, SIGMA, pts.shape):
+        m.add(p)
+    return m
+
+
+def _slid(strategy: InfoGainSearch, held: np.ndarray, n_points: int) -> None:
+    """Book a slide that read ``held`` (K, 3) along its whole path, ``n_points`` touches in
+    the map."""
+    strategy._sweep_plan = (0, held, np.tile([1.0, 0.0, 0.0], (len(held), 1)), 1)
+    result = ProbeResult("slid", None, held, 0.1, held[-1] * 0.95, held=held)
+    assert strategy.observe_sweep(Outcome([result], None), n_points)
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), off=st.floats(0.003, 0.01))
+def test_a_slide_that_reads_the_wall_off_the_map_asks_for_a_touch(seed: int, off: float) -> None:
+    """A stretch of a slide that read the wall ``off`` (3-10 mm, beyond 2 sigma) behind the
+    fitted bore is a disagreement; one on the bore (1 mm noise) is not; a touch there later
+    settles it."""
+    rng = np.random.default_rng(seed)
+    m = _bore_map(rng)
+    assert [p.kind for p in m.primitives] == ["cylinder"]
+    view = View(m, np.zeros(3), junction().workspace, 0.01, lambda pid: True, True)
+    s = InfoGainSearch(rng=rng, sweep_pitch=1.0, coverage_mode=True)
+    th = np.linspace(0.0, 0.5, 40)
+    on = np.column_stack([0.12 * np.cos(th), 0.12 * np.sin(th), np.zeros_like(th)])
+    _slid(s, on + rng.normal(0.0, SIGMA, on.shape), m.n_points)
+    assert len(s.disagreements(view)) == 0
+    _slid(s, on * (0.12 + off) / 0.12, m.n_points)
+    flagged = s.disagreements(view)
+    assert len(flagged) == 2  # both stretches of 20 readings
+    m.add(flagged[0])  # a touch taken there settles it (and the one next to it)
+    assert len(s.disagreements(view)) == 0

@@ -51,9 +51,11 @@ def test_a_slide_on_a_closed_bore_follows_it_whatever_a_few_mm_map_error(
     assert r.status == "slid"
     assert r.touch is None and r.departure is None
     assert len(r.held) == len(pts)
-    # held on the true wall (radius 0.115), whatever the map's error
+    # held on the true wall (radius 0.115), whatever the map's error: the readings carry the
+    # 1 mm noise (within 5 sigma each; their median within 0.5 mm)
     radial = np.linalg.norm(r.held[:, :2], axis=1)
-    assert np.allclose(radial, 0.115, atol=1e-6)
+    assert np.all(np.abs(radial - 0.115) < 0.005)
+    assert abs(float(np.median(radial)) - 0.115) < 0.0005
     assert r.length == pytest.approx(float(np.sum(np.linalg.norm(np.diff(r.path, axis=0), axis=1))))
     assert env.eroded(0.0).contains(r.end[None, :])[0]
 
@@ -154,4 +156,5 @@ def test_a_slide_follows_the_wall_round_a_map_whose_axis_is_off_by_mm(
     probe = _probe(env, pts, nrm, standoff=0.03)
     (r,) = execute(probe, [Slide(pts, nrm, reach=0.05)])
     assert r.status == "slid", (r.status, len(r.held), len(pts))
-    assert np.allclose(np.linalg.norm(r.held[:, :2], axis=1), 0.115, atol=1e-6)
+    radial = np.linalg.norm(r.held[:, :2], axis=1)
+    assert abs(float(np.median(radial)) - 0.115) < 0.0005  # read on the wall, 1 mm noise
