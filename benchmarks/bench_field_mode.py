@@ -207,9 +207,12 @@ def main() -> None:
         "mode that goes to what the completeness test flags adds none and was built on "
         "development seeds 0–3 (junction, generic, lab_tank, elbow90, reducer, tee); the "
         "wall sweeps (the tip slid along each bore, ``sweep_pitch`` 1) were built on "
-        "development seeds 0–2 and on the false stops of the 2000–2019 round (tee 2001, "
-        "2003, 2010; junction 2007, 2012; lab_tank 2002), so their figures come from the "
-        "fresh seeds 3000–3019; the fittings are drawn afresh from each seed.",
+        "development seeds 0–3 and on the false stops of the 2000–2019 round (tee 2001, "
+        "2003, 2010; junction 2007, 2012; lab_tank 2002), measured first on seeds "
+        "3000–3019, and the check of what a slide reads against the map was built on "
+        "development seeds 4000–4019 (the oval casing's false stops there), so the round "
+        "reported from 5000 on is fresh for every setting; the fittings are drawn afresh "
+        "from each seed.",
         "",
         *table,
         "",
