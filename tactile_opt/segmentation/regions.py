@@ -21,7 +21,9 @@ The consolidation passes (:mod:`~tactile_opt.segmentation.consolidation`), mergi
 from __future__ import annotations
 
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -240,6 +242,8 @@ class RegionSet:
                     pts, kinds, s.sigma, max_release=s.merge_release,
                     initial={region.fit.kind: region.fit},
                 )
+                if chosen is None or chosen[1].size < n:
+                    chosen = self._larger(pts, kinds) or chosen
                 if chosen is None:
                     result = fit(pts, region.fit.kind, sigma=s.sigma, initial=region.fit)
                 else:
@@ -257,6 +261,18 @@ class RegionSet:
             region.history.append(f"{region.fit.kind}->{result.kind}@{n}")
         region.fit = result
         region.version += 1
+
+    def _larger(self, pts: FloatArray, kinds: Sequence[str]) -> tuple[FitResult, Any] | None:
+        """A kind of ``replacement_kinds`` beyond the map's own ``kinds`` that explains *all*
+        of a region's points, when none of its own kinds does without releasing some: an
+        oval bore grown as one cylinder, whose touches the cylinder explains only by
+        shedding the ones at the ends of the oval's axes (the replacement pass joins pairs
+        of pieces, and never sees a single one)."""
+        s = self.settings
+        larger = tuple(k for k in s.replacement_kinds if k not in kinds)
+        if not larger:
+            return None
+        return simplest_explaining(pts, larger, s.sigma, max_release=0.0)
 
     def release(self, region: Region) -> bool:
         """Release the members farther than ``release_factor`` gates from the fit."""
