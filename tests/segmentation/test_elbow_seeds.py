@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from joint_cases import elbow_triple
 
@@ -40,16 +40,24 @@ def test_the_family_holds_the_generating_bend() -> None:
 
 @settings(max_examples=5, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
+@example(seed=175644)
 def test_a_bend_between_two_legs_is_seeded(seed: int) -> None:
     """Legs mapped, the bend's 40 touches unexplained: the pass makes them a torus region of
-    the bend's radius (within 4 of the fit's standard deviations: the noise sets them)."""
+    the bend's radius (within 4 of the fit's standard deviations: the noise sets them). A
+    bend touch within 3 sigma of a leg's cylinder (next to a tangent seam) is the leg's as
+    much as the bend's; of the others at least 90 % go to the torus (the CI random example
+    seed 175644, a tight bend R/r = 1.7, gave 7 of 40 to the legs, each within 0.9 mm of a
+    leg)."""
     rng = np.random.default_rng(seed)
-    (_, tor, _), (p1, pt, p2) = elbow_triple(rng, 30, 40, SIGMA)
+    (c1, tor, c2), (p1, pt, p2) = elbow_triple(rng, 30, 40, SIGMA)
     rs = _region_set([p1, pt, p2], regions=[0, 2])
     assert elbow_seeds(rs)
     (torus,) = [r for r in rs.regions.values() if r.fit.kind == "torus"]
-    bend = set(range(len(p1), len(p1) + len(pt)))
-    assert len(bend & set(torus.indices)) >= 0.9 * len(pt)
+    near_leg = (np.abs(c1.signed_distance(pt)) <= 3 * SIGMA) | (
+        np.abs(c2.signed_distance(pt)) <= 3 * SIGMA
+    )
+    clear = {len(p1) + i for i in np.flatnonzero(~near_leg)}
+    assert len(clear & set(torus.indices)) >= 0.9 * len(clear)
     assert abs(torus.fit.primitive.major_radius - tor.major_radius) <= (
         4 * torus.fit.std["major_radius"] + 1e-9
     )

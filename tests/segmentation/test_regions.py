@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tactile_opt.fitting import fit
 from tactile_opt.geometry import Plane
@@ -47,3 +49,31 @@ def test_the_gate_needs_the_surface_and_the_support() -> None:
     ok, near = rs.gated(rs.regions[rid], queries, rs.reach)
     assert ok.tolist() == [True, False, False] and near[2] > 0.7
     assert rs.best_region(queries[0]) == rid and rs.best_region(queries[1]) is None
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_a_cylinder_region_on_an_oval_bore_becomes_an_elliptic_cylinder(seed: int) -> None:
+    """A region fitted as a cylinder to 60 touches spread round an oval bore (semi-axes 0.125
+    / 0.118 m, 6 % ovality, 1 mm noise): no kind of the map's own explains them all (the
+    cylinder only by releasing those at the ends of the axes), so at its next model choice
+    the region takes the elliptic cylinder, which does, with both semi-axes within 2 mm.
+    Before, it stayed a cylinder that fails its chi-square test until the replacement pass
+    found a *pair* of pieces, which a single region never is."""
+    rng = np.random.default_rng(seed)
+    n = 60
+    th = rng.uniform(0.0, 2.0 * np.pi, n)
+    z = rng.uniform(-0.3, 0.3, n)
+    pts = np.column_stack([0.125 * np.cos(th), 0.118 * np.sin(th), z])
+    pts = pts + rng.normal(0.0, SIGMA, pts.shape)
+    rs = RegionSet(MapSettings(SIGMA))
+    for p in pts:
+        rs.append(p)
+    rid = rs.new_region(np.arange(n), fit(pts, "cylinder", sigma=SIGMA))
+    region = rs.regions[rid]
+    region.selected_at = 1  # a new model choice is due
+    rs.refit(region)
+    assert region.fit.kind == "elliptic_cylinder", region.fit.kind
+    dims = region.fit.primitive.dimensions()
+    assert abs(dims["semi_major"] - 0.125) < 0.002 and abs(dims["semi_minor"] - 0.118) < 0.002
+    assert len(region.indices) == n  # nothing released
