@@ -46,7 +46,7 @@ from tactile_opt.exploration.predicted_walls import (
     fibonacci_directions,
 )
 from tactile_opt.exploration.strategy import View
-from tactile_opt.exploration.sweeps import WallSweeps
+from tactile_opt.exploration.sweeps import WallSweeps, smallest_radius
 
 __all__ = ["Completeness"]
 
@@ -202,14 +202,10 @@ class Completeness(WallSweeps, PredictedWalls):
         can be passed over; 0.5 finds it, at touches that grow as the inverse square)."""
         if primitive.kind == "sphere":
             return min(self.coverage, self.sphere_coverage * float(primitive.radius))
-        radii = [
-            abs(float(v))
-            for k, v in primitive.dimensions().items()
-            if "radius" in k or k.startswith("semi")
-        ]
-        if not radii or self.bore_coverage <= 0.0:
+        radius = smallest_radius(primitive)
+        if radius is None or self.bore_coverage <= 0.0:
             return self.coverage
-        return min(self.coverage, self.bore_coverage * min(radii))
+        return min(self.coverage, self.bore_coverage * radius)
 
     def unexplored(self, view: View) -> FloatArray:
         """Free space the map claims but the tip has not verified, shape (K, 3) [m].

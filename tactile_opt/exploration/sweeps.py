@@ -298,7 +298,7 @@ class WallSweeps:
         lo, hi = float(np.min(h)) - 0.5 * pitch, float(np.max(h)) + 0.5 * pitch
         turns = (hi - lo) / pitch
         n = max(2, math.ceil(2.0 * math.pi * r * math.hypot(turns, 1.0) / _STEP))
-        u, v = _frame(axis)
+        u, v = orthonormal_frame(axis)
         # one helix per bore, whatever the band: its phase is fixed by the height along the
         # axis, so that what earlier slides covered is exactly what this one skips
         hh = np.linspace(lo, hi, n)
@@ -401,21 +401,23 @@ class WallSweeps:
         return True
 
 
+def smallest_radius(primitive: Any) -> float | None:
+    """A curved wall's smallest radius or semi-axis [m], from its dimensions; None for a
+    kind without one (a plane; a cone, whose dimension is an angle)."""
+    dims = primitive.dimensions()
+    radii = [abs(float(v)) for key, v in dims.items() if "radius" in key or key.startswith("semi")]
+    return min(radii) if radii else None
+
+
 def _radius(primitive: Any, at: FloatArray | None) -> float:
     """A bore's smallest radius [m]; a cone's (whose dimension is an angle) at the mean
     distance of the points ``at`` (K, 3) from its axis."""
-    dims = primitive.dimensions()
-    radii = [abs(float(v)) for key, v in dims.items() if "radius" in key or key.startswith("semi")]
-    if radii:
-        return min(radii)
+    radius = smallest_radius(primitive)
+    if radius is not None:
+        return radius
     axis = np.asarray(primitive.axis, dtype=float)
     rel = np.asarray(at, dtype=float).reshape(-1, 3) - np.asarray(primitive.apex, dtype=float)
     return float(np.mean(np.linalg.norm(rel - (rel @ axis)[:, None] * axis, axis=1)))
-
-
-def _frame(axis: FloatArray) -> tuple[FloatArray, FloatArray]:
-    u, v = orthonormal_frame(axis)
-    return np.asarray(u, dtype=float), np.asarray(v, dtype=float)
 
 
 def _runs(keep: np.ndarray, points: FloatArray, position: FloatArray) -> list[tuple[int, int]]:
