@@ -21,10 +21,22 @@ touch noise σ [m]:
    touches), so noise alone does not turn a plane into a huge sphere, a cylinder into a cone
    with a tiny angle or into an elliptic cylinder of tiny ovality.
 
+3. **Nested kinds** (likelihood-ratio test): a kind that becomes a simpler one at a boundary
+   of its parameters (:attr:`~tactile_opt.kinds.base.PrimitiveKind.limits`: a cone at
+   half-angle 0, an elliptic cylinder of equal semi-axes are cylinders) beats an adequate fit
+   of that simpler kind only when its extra parameters are significant,
+
+   .. math:: (χ^2_\text{simple} - χ^2_\text{rich}) > χ^2_{1-α}(k_\text{rich} - k_\text{simple})
+
+   (:func:`extra_parameters_significant`; 10.8 for one parameter at ``α = 10⁻³``). The BIC
+   alone lets a cone of half-angle 0.005 rad win on 28 cylinder touches whose χ² it lowers by
+   4.5, an event of chance 3 % under the cylinder.
+
 The ranking is lexicographic: converged before unconverged, adequate before inadequate, then
-by BIC. With σ unknown the χ² test is impossible (every fit counts as adequate) and the BIC is
-the profile likelihood ``N ln(Σ w d² / N) + k ln N``. Candidate kinds are looked up in the
-registry: an unknown name is an :class:`~tactile_opt.errors.UnknownNameError`.
+by BIC (after the nested test). With σ unknown the χ² test is impossible (every fit counts as
+adequate), the nested test is skipped and the BIC is the profile likelihood
+``N ln(Σ w d² / N) + k ln N``. Candidate kinds are looked up in the registry: an unknown name
+is an :class:`~tactile_opt.errors.UnknownNameError`.
 """
 
 from __future__ import annotations
@@ -51,6 +63,7 @@ __all__ = [
     "RankedFit",
     "adequate",
     "bic",
+    "extra_parameters_significant",
     "fit_best",
     "registered_kinds",
 ]
@@ -95,6 +108,42 @@ def adequate(result: FitResult, sigma: float | None, alpha: float = ADEQUACY_ALP
     if redundancy < 1 or not np.isfinite(result.cost):
         return False
     return bool(result.cost / sigma**2 <= chi2_bound(redundancy, alpha))
+
+
+def extra_parameters_significant(
+    rich: FitResult, simple: FitResult, sigma: float, alpha: float = ADEQUACY_ALPHA
+) -> bool:
+    """Whether ``rich``'s extra parameters over the nested fit ``simple`` (same points; a cone
+    over a cylinder) are significant against noise ``sigma`` [m]: the χ² drop exceeds the
+    ``1 − alpha`` quantile of a χ² with ``rich.dof − simple.dof`` degrees of freedom (module
+    docstring, step 3). True when ``simple`` failed (non-finite cost) or has no fewer
+    parameters."""
+    sigma = as_length(sigma, "sigma")
+    extra = rich.dof - simple.dof
+    if extra < 1 or not np.isfinite(simple.cost):
+        return True
+    drop = (simple.cost - rich.cost) / sigma**2
+    return bool(drop > chi2_bound(extra, alpha))
+
+
+def _nested_rank(ranked: list[tuple[bool, bool, float, RankedFit]], sigma: float | None,
+                 alpha: float) -> list[tuple[bool, bool, float, RankedFit]]:
+    """``ranked`` with each adequate fit of a richer kind whose extra parameters over an
+    adequate fit of one of its :attr:`limits` are not significant scored just behind it."""
+    if sigma is None:
+        return ranked
+    by_kind = {t[3].kind: t for t in ranked}
+    out = []
+    for t in ranked:
+        rf = t[3]
+        for lim in kind_spec(rf.kind).limits:
+            base = by_kind.get(lim)
+            if (base is not None and rf.adequate and base[3].adequate and not base[0]
+                    and not extra_parameters_significant(rf.result, base[3].result, sigma,
+                                                         alpha)):
+                t = (t[0], t[1], max(t[2], base[2] + 1e-9), rf)
+        out.append(t)
+    return out
 
 
 @dataclass(frozen=True)
@@ -197,6 +246,7 @@ def fit_best(
         if all("at least" in why for why in skipped.values()):
             raise TooFewPointsError(f"no candidate kind could be fitted: {reasons}")
         raise DegenerateError(f"no candidate kind could be fitted: {reasons}")
+    ranked = _nested_rank(ranked, sigma, alpha)
     ranked.sort(key=lambda t: t[:3])
     ranking = tuple(t[3] for t in ranked)
     return ModelChoice(ranking[0].result, ranking, skipped)

@@ -99,6 +99,11 @@ class PrimitiveKind(abc.ABC):
     #: Other kinds whose primitives may warm-start a fit of this kind (a cylinder is a cone
     #: with ψ = 0).
     warm_from: ClassVar[tuple[str, ...]] = ()
+    #: Simpler kinds this kind becomes at a boundary of its parameters (a cone at ψ = 0 and an
+    #: elliptic cylinder of equal semi-axes are cylinders). A fit of this kind is preferred
+    #: to one of these only when its extra parameters are significant
+    #: (:func:`tactile_opt.fitting.model_choice.extra_parameters_significant`).
+    limits: ClassVar[tuple[str, ...]] = ()
     #: Starts refined by the full solver after screening (see :mod:`tactile_opt.fitting.nls`).
     refined: ClassVar[int] = 4
     #: Starts (the cheapest by initial cost) that take the screening's batched Gauss–Newton

@@ -105,6 +105,7 @@ class ConeKind(PrimitiveKind):
     omega_start = 1
     dimension_index: ClassVar[dict[str, int]] = {"half_angle": 6}
     warm_from = ("cylinder",)
+    limits = ("cylinder",)
     refined = 4
     curvature_index = 4
 

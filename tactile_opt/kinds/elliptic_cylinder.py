@@ -102,6 +102,7 @@ class EllipticCylinderKind(PrimitiveKind):
     omega_start = 2
     dimension_index: ClassVar[dict[str, int]] = {"semi_major": 9, "semi_minor": 10}
     warm_from = ("cylinder",)
+    limits = ("cylinder",)
     refined = 4
 
     def to_minimal(self, primitive: Primitive, frame: LocalFrame) -> Start:

@@ -58,6 +58,7 @@ __all__ = [
     "ElbowFit",
     "Relation",
     "RelationLink",
+    "axis_gap",
     "detect_elbow",
     "detect_relation",
     "fit_elbow_pieces",
@@ -151,6 +152,13 @@ def _trace(cov: FloatArray, sl: slice) -> float:
     return v if np.isfinite(v) else np.inf
 
 
+def _line_variance(cov: FloatArray, normal: FloatArray, lever: float) -> float:
+    """Variance along ``normal`` of the point ``point + lever·axis`` of a cylinder's axis line
+    (first order, from the ``[point, axis, ...]`` block of its fit's covariance)."""
+    g = np.concatenate([normal, lever * normal])
+    return max(float(g @ cov[:6, :6] @ g), 0.0)
+
+
 def _tangent(s: FitResult, c: FitResult, sigma: float) -> bool:
     sph: Sphere = s.primitive  # type: ignore[assignment]
     cyl: Cylinder = c.primitive  # type: ignore[assignment]
@@ -163,16 +171,40 @@ def _tangent(s: FitResult, c: FitResult, sigma: float) -> bool:
     return bool(off <= N_STD * (spread + sigma))
 
 
+def axis_gap(a: FitResult, b: FitResult) -> tuple[float, float]:
+    """The distance [m] between two fitted cylinders' axis lines (along their common normal)
+    and its standard deviation [m] to first order (inf for parallel axes).
+
+    Each axis line, where it passes closest to the other, is its fitted point plus the lever
+    (the distance from that point) times its axis, so a tilt of the axis counts times the lever
+    (an elbow's legs 0.25 m from where they meet: a 0.0135 rad axis std moves the line 3.4 mm,
+    more than the fitted points' own spread), and only the part across the common normal
+    counts."""
+    ca: Cylinder = a.primitive  # type: ignore[assignment]
+    cb: Cylinder = b.primitive  # type: ignore[assignment]
+    cross = np.cross(ca.axis, cb.axis)
+    sin = float(np.linalg.norm(cross))
+    w = cb.point - ca.point
+    if sin < 1e-9:
+        return float(np.linalg.norm(w - (w @ ca.axis) * ca.axis)), np.inf
+    normal = cross / sin
+    c = float(ca.axis @ cb.axis)
+    lever_a = float(w @ ca.axis - c * (w @ cb.axis)) / sin**2
+    lever_b = float(c * (w @ ca.axis) - w @ cb.axis) / sin**2
+    var = _line_variance(a.covariance, normal, lever_a) + _line_variance(
+        b.covariance, normal, lever_b
+    )
+    return abs(float(w @ normal)), float(np.sqrt(var)) if np.isfinite(var) else np.inf
+
+
 def _intersecting(a: FitResult, b: FitResult, sigma: float) -> bool:
     ca: Cylinder = a.primitive  # type: ignore[assignment]
     cb: Cylinder = b.primitive  # type: ignore[assignment]
     ang_std = np.sqrt(_trace(a.covariance, slice(3, 6)) + _trace(b.covariance, slice(3, 6)))
-    cross = np.cross(ca.axis, cb.axis)
-    sin = float(np.linalg.norm(cross))
+    sin = float(np.linalg.norm(np.cross(ca.axis, cb.axis)))
     if axis_angle(ca.axis, cb.axis) <= N_STD * ang_std or sin < 1e-9:
         return False  # parallel within the uncertainty: "intersecting" is meaningless
-    gap = abs(float((cb.point - ca.point) @ cross)) / sin
-    spread = np.sqrt(_trace(a.covariance, slice(0, 3)) + _trace(b.covariance, slice(0, 3)))
+    gap, spread = axis_gap(a, b)
     return bool(gap <= N_STD * (spread + sigma))
 
 

@@ -30,6 +30,15 @@ starts. The pair is replaced by that fit when
    (:func:`kept_wins`): the released points go back to the pool and are grown into the
    surfaces they belong to.
 
+3. the larger kind is not a needless generalisation: when it becomes a simpler kind at a
+   boundary of its parameters (:attr:`~tactile_opt.kinds.base.PrimitiveKind.limits`: a cone
+   of half-angle 0 is a cylinder) and the simpler kind, fitted to the same kept points, is
+   consistent and its extra parameters are not significant
+   (:func:`~tactile_opt.fitting.model_choice.extra_parameters_significant`), the pair is
+   replaced by the simpler fit. Test 2 says the pair is one surface; this test says which
+   kind of surface (a sphere piece and a cylinder piece on one bore became a cone of
+   half-angle 0.005 rad, whose χ² drop of 4.5 over the cylinder is chance).
+
 The older id is kept; later rounds grow the replacement further (the merge pass joins the next
 piece of the chain to it). A pair is tried again only once its union has grown by
 ``reselect_growth`` (the factor of a region's new model choice), so the fits per pair grow
@@ -44,6 +53,7 @@ import numpy as np
 
 from tactile_opt.errors import TactileOptError
 from tactile_opt.fitting import FitResult, bic, fit
+from tactile_opt.fitting.model_choice import extra_parameters_significant
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.segmentation.merging import apply_merge, union_wins
 from tactile_opt.segmentation.seeds import consistent
@@ -164,7 +174,25 @@ def try_replacement(
         wins = union_wins(rs, a, b, res, 0)
     else:
         wins = kept_wins(rs, a, b, res, keep)
-    return (res, [int(i) for i in keep]) if wins else None
+    if not wins:
+        return None
+    return _simplest_limit(rs, res, keep), [int(i) for i in keep]
+
+
+def _simplest_limit(rs: RegionSet, res: FitResult, keep: np.ndarray) -> FitResult:
+    """``res``, or the fit of one of its kind's :attr:`limits` to the same points when that
+    fit is consistent and ``res``'s extra parameters over it are not significant (test 3 of
+    the module docstring)."""
+    s = rs.settings
+    for lim in kind_spec(res.kind).limits:
+        try:
+            simple = fit(rs.pts[keep], lim, sigma=s.sigma)  # automatic starts
+        except TactileOptError:
+            continue
+        if (simple.converged and consistent(simple, s.sigma, keep.size - simple.dof)
+                and not extra_parameters_significant(res, simple, s.sigma)):
+            return simple
+    return res
 
 
 def _size_bucket(rs: RegionSet, n: int) -> int:

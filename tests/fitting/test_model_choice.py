@@ -8,9 +8,11 @@ from fitting_cases import NOISE, patch
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from tactile_opt.errors import TooFewPointsError, UnknownNameError
+from tactile_opt.errors import InvalidInputError, TooFewPointsError, UnknownNameError
 from tactile_opt.fitting import adequate, bic, fit, fit_best, registered_kinds
 from tactile_opt.fitting.convergence import chi2_bound
+from tactile_opt.fitting.model_choice import extra_parameters_significant
+from tactile_opt.geometry import Cone
 from tactile_opt.kinds import KINDS
 
 #: Level of the property tests' own χ² bounds: a false alarm once in a million examples.
@@ -102,3 +104,61 @@ def test_an_inadequate_fit_never_wins() -> None:
     choice = fit_best(pts, ["plane", "cylinder"], sigma=NOISE)
     plane = next(r for r in choice.ranking if r.kind == "plane")
     assert not plane.adequate and choice.kind == "cylinder" and choice.adequate
+
+
+def test_every_limit_is_a_registered_kind_with_fewer_parameters() -> None:
+    for name, kind in KINDS.items():
+        for lim in kind.limits:
+            assert lim in KINDS and KINDS[lim].dof < kind.dof, (name, lim)
+    assert KINDS["cone"].limits == ("cylinder",)
+    assert KINDS["elliptic_cylinder"].limits == ("cylinder",)
+
+
+@pytest.mark.parametrize("seed", [126, 128])
+def test_a_cone_of_chance_half_angle_does_not_beat_its_cylinder(seed: int) -> None:
+    """Cylinder patches (30 touches, 1 mm) on which the cone's χ² drop beats the BIC's ln 30
+    (3.4) but not the likelihood-ratio bound χ²₁(0.999) = 10.8: the BIC alone picks the cone
+    (found among seeds 0–130, about 1 in 40 as a 1-dof χ² predicts)."""
+    rng = np.random.default_rng(seed)
+    truth, pts = patch("cylinder", rng, 30)
+    pts = pts + rng.normal(0.0, NOISE, (30, 1)) * truth.normal_at(pts)
+    cyl, cone = fit(pts, "cylinder", sigma=NOISE), fit(pts, "cone", sigma=NOISE)
+    assert bic(cone, NOISE) < bic(cyl, NOISE)  # what the BIC alone would choose
+    assert not extra_parameters_significant(cone, cyl, NOISE)
+    assert fit_best(pts, sigma=NOISE).kind == "cylinder"
+
+
+def test_a_shallow_real_cone_beats_its_cylinder() -> None:
+    """A 0.06 rad taper over 0.3 m of slant (its radius changes by 18 mm, 18 σ) is a cone."""
+    rng = np.random.default_rng(3)
+    truth = Cone([0.1, -0.2, 0.3], [0.2, 0.3, 1.0], 0.06)
+    pts = truth.sample(rng, 30, slant_range=(1.6, 1.9), angle_range=(0.0, 2.0))
+    pts = pts + rng.normal(0.0, NOISE, (30, 1)) * truth.normal_at(pts)
+    cyl, cone = fit(pts, "cylinder", sigma=NOISE), fit(pts, "cone", sigma=NOISE)
+    assert extra_parameters_significant(cone, cyl, NOISE)
+    assert fit_best(pts, sigma=NOISE).kind == "cone"
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(kind=st.sampled_from(["cylinder", "cone", "elliptic_cylinder"]),
+       seed=st.integers(0, 2**32 - 1), n=st.integers(20, 40))
+def test_a_nested_kind_wins_only_with_significant_extra_parameters(
+    kind: str, seed: int, n: int
+) -> None:
+    """Whatever the points, a winner that has a limit kind beats an adequate fit of that kind
+    only with a significant χ² drop (model_choice, step 3)."""
+    _, pts = _noisy_patch(kind, seed, n)
+    choice = fit_best(pts, sigma=NOISE)
+    by_kind = {r.kind: r for r in choice.ranking}
+    for lim in KINDS[choice.kind].limits:
+        base = by_kind.get(lim)
+        if base is not None and base.adequate and base.result.converged:
+            assert extra_parameters_significant(choice.best, base.result, NOISE)
+
+
+def test_extra_parameters_significant_needs_a_simpler_fit(rng: np.random.Generator) -> None:
+    _, pts = patch("cylinder", rng, 20)
+    cyl = fit(pts + rng.normal(0.0, NOISE, pts.shape), "cylinder", sigma=NOISE)
+    assert extra_parameters_significant(cyl, cyl, NOISE)  # no extra parameter: nothing to test
+    with pytest.raises(InvalidInputError):
+        extra_parameters_significant(cyl, cyl, -1.0)

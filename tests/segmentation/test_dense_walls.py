@@ -125,11 +125,6 @@ def test_dense_junction_set_known_fragmentation() -> None:
             reason="known defect: a band of 10 body touches near the top plate is fitted as a "
             "sphere (r 0.123 m), 7 body touches stay unexplained and no cylinder is mapped "
             "(the 20 body touches alone fit one cylinder at chi2 11.5)")),
-        pytest.param(2261, marks=pytest.mark.xfail(
-            strict=True,
-            reason="known defect: the body's 28 touches fail the cylinder's chi-square "
-            "adequacy test by chance (chi2 42.6 on 23 dof, p about 0.8 %) and a cone of "
-            "half-angle 0.0046 rad is mapped instead (BIC 58.1 against 59.3)")),
     ],
 )
 def test_dense_generic_set_known_failures(seed: int) -> None:
@@ -137,6 +132,17 @@ def test_dense_generic_set_known_failures(seed: int) -> None:
     property above; 1 of the 400 sets 5060–5459 fails so)."""
     pts, labels = dense_touches(GENERIC, seed)
     assert one_per_wall(GENERIC, segment(pts, SIGMA).primitives, labels)
+
+
+def test_a_sphere_piece_and_a_cylinder_piece_on_one_bore_become_a_cylinder() -> None:
+    """Dense generic seed 2261 (found by a CI run of the slow property): a sphere piece and a
+    cylinder piece on the body were replaced by a cone of half-angle 0.0046 rad, whose χ²
+    drop over the cylinder on the same 26 points (9.9) is below the 1-parameter
+    likelihood-ratio bound (10.8 at α = 10⁻³). Fails before the nested test of
+    :mod:`tactile_opt.segmentation.replacement`."""
+    pts, labels = dense_touches(GENERIC, 2261)
+    batch = segment(pts, SIGMA).primitives
+    assert one_per_wall(GENERIC, batch, labels), describe(batch)
 
 
 # 5081: three cylinders (10, 10, 21 touches) before a union fit could release the touches

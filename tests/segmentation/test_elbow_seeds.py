@@ -41,6 +41,7 @@ def test_the_family_holds_the_generating_bend() -> None:
 @settings(max_examples=5, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 @example(seed=175644)
+@example(seed=129)  # legs' axes 7.2 mm apart, 0.25 m from their fitted points: the lever
 def test_a_bend_between_two_legs_is_seeded(seed: int) -> None:
     """Legs mapped, the bend's 40 touches unexplained: the pass makes them a torus region of
     the bend's radius (within 4 of the fit's standard deviations: the noise sets them). A

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from tactile_opt.errors import InvalidInputError
-from tactile_opt.geometry import Sphere
+from tactile_opt.fitting import fit
+from tactile_opt.geometry import Cylinder, Sphere
 from tactile_opt.segmentation import MappedPrimitive, RelationLink
-from tactile_opt.segmentation.relations import related_by
+from tactile_opt.segmentation.relations import axis_gap, related_by
 
 
 @pytest.mark.parametrize(
@@ -53,3 +54,37 @@ def test_a_mapped_primitive_refuses_string_relations() -> None:
         MappedPrimitive(**kwargs, relations=("sphere-tangent-cylinder:3",))
     mp = MappedPrimitive(**kwargs, relations=[RelationLink("sphere-tangent-cylinder", 3)])
     assert mp.relations == (RelationLink("sphere-tangent-cylinder", 3),)
+
+
+def _leg_fits(seed: int, offset: float) -> tuple:
+    """Two bores of radius 0.1 m whose axes cross at right angles ``offset`` [m] apart, each
+    touched 25 times (1 mm) on a quarter of its wall 0.2–0.3 m from where the axes cross."""
+    rng = np.random.default_rng(seed)
+    fits = []
+    for cyl in (Cylinder([0, 0, 0], [0, 0, 1], 0.1), Cylinder([0, offset, 0], [1, 0, 0], 0.1)):
+        pts = cyl.sample(rng, 25, angle_range=(0.0, np.pi / 2), height_range=(0.2, 0.3))
+        pts = pts + rng.normal(0.0, 1e-3, (25, 1)) * cyl.normal_at(pts)
+        fits.append(fit(pts, "cylinder", sigma=1e-3))
+    return tuple(fits)
+
+
+def test_the_axis_gap_std_counts_the_lever_of_the_axis_tilt() -> None:
+    """Over 60 noise draws the gap of two crossing axes scatters as :func:`axis_gap` predicts
+    (std within 25 %; the std of 60 draws is known to about 9 %). Without the lever the
+    predicted std was the fitted points' own (about 1 mm) while the gap scattered by 6 mm, so
+    the bend between an elbow's legs was not seeded (test_elbow_seeds, seed 129)."""
+    gaps, spreads = [], []
+    for seed in range(60):
+        a, b = _leg_fits(seed, 0.0)
+        gap, spread = axis_gap(a, b)
+        gaps.append(gap)
+        spreads.append(spread)
+    # |gap| of a zero-mean normal: its RMS is the std
+    emp = float(np.sqrt(np.mean(np.square(gaps))))
+    assert 0.75 <= emp / float(np.median(spreads)) <= 1.33
+
+
+def test_the_axis_gap_of_parallel_axes_has_no_std() -> None:
+    a, _ = _leg_fits(0, 0.0)
+    gap, spread = axis_gap(a, a)
+    assert gap == pytest.approx(0.0, abs=1e-12) and spread == np.inf
