@@ -332,8 +332,11 @@ class WallSweeps:
         sides = self.free_sides(view, from_touches=True)  # type: ignore[attr-defined]
         prims = view.map.primitives
         for j in self.unions(view, sides)[k]:  # type: ignore[attr-defined]
+            # outside the joined bore by the margin: a helix point just inside it is no wall,
+            # and the approach to it runs on, at a shallow seam, to the joined bore's wall
+            # 15–30 mm beyond (the slide then starts off its path and stops at once)
             depth = sides[j] * prims[j].primitive.signed_distance(points)
-            keep &= ~(depth > self.union_margin)  # type: ignore[attr-defined]
+            keep &= ~(depth > -self.union_margin)  # type: ignore[attr-defined]
         holes = self._missed.get(prims[k].id)
         if holes:
             gap = np.linalg.norm(points[:, None, :] - np.asarray(holes)[None], axis=2)

@@ -9,6 +9,8 @@ on (the benchmark reports fresh seeds).
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -16,6 +18,7 @@ from hypothesis import strategies as st
 
 from tactile_opt.environments import junction
 from tactile_opt.exploration import InfoGainSearch, Outcome, View
+from tactile_opt.geometry import Cylinder
 from tactile_opt.probing.touch import ProbeResult
 from tactile_opt.runs.execution import execute
 from tactile_opt.runs.spec import RunSpec
@@ -91,3 +94,26 @@ def test_a_slide_that_reads_the_wall_off_the_map_asks_for_a_touch(seed: int, off
     assert len(flagged) == 2  # both stretches of 20 readings
     m.add(flagged[0])  # a touch taken there settles it (and the one next to it)
     assert len(s.disagreements(view)) == 0
+
+
+def test_a_helix_point_is_a_wall_only_clear_of_a_joined_bore() -> None:
+    """Points of bore 0 within ``union_margin`` of the bore it is joined to (either side of
+    the seam) are not slid: just inside the joined bore there is no wall of bore 0, and at a
+    shallow seam the approach runs on 15–30 mm to the joined bore's wall (junction seed 2005,
+    before: 21 slides stopped at once, 87 touches; after: 53). Bores along z, 0.12 m and
+    0.09 m, axes 0.05 m apart; both free sides inside (signed distance < 0)."""
+    rng = np.random.default_rng(0)
+    m = _bore_map(rng)
+    lateral = Cylinder([0.05, 0.0, 0.0], [0.0, 0.0, 1.0], 0.09)
+    s = InfoGainSearch(rng=rng, sweep_pitch=1.0, coverage_mode=True)
+    prims = [m.primitives[0], SimpleNamespace(primitive=lateral, id=99)]
+    view = SimpleNamespace(map=SimpleNamespace(primitives=prims))
+    s.sections = lambda v: [[], []]  # type: ignore[method-assign]
+    s.free_sides = lambda v, from_touches=False: [-1.0, -1.0]  # type: ignore[method-assign]
+    s.unions = lambda v, sides: [[1], [0]]  # type: ignore[method-assign]
+    th = np.linspace(-np.pi, np.pi, 721)
+    ring = np.column_stack([0.12 * np.cos(th), 0.12 * np.sin(th), np.zeros_like(th)])
+    keep = s._can_be_wall(view, 0, ring)  # type: ignore[arg-type]
+    depth = -lateral.signed_distance(ring)  # > 0: inside the lateral bore's free space
+    assert np.all(depth[keep] <= -s.union_margin)
+    assert np.all(keep[depth < -s.union_margin - 1e-9])  # the rest of the ring is slid
