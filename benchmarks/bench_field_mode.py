@@ -210,9 +210,11 @@ def main() -> None:
         "development seeds 0–3 and on the false stops of the 2000–2019 round (tee 2001, "
         "2003, 2010; junction 2007, 2012; lab_tank 2002), measured first on seeds "
         "3000–3019, and the check of what a slide reads against the map was built on "
-        "development seeds 4000–4019 (the oval casing's false stops there), so the round "
-        "reported from 5000 on is fresh for every setting; the fittings are drawn afresh "
-        "from each seed.",
+        "development seeds 4000–4019 (the oval casing's false stops there), and the rule "
+        "that a slid helix point lies at least union_margin outside a joined bore on "
+        "junction seed 2005 and checked on junction and tee seeds 2000–2009, so the round "
+        "reported from 5000 on (from 7000 on for that rule) is fresh for every setting; the "
+        "fittings are drawn afresh from each seed.",
         "",
         *table,
         "",

@@ -195,6 +195,32 @@ def failure_lines(rows: Sequence[dict[str, Any]]) -> list[str]:
     return out
 
 
+def near_miss_lines(rows: Sequence[dict[str, Any]], tolerance: float = 0.01) -> list[str]:
+    """Of the runs not identified, per family and strategy: how many mapped every wall with
+    its true kind, and the worst dimension error of each (what was left was the noise, not
+    the kinds)."""
+    out: dict[str, list[float]] = {}
+    missed: dict[str, int] = {}
+    for r in rows:
+        if r["status"] != "done" or r.get("identified"):
+            continue
+        key = f"{r['family']}/{r['strategy']}"
+        missed[key] = missed.get(key, 0) + 1
+        walls = (r.get("walls") or {}).values()
+        if walls and all(w.get("matched") and w.get("max_error") is not None for w in walls):
+            out.setdefault(key, []).append(max(float(w["max_error"]) for w in walls))
+    if not missed:
+        return []
+    parts = []
+    for key in sorted(missed):
+        errs = sorted(out.get(key, []))
+        worst = f" (worst error {', '.join(f'{100 * e:.1f}' for e in errs)} %)" if errs else ""
+        parts.append(f"{key}: {len(errs)} of {missed[key]}{worst}")
+    return ["", "Not identified, but every wall mapped with its true kind (the worst dimension "
+            f"error of each such run; the tolerance is {100 * tolerance:.0f} %): "
+            + "; ".join(parts) + "."]
+
+
 def report(args: argparse.Namespace, rows: Sequence[dict[str, Any]], n_planned: int) -> Path:
     """Write ``results/fittings.md`` from the stored rows."""
     draws = f"{args.first_draw}–{args.first_draw + args.draws - 1}"
@@ -218,6 +244,7 @@ def report(args: argparse.Namespace, rows: Sequence[dict[str, Any]], n_planned: 
         "",
         *table_lines(rows, args.families, args.strategies),
         *failure_lines(rows),
+        *near_miss_lines(rows),
         *commit_lines(rows),
     ]
     if len(rows) < n_planned:

@@ -18,7 +18,9 @@ With ``sweep_pitch`` ``s`` (relative to the bore's radius ``r``) and a prober th
   wall as a touch does (:meth:`WallSweeps.held_points`);
 * ``coverage_mode`` slides a helix of pitch ``s·r`` over the band of the bore where such
   contacts are flagged (:meth:`WallSweeps.sweep_path`), within the workspace, on the bore's
-  own section of a fitting and outside the bores the map joins it to;
+  own section of a fitting and at least ``union_margin`` outside the bores the map joins it
+  to (just inside one there is no wall, and at a shallow seam the approach would run on to
+  the joined bore's wall);
 * a slide also reads where the wall is: a stretch of ``_WINDOW`` held points whose median
   distance from the map's surface exceeds ``_OFF_MAP`` (2 σ) says the map is wrong there (a
   cylinder fitted to touches on one side of an oval bore); the completeness test then asks

@@ -14,6 +14,9 @@ minimal parameterisation  ``param_names``, ``dof``, ``omega_mask``, ``omega_star
 CasADi residual           ``distance(ca, theta, rot, pts)`` (CasADi passed in, never imported)
 initialisers              ``starts(ctx)`` (automatic, no guess), ``refined``, ``warm_from``
 dimensions                ``dimension_index``, ``measures(primitive)``
+model choice              ``limits``: simpler kinds it becomes at a parameter boundary (a cone
+                          at ψ = 0 is a cylinder), preferred unless the extra parameters are
+                          significant (likelihood-ratio test)
 identification rule       ``dimension_errors(fitted, truth)``, ``axis(primitive)``,
                           ``identified(fitted, truth, tolerance, points=, sigma=)``
 offset by the tip radius  ``offset(primitive, delta)`` (the value type's ``offset``)
