@@ -37,7 +37,8 @@ starts. The pair is replaced by that fit when
    (:func:`~tactile_opt.fitting.model_choice.extra_parameters_significant`), the pair is
    replaced by the simpler fit. Test 2 says the pair is one surface; this test says which
    kind of surface (a sphere piece and a cylinder piece on one bore became a cone of
-   half-angle 0.005 rad, whose χ² drop of 4.5 over the cylinder is chance).
+   half-angle 0.005 rad, whose χ² drop of 9.9 over the cylinder on the same 26 touches is
+   below the bound of 10.8: chance).
 
 The older id is kept; later rounds grow the replacement further (the merge pass joins the next
 piece of the chain to it). A pair is tried again only once its union has grown by
