@@ -2,27 +2,14 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
-
 
 @pytest.fixture(scope="module")
-def bench():
-    """``benchmarks/bench_exploration.py`` as a module (its sibling ``_run_tables`` on the path
-    only while it is imported)."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.syspath_prepend(str(BENCHMARKS))
-        spec = importlib.util.spec_from_file_location(
-            "bench_exploration", BENCHMARKS / "bench_exploration.py"
-        )
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-    return module
+def bench(load_benchmark):
+    """``benchmarks/bench_exploration.py`` as a module."""
+    return load_benchmark("bench_exploration")
 
 
 def _row(bench, env, strategy, compute_s):

@@ -2,26 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
-
-BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 
 
 @pytest.fixture(scope="module")
-def bench():
-    """``benchmarks/bench_fittings.py`` as a module (its siblings on the path only while it is
-    imported)."""
-    with pytest.MonkeyPatch.context() as mp:
-        mp.syspath_prepend(str(BENCHMARKS))
-        spec = importlib.util.spec_from_file_location(
-            "bench_fittings", BENCHMARKS / "bench_fittings.py"
-        )
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-    return module
+def bench(load_benchmark):
+    """``benchmarks/bench_fittings.py`` as a module."""
+    return load_benchmark("bench_fittings")
 
 
 def _row(identified: bool, walls: dict, status: str = "done") -> dict:
