@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from bench_scripts import load_benchmark
 
 
 @pytest.fixture(scope="module")
-def bench(load_benchmark):
+def bench():
     """``benchmarks/bench_exploration.py`` as a module."""
     return load_benchmark("bench_exploration")
 

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import pytest
+from bench_scripts import load_benchmark
 
 
 @pytest.fixture(scope="module")
-def bench(load_benchmark):
+def bench():
     """``benchmarks/bench_fittings.py`` as a module."""
     return load_benchmark("bench_fittings")
 
