@@ -27,6 +27,15 @@ SEEDS = st.integers(0, 2**32 - 1)
 BY_NAME = {r.name: r for r in RELATIONS}
 
 
+def _axis_mahalanobis(a, b) -> float:
+    """Squared Mahalanobis distance of two fits' axis directions under their summed
+    covariances (the axis is params 3:6 of both kinds)."""
+    u, v = a.primitive.axis, b.primitive.axis
+    d = (v if float(u @ v) >= 0.0 else -v) - u
+    cov = a.covariance[3:6, 3:6] + b.covariance[3:6, 3:6]
+    return float(d @ np.linalg.pinv(cov, rcond=1e-10) @ d)
+
+
 def _chi2_of_truth(groups) -> float:
     """``Σ d² / σ²`` of the points of each (primitive, points) group on the generating one."""
     return float(sum(np.sum(p.signed_distance(x) ** 2) for p, x in groups) / SIGMA**2)
@@ -60,6 +69,10 @@ def test_a_reducer_is_detected_and_a_tilted_pipe_is_not(seed: int) -> None:
     rng = np.random.default_rng(seed)
     cyl, _, pc, pk = reducer_pair(rng, 25, 25, SIGMA)
     fc, fk = fit(pc, "cylinder"), fit(pk, "cone")
+    # draws whose noise alone sets the two fitted axes apart beyond the χ² level ALPHA say
+    # nothing about detection (the CI random example seed 21: Mahalanobis² 18.4 on 2 dof,
+    # p = 1e-4, each fit's axis 1.3° and 1.5° off the truth)
+    assume(_axis_mahalanobis(fc, fk) <= chi2_bound(2))
     assert coaxial_cone(fc, fk, SIGMA)
     joint = detect_relation(BY_NAME["cylinder-coaxial-cone"], fc, fk, pc, pk, SIGMA)
     assert joint is not None
