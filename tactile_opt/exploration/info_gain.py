@@ -7,7 +7,8 @@ Every path is chosen by maximising, over a finite set of candidate paths ``c``,
     J(c) = \frac{I(c) + λ\\, E(c)}{ℓ(c) + ℓ_0}
 
 * ``I(c)`` — the expected information of the predicted contact ``x_c``: the D-optimal
-  (default) or A-optimal gain of :func:`~tactile_opt.exploration.information.information_gain`
+  (default), A-optimal or c-optimal (the limiting judged dimension) gain of
+  :func:`~tactile_opt.exploration.information.information_gain`
   from the covariance of the map primitive the path is predicted to touch and the Jacobian of
   the geometric distance at ``x_c``; 0 when that primitive is already identified (under the
   run's rule) or nothing is predicted.
@@ -86,7 +87,7 @@ from tactile_opt.exploration.information import (
     distance_gradients,
     empty_cone_angles,
     first_exits,
-    information_gain,
+    primitive_information_gain,
 )
 from tactile_opt.exploration.motions import Line, Motion, MoveTo
 from tactile_opt.exploration.phased import current_primitive
@@ -219,7 +220,9 @@ class InfoGainSearch(Completeness, Strategy):
             if not np.any(sel) or not self.wanted(view, mp):
                 continue
             g = distance_gradients(mp.primitive, x[sel])
-            gain[sel] = information_gain(mp.covariance, g, view.map.sigma, self.criterion)
+            gain[sel] = primitive_information_gain(
+                mp.primitive, mp.covariance, g, view.map.sigma, self.criterion
+            )
         touched = view.map.points
         explore = empty_cone_angles(p, d, touched) / np.pi
         if np.any(hit) and len(touched):
@@ -367,7 +370,10 @@ class InfoGainSearch(Completeness, Strategy):
         start = next((m.target for m in path if isinstance(m, MoveTo)), view.position)
         x = mp.primitive.project(np.asarray(start)[None, :])
         g = distance_gradients(mp.primitive, x)
-        gain = float(information_gain(mp.covariance, g, view.map.sigma, self.criterion)[0])
+        sigma = view.map.sigma
+        gain = float(
+            primitive_information_gain(mp.primitive, mp.covariance, g, sigma, self.criterion)[0]
+        )
         cost = float(np.linalg.norm(np.asarray(start) - view.position)) + self.spacing
         return gain / (cost + self.touch_cost)
 

@@ -11,9 +11,23 @@ so (matrix determinant lemma) the D-optimal gain — the decrease of ``½ log de
 
 .. math::  I_D(x) = ½ \log\left(1 + \frac{g Σ gᵀ}{σ²}\right)   [nat],
 
-and the A-optimal gain, the relative decrease of the trace, is
+the A-optimal gain, the relative decrease of the trace, is
 
-.. math::  I_A(x) = \frac{g Σ Σ gᵀ}{(σ² + g Σ gᵀ)\, \operatorname{tr} Σ}.
+.. math::  I_A(x) = \frac{g Σ Σ gᵀ}{(σ² + g Σ gᵀ)\, \operatorname{tr} Σ},
+
+and the c-optimal gain (``"C"``) is the information on the one parameter that limits the
+identification: of the dimensions the primitive's kind is judged on
+(:attr:`~tactile_opt.kinds.base.PrimitiveKind.dimension_index`), the one of largest relative
+variance ``Σ_kk / θ_k²`` (the rule judges every dimension by its relative error, so this is the
+dimension farthest from the tolerance), and
+
+.. math::  I_C(x) = -½ \log\left(1 - \frac{(Σ gᵀ)_k²}{(σ² + g Σ gᵀ)\, Σ_{kk}}\right)   [nat],
+
+the decrease of ``½ log`` of that dimension's marginal variance, the pose and every nuisance
+parameter integrated out. A reducer's taper is judged on its half-angle alone; D spends touches
+on its apex and axis as well, C places them where they pin the angle (at the two ends of the
+taper). A kind judged on no dimension (a plane) falls back to D
+(:func:`primitive_information_gain`).
 
 Both hold for a rank-deficient Σ (an over-parameterised ``to_params()`` vector: the update
 acts on its range, which is the minimal parameters' covariance seen through their Jacobian).
@@ -31,9 +45,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from tactile_opt._validation import FloatArray, as_positive
-from tactile_opt.errors import UnknownNameError
+from tactile_opt.errors import InvalidInputError, UnknownNameError
 from tactile_opt.fitting.prediction import natural_distance_gradients as distance_gradients
 from tactile_opt.geometry import Primitive
+from tactile_opt.kinds.registry import kind_of
 
 __all__ = [
     "CRITERIA",
@@ -41,14 +56,20 @@ __all__ = [
     "empty_cone_angles",
     "first_exits",
     "information_gain",
+    "limiting_dimension",
+    "primitive_information_gain",
 ]
 
 #: Optimality criteria of :func:`information_gain`.
-CRITERIA = ("D", "A")
+CRITERIA = ("D", "A", "C")
 
 
 def information_gain(
-    covariance: ArrayLike, gradients: ArrayLike, sigma: float, criterion: str = "D"
+    covariance: ArrayLike,
+    gradients: ArrayLike,
+    sigma: float,
+    criterion: str = "D",
+    dimension: int | None = None,
 ) -> FloatArray:
     """Information one touch adds at each of ``M`` places (see the module docstring).
 
@@ -60,8 +81,11 @@ def information_gain(
         Distance Jacobian rows ``g`` at the candidate contacts.
     sigma : float
         Touch noise standard deviation [m].
-    criterion : {"D", "A"}
-        ``"D"``: ``½ log(1 + gΣgᵀ/σ²)`` [nat]; ``"A"``: relative trace decrease [1].
+    criterion : {"D", "A", "C"}
+        ``"D"``: ``½ log(1 + gΣgᵀ/σ²)`` [nat]; ``"A"``: relative trace decrease [1];
+        ``"C"``: decrease of ``½ log Σ_kk`` of parameter ``k = dimension`` [nat].
+    dimension : int, optional
+        Index ``k`` of the parameter ``"C"`` is about (required with it, ignored otherwise).
 
     Returns
     -------
@@ -70,6 +94,8 @@ def information_gain(
     """
     if criterion not in CRITERIA:
         raise UnknownNameError("information criterion", criterion, CRITERIA)
+    if criterion == "C" and dimension is None:
+        raise InvalidInputError('criterion "C" needs the index of its dimension')
     sigma = as_positive(sigma, "sigma")
     cov = np.asarray(covariance, dtype=float)
     g = np.atleast_2d(np.asarray(gradients, dtype=float))
@@ -79,10 +105,50 @@ def information_gain(
     q = np.maximum(np.einsum("ij,ij->i", sg, g), 0.0)
     if criterion == "D":
         return 0.5 * np.log1p(q / (sigma * sigma))
+    if criterion == "C":
+        k = int(dimension)  # type: ignore[arg-type]
+        if not 0 <= k < cov.shape[0]:
+            raise InvalidInputError(f"dimension {k} outside the {cov.shape[0]} parameters")
+        v = float(cov[k, k])
+        if v <= 0.0:
+            return np.zeros(g.shape[0])
+        drop = sg[:, k] ** 2 / ((sigma * sigma + q) * v)
+        return -0.5 * np.log1p(-np.clip(drop, 0.0, 1.0 - 1e-12))
     tr = float(np.trace(cov))
     if tr <= 0.0:
         return np.zeros(g.shape[0])
     return np.einsum("ij,ij->i", sg, sg) / ((sigma * sigma + q) * tr)
+
+
+def limiting_dimension(primitive: Primitive, covariance: ArrayLike) -> int | None:
+    """Index, in ``primitive.to_params()``, of the judged dimension of largest relative
+    variance ``Σ_kk / θ_k²`` (module docstring); ``None`` for a kind judged on none, or when
+    no judged variance is finite."""
+    theta = primitive.to_params()
+    cov = np.asarray(covariance, dtype=float)
+    best, worst = None, -1.0
+    for k in kind_of(primitive).dimension_index.values():
+        rel = cov[k, k] / max(theta[k] * theta[k], 1e-300)
+        if np.isfinite(rel) and rel > worst:
+            best, worst = k, float(rel)
+    return best
+
+
+def primitive_information_gain(
+    primitive: Primitive,
+    covariance: ArrayLike,
+    gradients: ArrayLike,
+    sigma: float,
+    criterion: str = "D",
+) -> FloatArray:
+    """:func:`information_gain` of touches on ``primitive``; ``"C"`` is about its
+    :func:`limiting_dimension`, and falls back to ``"D"`` for a kind judged on no dimension."""
+    if criterion == "C":
+        k = limiting_dimension(primitive, covariance)
+        if k is None:
+            return information_gain(covariance, gradients, sigma, "D")
+        return information_gain(covariance, gradients, sigma, "C", k)
+    return information_gain(covariance, gradients, sigma, criterion)
 
 
 def empty_cone_angles(origin: ArrayLike, directions: ArrayLike, points: ArrayLike) -> FloatArray:

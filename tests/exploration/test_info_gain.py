@@ -127,7 +127,7 @@ def test_info_gain_runs_are_deterministic_and_touch_the_wall() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "error", "message"),
     [
-        ({"criterion": "E"}, InvalidInputError, "criterion must be one of D, A, got 'E'"),
+        ({"criterion": "E"}, InvalidInputError, "criterion must be one of D, A, C, got 'E'"),
         ({"weight": -1.0}, InvalidInputError, "option weight must be a number >= 0, got -1.0"),
         ({"n_directions": 3}, InvalidInputError, "n_directions must be an integer >= 6, got 3"),
         ({"novelty_power": 0.0}, InvalidInputError, "novelty_power"),

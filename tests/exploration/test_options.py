@@ -31,7 +31,7 @@ BAD = [
     ("usd", {"spacing": "0.08"}, "spacing", "usd option spacing must be a number > 0"),
     ("usd", {"spacing": True}, "spacing", "usd option spacing must be a number > 0, got True"),
     ("info-gain", {"criterion": "E"}, "criterion",
-     "info-gain option criterion must be one of D, A, got 'E'"),
+     "info-gain option criterion must be one of D, A, C, got 'E'"),
     ("info-gain", {"touch_sides": 1}, "touch_sides", "must be true or false, got 1"),
     ("info-gain", {"n_directions": 5}, "n_directions", "must be an integer >= 6, got 5"),
     ("info-gain", {"arc_lead": 1.6}, "arc_lead", r"arc_lead must be a number in \[0, 1.5708\)"),

@@ -34,7 +34,7 @@ OPTION_SETS = {
     "best-cone": st.fixed_dictionaries({}, optional={
         "allowed_half_angle": st.floats(0.1, 3.14159), "min_travel": st.floats(0.0, 0.1)}),
     "info-gain": st.fixed_dictionaries({}, optional={
-        "criterion": st.sampled_from(["D", "A"]), "touch_sides": st.booleans(),
+        "criterion": st.sampled_from(["D", "A", "C"]), "touch_sides": st.booleans(),
         "n_directions": st.integers(6, 200), "complete_trims": st.sampled_from(["none", "all"])}),
     "gpis": st.fixed_dictionaries({}, optional={"n_directions": st.integers(1, 100)}),
 }  # fmt: skip
