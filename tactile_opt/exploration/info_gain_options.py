@@ -44,7 +44,12 @@ class InfoGainOptions(StrategyOptions):
 
     strategy: ClassVar[str] = "info-gain"
 
-    criterion: str = option("D", Choice(CRITERIA), "optimality criterion of the information")
+    criterion: str = option(
+        "D",
+        Choice(CRITERIA),
+        "optimality criterion of the information: D (log det of the primitive's covariance), "
+        "A (its trace) or C (the variance of its judged dimension farthest from the tolerance)",
+    )
     weight: float = option(
         1.0, NONNEGATIVE, "exploration value of a fully novel, unexplained direction [nat]"
     )
