@@ -22,6 +22,14 @@ def reducer_pair(
     """A pipe of radius ``R ~ U(0.06, 0.15)`` m ending at a sharp edge in a converging cone of
     half-angle ``U(8°, 30°)`` down to ``R·U(0.5, 0.8)``; touches over ``arc`` [rad] of azimuth,
     up to ``R`` before the edge and all along the taper."""
+    cyl, cone, _, pc, pk = _reducer(rng, n_cyl, n_cone, sigma, arc)
+    return cyl, cone, pc, pk
+
+
+def _reducer(
+    rng: np.random.Generator, n_cyl: int, n_cone: int, sigma: float, arc: float
+) -> tuple[Cylinder, Cone, float, np.ndarray, np.ndarray]:
+    """:func:`reducer_pair`, with the taper's small radius [m]."""
     big = rng.uniform(0.06, 0.15)
     alpha = np.radians(rng.uniform(8.0, 30.0))
     small = big * rng.uniform(0.5, 0.8)
@@ -34,7 +42,7 @@ def reducer_pair(
     pc = cyl.sample(rng, n_cyl, angle_range=(a0, a0 + arc), height_range=(-big, 0.0))
     pk = cone.sample(rng, n_cone, slant_range=(small / np.sin(alpha), big / np.sin(alpha)),
                      angle_range=(a0, a0 + arc))
-    return cyl, cone, _noisy(rng, cyl, pc, sigma), _noisy(rng, cone, pk, sigma)
+    return cyl, cone, small, _noisy(rng, cyl, pc, sigma), _noisy(rng, cone, pk, sigma)
 
 
 def elbow_pair(
@@ -71,3 +79,16 @@ def elbow_triple(
     leg = Cylinder(torus.center + torus.major_radius * radial, tangent, torus.minor_radius)
     p2 = leg.sample(rng, n_leg, height_range=(0.0, 2 * torus.minor_radius))
     return (cyl, torus, leg), (pc, pt, _noisy(rng, leg, p2, sigma))
+
+
+def reducer_triple(
+    rng: np.random.Generator, n_pipe: int, n_cone: int, sigma: float
+) -> tuple[tuple[Cylinder, Cone, Cylinder], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """:func:`reducer_pair` with the small pipe too, on the same axis beyond the taper's small
+    edge; touches all round, up to ``2R`` along each pipe."""
+    cyl, cone, small, pc, pk = _reducer(rng, n_pipe, n_cone, sigma, 2 * np.pi)
+    big = cyl.radius
+    edge = cone.apex + (small / np.tan(cone.half_angle)) * cone.axis
+    pipe = Cylinder(edge, -cone.axis, small)  # the small pipe leaves the edge towards the apex
+    ps = pipe.sample(rng, n_pipe, height_range=(0.0, 2 * big))
+    return (cyl, cone, pipe), (pc, pk, _noisy(rng, pipe, ps, sigma))

@@ -49,7 +49,9 @@ _FREE_SAMPLES = 25
 _UNION_SUPPORT = 3
 _UNION_FRACTION = 0.25
 #: Relations that join a cylinder to a fitting's other piece at a seam plane.
-_SEAM_RELATIONS = frozenset({"elbow", "cylinder-tangent-torus", "cylinder-coaxial-cone"})
+_SEAM_RELATIONS = frozenset(
+    {"elbow", "reducer", "cylinder-tangent-torus", "cylinder-coaxial-cone"}
+)
 
 
 def fibonacci_directions(m: int) -> FloatArray:
@@ -205,7 +207,7 @@ class PredictedWalls:
         """Per map primitive, the half-spaces ``(point (3,), normal (3,))`` it is a wall in
         (``(x − point)·normal >= 0``): one per seam with a piece of the same fitting.
 
-        A cylinder related to a cone (``cylinder-coaxial-cone``) or a torus
+        A cylinder related to a cone (``cylinder-coaxial-cone``, ``reducer``) or a torus
         (``cylinder-tangent-torus``, ``elbow``) meets it at a seam plane
         (:func:`~tactile_opt.segmentation.joints.seam_plane`). The cylinder is a wall on the
         side of its own touches, the other piece on the other side: the fitted surfaces are

@@ -13,6 +13,7 @@ from tactile_opt.fitting.constrained import (
     fit_elbow,
     fit_intersecting_cylinders,
     fit_plane_perpendicular,
+    fit_reducer,
     fit_sphere_tangent_cylinder,
 )
 from tactile_opt.fitting.crb import CramerRaoBound, crb
@@ -54,6 +55,7 @@ __all__ = [
     "fit_elbow",
     "fit_intersecting_cylinders",
     "fit_plane_perpendicular",
+    "fit_reducer",
     "fit_sphere_tangent_cylinder",
     "intersect_cylinder_plane",
     "intersect_cylinder_sphere",

@@ -23,7 +23,11 @@ function                           constraints
 :func:`fit_cylinder_tangent_torus`  tube radius = cylinder radius, cylinder axis tangent to
                                     the torus centre circle (4): an elbow's end
 :func:`fit_elbow`                   both legs of a bend tangent to it (8): a whole elbow
+:func:`fit_reducer`                 both pipes coaxial with the taper between them (8): a
+                                    whole concentric reducer
 ================================== ======================================================
+
+The constraint expressions are :mod:`~tactile_opt.fitting.joint_constraints`.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,6 +45,7 @@ from numpy.typing import ArrayLike
 from tactile_opt._validation import FloatArray, as_points, as_positive, frozen
 from tactile_opt.errors import ConvergenceError, InvalidInputError
 from tactile_opt.fitting._casadi import casadi_module, quiet_options
+from tactile_opt.fitting.joint_constraints import CONSTRAINTS, Constraint
 from tactile_opt.fitting.nls import fit, minimal_covariance, prepare_points
 from tactile_opt.fitting.parameterisations import (
     LocalFrame,
@@ -49,7 +54,7 @@ from tactile_opt.fitting.parameterisations import (
     minimal_from_primitive,
     primitive_from_minimal,
 )
-from tactile_opt.fitting.residuals import distance_expr, frame_columns
+from tactile_opt.fitting.residuals import distance_expr
 from tactile_opt.fitting.result import natural_covariance
 from tactile_opt.fitting.solvers import LEVENBERG, MAX_ITER, bucket_size, solve_succeeded
 from tactile_opt.geometry import Cone, Cylinder, Plane, Primitive, Sphere, Torus
@@ -63,6 +68,7 @@ __all__ = [
     "fit_elbow",
     "fit_intersecting_cylinders",
     "fit_plane_perpendicular",
+    "fit_reducer",
     "fit_sphere_tangent_cylinder",
 ]
 
@@ -119,103 +125,6 @@ class ConstrainedFitResult:
         object.__setattr__(
             self, "covariances", tuple(frozen(np.array(c, dtype=float)) for c in self.covariances)
         )
-
-
-# -- constraint expressions (SX) -------------------------------------------------------------
-def _centre(kind: str, theta: Any, r0: Any) -> tuple[Any, Any]:
-    """Centre and frame (3 × 3) of a minimal vector: ``(ρ + 1/κ) n`` for a sphere, cylinder or
-    cone (its reference section), ``θ[0:3]`` for a torus."""
-    rot = frame_columns(kind, theta, r0)
-    if kind == "torus":
-        return theta[0:3], rot
-    kappa = theta[kind_spec(kind).curvature_index]
-    return (theta[0] + 1.0 / kappa) * rot[:, 0], rot
-
-
-def _tangent(th: Sequence[Any], r0: Sequence[Any]) -> Any:
-    ca = casadi_module()
-    cs, _ = _centre("sphere", th[0], r0[0])
-    cc, rc = _centre("cylinder", th[1], r0[1])
-    diff = cs - cc
-    return ca.vertcat(th[0][3] - th[1][4], ca.dot(diff, rc[:, 0]), ca.dot(diff, rc[:, 2]))
-
-
-def _coaxial(kinds: tuple[str, str]) -> Callable[[Sequence[Any], Sequence[Any]], Any]:
-    """Both axis lines the same: the second axis and the centres' offset are perpendicular to
-    the first group's ``n`` and ``b`` (4 equations; a cylinder or a cone second)."""
-
-    def expr(th: Sequence[Any], r0: Sequence[Any]) -> Any:
-        ca = casadi_module()
-        c1, f1 = _centre(kinds[0], th[0], r0[0])
-        c2, f2 = _centre(kinds[1], th[1], r0[1])
-        a2, diff = f2[:, 1], c2 - c1
-        return ca.vertcat(
-            ca.dot(a2, f1[:, 0]), ca.dot(a2, f1[:, 2]),
-            ca.dot(diff, f1[:, 0]), ca.dot(diff, f1[:, 2]),
-        )
-
-    return expr
-
-
-def _torus_tangent(th: Sequence[Any], r0: Sequence[Any]) -> Any:
-    """A cylinder tangent to a torus at one end of its bend (4 equations): the tube radius is
-    the cylinder's, ``(r κ)² = 1``; the cylinder axis lies in the torus's equatorial plane,
-    ``a_c·a_t = 0`` and ``(C_c − C_t)·a_t = 0``; and it is at distance ``R`` from the torus
-    centre, ``((C_t − C_c)·(a_t × a_c))² = R²``, so it touches the centre circle."""
-    ca = casadi_module()
-    cc, fc = _centre("cylinder", th[0], r0[0])
-    ct, ft = _centre("torus", th[1], r0[1])
-    a_c, a_t = fc[:, 1], ft[:, 1]
-    lever = ca.dot(ct - cc, ca.cross(a_t, a_c))
-    return ca.vertcat(
-        (th[1][6] * th[0][4]) ** 2 - 1.0,
-        ca.dot(a_c, a_t),
-        ca.dot(cc - ct, a_t),
-        lever * lever - th[1][5] ** 2,
-    )
-
-
-def _intersecting(th: Sequence[Any], r0: Sequence[Any]) -> Any:
-    ca = casadi_module()
-    c1, f1 = _centre("cylinder", th[0], r0[0])
-    c2, f2 = _centre("cylinder", th[1], r0[1])
-    return ca.dot(c2 - c1, ca.cross(f1[:, 1], f2[:, 1]))
-
-
-def _perpendicular(th: Sequence[Any], r0: Sequence[Any]) -> Any:
-    ca = casadi_module()
-    n_p = frame_columns("plane", th[0], r0[0])[:, 0]
-    _, fc = _centre("cylinder", th[1], r0[1])
-    return ca.vertcat(ca.dot(n_p, fc[:, 0]), ca.dot(n_p, fc[:, 2]))
-
-
-def _elbow(th: Sequence[Any], r0: Sequence[Any]) -> Any:
-    """Both legs of a bend tangent to it: :func:`_torus_tangent` for (leg 1, torus) and
-    (leg 2, torus), 8 equations."""
-    ca = casadi_module()
-    return ca.vertcat(
-        _torus_tangent((th[0], th[1]), (r0[0], r0[1])),
-        _torus_tangent((th[2], th[1]), (r0[2], r0[1])),
-    )
-
-
-@dataclass(frozen=True)
-class _Constraint:
-    kinds: tuple[str, ...]
-    n_eq: int
-    expr: Callable[[Sequence[Any], Sequence[Any]], Any]
-
-
-#: The constrained problems by name.
-CONSTRAINTS: dict[str, _Constraint] = {
-    "sphere-tangent-cylinder": _Constraint(("sphere", "cylinder"), 3, _tangent),
-    "coaxial-cylinders": _Constraint(("cylinder", "cylinder"), 4, _coaxial(("cylinder",) * 2)),
-    "cylinder-coaxial-cone": _Constraint(("cylinder", "cone"), 4, _coaxial(("cylinder", "cone"))),
-    "cylinder-tangent-torus": _Constraint(("cylinder", "torus"), 4, _torus_tangent),
-    "elbow": _Constraint(("cylinder", "torus", "cylinder"), 8, _elbow),
-    "intersecting-cylinders": _Constraint(("cylinder", "cylinder"), 1, _intersecting),
-    "plane-perpendicular-cylinder": _Constraint(("plane", "cylinder"), 2, _perpendicular),
-}
 
 
 @dataclass(frozen=True, eq=False)
@@ -305,7 +214,7 @@ class _Problem:
     """A joint fit set up for the solver: the groups in one local frame, packed parameters."""
 
     name: str
-    con: _Constraint
+    con: Constraint
     counts: tuple[int, ...]
     frame: LocalFrame
     starts: tuple[tuple[FloatArray, FloatArray], ...]
@@ -575,4 +484,21 @@ def fit_elbow(
     ``(Cylinder, Torus, Cylinder)``; arguments as :func:`fit_sphere_tangent_cylinder`."""
     return _constrained_fit(
         "elbow", (first_leg_points, bend_points, second_leg_points), sigma, initial, strict
+    )
+
+
+def fit_reducer(
+    first_pipe_points: ArrayLike,
+    taper_points: ArrayLike,
+    second_pipe_points: ArrayLike,
+    *,
+    sigma: float | None = None,
+    initial: tuple[Cylinder, Cone, Cylinder] | None = None,
+    strict: bool = False,
+) -> ConstrainedFitResult:
+    """A whole concentric reducer: two pipes on the axis line of the taper between them
+    (:func:`fit_cylinder_coaxial_cone` at both edges, one cone). Returns primitives
+    ``(Cylinder, Cone, Cylinder)``; arguments as :func:`fit_sphere_tangent_cylinder`."""
+    return _constrained_fit(
+        "reducer", (first_pipe_points, taper_points, second_pipe_points), sigma, initial, strict
     )

@@ -1,5 +1,6 @@
 """The joints of pipe fittings: when a cylinder and a cone, or a cylinder and a torus, meet as
-a reducer's sharp edge or an elbow's tangent end, and where.
+a reducer's sharp edge or an elbow's tangent end, and where (the seams that split a whole
+fitting's touches into its pieces: :func:`elbow_pieces`, :func:`reducer_pieces`).
 
 Both tests compare the *unconstrained* fits with the joint's geometry within their
 uncertainty (``n_std`` standard deviations from the fits' covariances, plus ``n_std`` σ of
@@ -34,6 +35,7 @@ __all__ = [
     "coaxial_cone",
     "coaxial_edge",
     "elbow_pieces",
+    "reducer_pieces",
     "seam_plane",
     "tangent_point",
     "tangent_torus",
@@ -186,3 +188,23 @@ def elbow_pieces(
     # outside the wedge: the nearer seam in azimuth (0 at u = 0 = 2π, the second at ``end``)
     out[beyond & (u - end < 2 * np.pi - u)] = 2
     return out.astype(np.int64)
+
+
+def reducer_pieces(pipes: tuple[Cylinder, Cylinder], taper: Cone, points: FloatArray) -> np.ndarray:
+    """Which piece of a concentric reducer each point lies on: 0 the first pipe, 1 the taper,
+    2 the second pipe; shape (N,) of int.
+
+    The pieces meet at the planes of the edge circles (:func:`coaxial_edge`, normal to the
+    taper's axis, which a joint fit makes the pipes' too). A point belongs to the taper when
+    its height along the axis lies between the two edges, else to the pipe whose edge it lies
+    beyond. Near an edge of a shallow taper the pipe and the taper are almost the same
+    surface, so the nearer surface cannot tell them apart; the edges can.
+    """
+    pts = np.asarray(points, dtype=float)
+    h = (pts - taper.apex) @ taper.axis
+    edges = [float((coaxial_edge(p, taper).center - taper.apex) @ taper.axis) for p in pipes]
+    low, high = (0, 2) if edges[0] <= edges[1] else (2, 0)
+    out = np.ones(len(pts), dtype=np.int64)
+    out[h < min(edges)] = low
+    out[h > max(edges)] = high
+    return out

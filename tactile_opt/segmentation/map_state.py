@@ -55,12 +55,11 @@ from tactile_opt.segmentation.consolidation import consolidate, grow_all
 from tactile_opt.segmentation.mapped import MappedPrimitive, dimension_std
 from tactile_opt.segmentation.regions import Region, RegionSet
 from tactile_opt.segmentation.relations import (
-    ELBOW,
     RELATIONS,
+    WHOLE_FITTINGS,
     ElbowFit,
     Relation,
     RelationLink,
-    detect_elbow,
     detect_relation,
 )
 from tactile_opt.segmentation.resegmentation import due, resegment
@@ -385,7 +384,7 @@ class MapState:
 
     def _with_relations(self, base: dict[int, MappedPrimitive]) -> dict[int, MappedPrimitive]:
         out = dict(base)
-        used = self._with_elbows(base, out)
+        used = self._with_fittings(base, out)
         for rel in RELATIONS:
             for ia, a in base.items():
                 for ib, b in base.items():
@@ -403,47 +402,61 @@ class MapState:
                         out[mp.id] = _related(mp, joint, j, rel.name, partner)
         return out
 
-    def _with_elbows(
+    def _with_fittings(
         self, base: dict[int, MappedPrimitive], out: dict[int, MappedPrimitive]
     ) -> set[int]:
-        """Publish every whole elbow (a torus with a tangent leg at each end) from its joint
-        fit into ``out``; the ids used."""
+        """Publish every whole elbow (a torus with a tangent leg at each end) and every whole
+        reducer (a cone with a coaxial pipe at each end) from its joint fit into ``out``, the
+        touches split by its seams; the ids used."""
         used: set[int] = set()
         cyls = [i for i, mp in base.items() if mp.kind == "cylinder"]
-        for it, t in base.items():
-            if t.kind != "torus":
-                continue
-            for ia in cyls:
-                for ib in cyls:
-                    if ia >= ib or used & {ia, ib, it}:
-                        continue
-                    elbow = self._elbow_fit(base[ia], t, base[ib])
-                    if elbow is None:
-                        continue
-                    used.update((ia, ib, it))
-                    joint = elbow.joint
-                    pool = np.concatenate([base[ia].indices, t.indices, base[ib].indices])
-                    for j, (mp, partner) in enumerate(((base[ia], it), (t, ia), (base[ib], it))):
-                        links = (RelationLink.of(ELBOW, joint, j, partner),)
-                        if j == 1:
-                            links += (RelationLink.of(ELBOW, joint, 1, ib),)
-                        out[mp.id] = replace(
-                            _related(mp, joint, j, ELBOW, partner),
-                            indices=np.sort(pool[elbow.members[j]]),
-                            relations=links,
-                        )
+        for name, (middle, _) in WHOLE_FITTINGS.items():
+            for it, t in base.items():
+                if t.kind != middle:
+                    continue
+                for ia in cyls:
+                    for ib in cyls:
+                        if ia >= ib or used & {ia, ib, it}:
+                            continue
+                        whole = self._pieces_fit(name, base[ia], t, base[ib])
+                        if whole is None:
+                            continue
+                        used.update((ia, ib, it))
+                        self._publish(name, whole, (base[ia], t, base[ib]), out)
         return used
 
-    def _elbow_fit(
-        self, a: MappedPrimitive, t: MappedPrimitive, b: MappedPrimitive
+    @staticmethod
+    def _publish(
+        name: str,
+        whole: ElbowFit,
+        pieces: tuple[MappedPrimitive, MappedPrimitive, MappedPrimitive],
+        out: dict[int, MappedPrimitive],
+    ) -> None:
+        """``pieces`` (end, middle, end) as the primitives of the joint fit ``whole``."""
+        joint = whole.joint
+        ia, it, ib = (mp.id for mp in pieces)
+        pool = np.concatenate([mp.indices for mp in pieces])
+        for j, (mp, partner) in enumerate(zip(pieces, (it, ia, it), strict=True)):
+            links = (RelationLink.of(name, joint, j, partner),)
+            if j == 1:
+                links += (RelationLink.of(name, joint, 1, ib),)
+            out[mp.id] = replace(
+                _related(mp, joint, j, name, partner),
+                indices=np.sort(pool[whole.members[j]]),
+                relations=links,
+            )
+
+    def _pieces_fit(
+        self, name: str, a: MappedPrimitive, t: MappedPrimitive, b: MappedPrimitive
     ) -> ElbowFit | None:
-        """The cached joint elbow fit of legs ``a``, ``b`` and bend ``t`` (None: none)."""
+        """The cached joint fit ``name`` (elbow or reducer) of ends ``a``, ``b`` and middle
+        ``t`` (None: none)."""
         assert all(isinstance(m.fit, FitResult) for m in (a, t, b))
         regions = self._rs.regions
-        key = (ELBOW, *((m.id, regions[m.id].version, len(m.indices)) for m in (a, t, b)))
+        key = (name, *((m.id, regions[m.id].version, len(m.indices)) for m in (a, t, b)))
         if key not in self._joint:
             pts = self._rs.pts
-            self._joint[key] = detect_elbow(
+            self._joint[key] = WHOLE_FITTINGS[name][1](
                 (a.fit, b.fit), t.fit, (pts[a.indices], pts[b.indices]), pts[t.indices],
                 self.sigma,
             )

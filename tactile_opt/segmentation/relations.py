@@ -15,11 +15,19 @@ name                           kinds                detected when
                                                     centre circle (an elbow's end)
 ``elbow``                      cylinder, torus,     both cylinders tangent to the torus (a
                                cylinder             whole elbow: :func:`detect_elbow`)
+``reducer``                    cylinder, cone,      both cylinders coaxial with the cone (a
+                               cylinder             whole reducer: :func:`detect_reducer`)
 ============================== ==================== =========================================
 
-``elbow`` joins three primitives and is tried before the pairwise relations: a bend's radius
-is poorly determined by its own touches (a 45° bend needs several times the touches of a 90°
-one), and both legs' tangency leaves it the only free parameter of the bend. The tangency
+``elbow`` and ``reducer`` join three primitives and are tried before the pairwise relations:
+a bend's radius is poorly determined by its own touches (a 45° bend needs several times the
+touches of a 90° one), and both legs' tangency leaves it the only free parameter of the bend.
+Both re-partition the touches between their pieces by the fitted seams
+(:func:`fit_pieces`): near a seam the nearest-surface assignment mixes the pieces, and the
+touches a pipe takes from a shallow taper's ends are the ones that pin its half-angle
+(reducer draw 7205 of the fittings library, 73 taper touches: the map's cone held 55 of them
+and was 15.7 % off in half-angle; re-partitioned by both seams it holds all 73 and is 2.2 %
+off, as the fit of the 73 true taper touches, 2.8 %). The tangency
 tests are in :mod:`~tactile_opt.segmentation.joints`. A primitive that takes
 part in a relation carries a :class:`RelationLink` (the relation, its partner's id and the
 joint fit's residuals), never a string to parse.
@@ -43,25 +51,35 @@ from tactile_opt.fitting import (
     fit_elbow,
     fit_intersecting_cylinders,
     fit_plane_perpendicular,
+    fit_reducer,
     fit_sphere_tangent_cylinder,
 )
 from tactile_opt.fitting.constrained import CONSTRAINTS
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.geometry import Cylinder, Plane, Sphere, Torus
 from tactile_opt.geometry.frames import axis_angle
-from tactile_opt.segmentation.joints import coaxial_cone, elbow_pieces, tangent_torus
+from tactile_opt.segmentation.joints import (
+    coaxial_cone,
+    elbow_pieces,
+    reducer_pieces,
+    tangent_torus,
+)
 from tactile_opt.segmentation.seeds import consistent
 
 __all__ = [
     "ELBOW",
+    "REDUCER",
     "RELATIONS",
+    "WHOLE_FITTINGS",
     "ElbowFit",
     "Relation",
     "RelationLink",
     "axis_gap",
     "detect_elbow",
+    "detect_reducer",
     "detect_relation",
     "fit_elbow_pieces",
+    "fit_pieces",
     "related_by",
 ]
 
@@ -69,7 +87,10 @@ __all__ = [
 N_STD = 3.0
 #: Name of the three-primitive relation of a whole elbow (its joint fit's constraint name).
 ELBOW = "elbow"
-#: Most re-partitions of an elbow's touches by its fitted seams (:func:`detect_elbow`).
+#: Name of the three-primitive relation of a whole concentric reducer.
+REDUCER = "reducer"
+#: Most re-partitions of an elbow's or a reducer's touches by its fitted seams
+#: (:func:`fit_pieces`).
 ELBOW_ROUNDS = 3
 
 
@@ -315,26 +336,72 @@ def fit_elbow_pieces(
     initial: tuple[Cylinder, Torus, Cylinder],
     sigma: float,
 ) -> ElbowFit | None:
-    """The joint elbow fit of ``points`` split into (leg, bend, leg) by ``members`` (index
-    arrays into ``points``), started from ``initial``; the split is renewed by the fitted
-    seams (:func:`~tactile_opt.segmentation.joints.elbow_pieces`) up to :data:`ELBOW_ROUNDS`
-    times or until it holds (:func:`detect_elbow`). None unless the last fit converged and is
-    consistent with the noise ``sigma`` [m]."""
-    con = CONSTRAINTS[ELBOW]
+    """:func:`fit_pieces` of a whole elbow (:func:`detect_elbow`)."""
+    return fit_pieces(ELBOW, points, members, initial, sigma)
+
+
+def detect_reducer(
+    pipes: tuple[FitResult, FitResult],
+    taper: FitResult,
+    pipe_points: tuple[FloatArray, FloatArray],
+    taper_points: FloatArray,
+    sigma: float,
+) -> ElbowFit | None:
+    """The joint fit of a whole concentric reducer (:func:`~tactile_opt.fitting.fit_reducer`:
+    primitives pipe, taper, pipe) if both pipes look coaxial with the taper
+    (:func:`~tactile_opt.segmentation.joints.coaxial_cone`) and the joint fit, its touches
+    re-partitioned by the two fitted seams (:func:`fit_pieces`), is consistent with the noise
+    ``sigma`` [m]; None otherwise (never raises on a failed fit)."""
+    if taper.kind != "cone" or any(p.kind != "cylinder" for p in pipes):
+        return None
+    if not (taper.converged and all(p.converged for p in pipes)):
+        return None
+    if not all(coaxial_cone(p, taper, sigma) for p in pipes):
+        return None
+    pts = np.concatenate([pipe_points[0], taper_points, pipe_points[1]])
+    n0, n1 = len(pipe_points[0]), len(taper_points)
+    members = (np.arange(n0), np.arange(n0, n0 + n1), np.arange(n0 + n1, len(pts)))
+    initial = (pipes[0].primitive, taper.primitive, pipes[1].primitive)
+    return fit_pieces(REDUCER, pts, members, initial, sigma)
+
+
+#: The joint fit of each three-piece relation, and which piece each point lies on given the
+#: fitted primitives (first end, middle, second end).
+_PIECES: dict[str, tuple[Callable[..., ConstrainedFitResult], Callable[..., np.ndarray]]] = {
+    ELBOW: (fit_elbow, lambda prims, pts: elbow_pieces((prims[0], prims[2]), prims[1], pts)),
+    REDUCER: (fit_reducer, lambda prims, pts: reducer_pieces((prims[0], prims[2]), prims[1], pts)),
+}
+
+
+def fit_pieces(
+    name: str,
+    points: FloatArray,
+    members: tuple[np.ndarray, np.ndarray, np.ndarray],
+    initial: tuple[Any, Any, Any],
+    sigma: float,
+) -> ElbowFit | None:
+    """The joint fit ``name`` (``"elbow"`` or ``"reducer"``) of ``points`` split into its three
+    pieces by ``members`` (index arrays into ``points``), started from ``initial``; the split
+    is renewed by the fitted seams (:func:`~tactile_opt.segmentation.joints.elbow_pieces`,
+    :func:`~tactile_opt.segmentation.joints.reducer_pieces`) up to :data:`ELBOW_ROUNDS` times
+    or until it holds. None unless the last fit converged and is consistent with the noise
+    ``sigma`` [m]."""
+    fitter, pieces = _PIECES[name]
+    con = CONSTRAINTS[name]
     pts = np.asarray(points, dtype=float)
     joint = None
     for round_ in range(ELBOW_ROUNDS + 1):
         if any(len(m) < kind_spec(k).dof for m, k in zip(members, con.kinds, strict=True)):
             return None
         try:
-            joint = fit_elbow(*(pts[m] for m in members), sigma=sigma, initial=initial)
+            joint = fitter(*(pts[m] for m in members), sigma=sigma, initial=initial)
         except TactileOptError:
             return None
         if not joint.converged:
             return None
         if round_ == ELBOW_ROUNDS:
             break  # the last refit: keep the partition it was made on
-        piece = elbow_pieces((joint.primitives[0], joint.primitives[2]), joint.primitives[1], pts)
+        piece = pieces(joint.primitives, pts)
         moved = tuple(np.flatnonzero(piece == j) for j in range(3))
         if all(np.array_equal(a, b) for a, b in zip(moved, members, strict=True)):
             break
@@ -343,3 +410,11 @@ def fit_elbow_pieces(
     n = sum(len(m) for m in members)
     dof = sum(kind_spec(k).dof for k in con.kinds) - con.n_eq
     return ElbowFit(joint, members) if consistent(joint, sigma, n - dof) else None
+
+
+#: The three-piece relations: name -> (the middle piece's kind, its detector), in the order
+#: the map tries them (both ends are cylinders).
+WHOLE_FITTINGS: dict[str, tuple[str, Callable[..., ElbowFit | None]]] = {
+    ELBOW: ("torus", detect_elbow),
+    REDUCER: ("cone", detect_reducer),
+}

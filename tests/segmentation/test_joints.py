@@ -7,19 +7,25 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
-from joint_cases import elbow_pair, elbow_triple, reducer_pair
+from joint_cases import elbow_pair, elbow_triple, reducer_pair, reducer_triple
 
-from tactile_opt.fitting import fit
+from tactile_opt.fitting import fit, fit_reducer
 from tactile_opt.geometry import Cylinder, Torus
 from tactile_opt.geometry.frames import axis_angle
 from tactile_opt.segmentation.joints import (
     coaxial_cone,
     coaxial_edge,
     elbow_pieces,
+    reducer_pieces,
     tangent_point,
     tangent_torus,
 )
-from tactile_opt.segmentation.relations import RELATIONS, detect_elbow, detect_relation
+from tactile_opt.segmentation.relations import (
+    RELATIONS,
+    detect_elbow,
+    detect_reducer,
+    detect_relation,
+)
 from tactile_opt.segmentation.seeds import chi2_bound
 
 SIGMA = 1e-3
@@ -162,3 +168,66 @@ def test_elbow_pieces_split_at_the_seams() -> None:
         p2 = c2.sample(rng, 30, height_range=(1e-4, 2 * c2.radius))
         label = elbow_pieces((c1, c2), t, np.concatenate([p1, pb, p2]))
         assert label.tolist() == [0] * 30 + [1] * 50 + [2] * 30
+
+
+def test_reducer_pieces_split_at_the_edges() -> None:
+    """Exact points of each piece of a reducer are given to that piece, also right next to the
+    edges, and the pipes' order does not matter."""
+    rng = np.random.default_rng(7)
+    (c1, cone, c2), (p1, pk, p2) = reducer_triple(rng, 40, 60, 0.0)
+    pts = np.concatenate([p1, pk, p2])
+    made = np.repeat([0, 1, 2], [len(p1), len(pk), len(p2)])
+    np.testing.assert_array_equal(reducer_pieces((c1, c2), cone, pts), made)
+    np.testing.assert_array_equal(reducer_pieces((c2, c1), cone, pts), 2 - made)
+    edge = coaxial_edge(c1, cone)  # 0.1 mm either side of the big edge
+    near = edge.center + edge.radius * np.cross(cone.axis, [1.0, 0.0, 0.0]) / np.linalg.norm(
+        np.cross(cone.axis, [1.0, 0.0, 0.0]))
+    side = np.array([near + 1e-4 * c1.axis, near - 1e-4 * c1.axis])
+    got = reducer_pieces((c1, c2), cone, side)
+    assert sorted(got.tolist()) == [0, 1]
+
+
+def _mixed(p1, pk, p2, cone, k: int):
+    """The ``k`` taper touches nearest each edge given to that edge's pipe, as the map's
+    nearest-surface assignment does on a shallow taper."""
+    h = (pk - cone.apex) @ cone.axis
+    order = np.argsort(h)
+    low, high = order[:k], order[-k:]  # the small edge is nearer the apex
+    keep = np.setdiff1d(np.arange(len(pk)), np.concatenate([low, high]))
+    return np.concatenate([p1, pk[high]]), pk[keep], np.concatenate([p2, pk[low]])
+
+
+@settings(max_examples=6, deadline=None)
+@given(seed=SEEDS)
+def test_a_whole_reducer_takes_back_the_taper_ends_its_pipes_took(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    (c1, cone, c2), (p1, pk, p2) = reducer_triple(rng, 30, 50, SIGMA)
+    n = len(p1) + len(pk) + len(p2)
+    assume(_chi2_of_truth(((c1, p1), (cone, pk), (c2, p2))) <= chi2_bound(n - 8))  # as above
+    q1, qk, q2 = _mixed(p1, pk, p2, cone, 6)
+    f1, fk, f2 = fit(q1, "cylinder"), fit(qk, "cone"), fit(q2, "cylinder")
+    whole = detect_reducer((f1, f2), fk, (q1, q2), qk, SIGMA)
+    assert whole is not None
+    joint = whole.joint
+    # every touch back on the piece that generated it, but for touches next to an edge
+    # (within 10 mm along the axis: ten times the noise, the edges' own uncertainty)
+    pts = np.concatenate([q1, qk, q2])
+    got = np.empty(len(pts), dtype=int)
+    for j, m in enumerate(whole.members):
+        got[m] = j
+    made = reducer_pieces((c1, c2), cone, pts)
+    edges = [float((coaxial_edge(c, cone).center - cone.apex) @ cone.axis) for c in (c1, c2)]
+    for q in pts[got != made]:
+        assert min(abs((q - cone.apex) @ cone.axis - e) for e in edges) < 0.01
+    # the joint half-angle within one of its standard deviations of the same fit on the true
+    # partition (what the edges aim at; they may differ by the touches next to an edge)
+    ideal = fit_reducer(p1, pk, p2, sigma=SIGMA, initial=(c1, cone, c2)).primitives[1]
+    psi_std = float(np.sqrt(joint.covariances[1][6, 6]))
+    assert abs(joint.primitives[1].half_angle - ideal.half_angle) <= psi_std
+    # the small pipe moved off the taper's axis by 8 combined position deviations (at least
+    # 10 mm): not a reducer any more
+    pos = np.sqrt(sum(np.trace(f.covariance[:3, :3]) for f in (f2, fk)))
+    off = np.cross(cone.axis, [1.0, 0.0, 0.0])
+    shift = max(0.01, 8 * (pos + SIGMA)) * off / np.linalg.norm(off)
+    fs = fit(q2 + shift, "cylinder")
+    assert detect_reducer((f1, fs), fk, (q1, q2 + shift), qk, SIGMA) is None
