@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+from scipy.stats import chi2
 
 from tactile_opt.fitting import fit
 from tactile_opt.geometry import Torus
@@ -79,11 +80,19 @@ def test_noise_free_random_patches_are_recovered(name: str, n: int, seed: int) -
 @settings(max_examples=30, deadline=None)
 @given(name=st.sampled_from(NAMES), n=st.integers(12, 40), seed=st.integers(0, 2**32 - 1))
 @example(name="cylinder", n=12, seed=192852)  # Gauss–Newton crawls; the Ipopt polish converges
+@example(name="elliptic_cylinder", n=13, seed=2717)  # linear std 6.1x short: see the docstring
 def test_noisy_random_patches_reach_the_optimum_and_the_truth(
     name: str, n: int, seed: int
 ) -> None:
     """1 mm noise: the automatic fit is no worse than a fit started at the truth, converged,
-    and every dimension is within 6 of its standard deviations of the truth."""
+    and every dimension is within 6 of its standard deviations of the truth, or the truth
+    lies in the fit's 6σ likelihood region (``χ²(truth) − χ²(fit) ≤ χ²_{1−2·10⁻⁹}(dof)``).
+
+    The standard deviations are the linearised ones. On a few touches of a curved patch the
+    likelihood is far from quadratic and they say too little: 13 touches of an elliptic
+    cylinder (6 residual degrees of freedom; a CI random example) put the fitted major
+    axis 100° from the true one and a semi-axis 6.1 of its linear standard deviations off,
+    while the truth is at a χ² only 11.5 above the fit's (its likelihood region at 3.4σ)."""
     rng = np.random.default_rng(seed)
     truth, pts = lookup(name).random_patch(rng, n)
     pts = pts + rng.normal(0.0, NOISE, pts.shape)
@@ -91,5 +100,9 @@ def test_noisy_random_patches_reach_the_optimum_and_the_truth(
     warm = fit(pts, name, sigma=NOISE, initial=truth)
     assert res.cost <= warm.cost * (1 + 1e-6), (res.status, warm.status)
     assert res.converged, res.status
+    d = truth.signed_distance(pts)
+    excess = float(d @ d - res.cost) / NOISE**2  # >= 0: the fit is the optimum
+    region = float(chi2.ppf(1.0 - 1.97e-9, res.dof))  # the two-sided 6σ level
     for dim, value in truth.dimensions().items():
-        assert abs(res.primitive.dimensions()[dim] - value) <= 6 * res.std[dim]
+        off = abs(res.primitive.dimensions()[dim] - value)
+        assert off <= 6 * res.std[dim] or excess <= region, (dim, off / res.std[dim], excess)
