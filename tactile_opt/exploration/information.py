@@ -27,7 +27,10 @@ the decrease of ``½ log`` of that dimension's marginal variance, the pose and e
 parameter integrated out. A reducer's taper is judged on its half-angle alone; D spends touches
 on its apex and axis as well, C places them where they pin the angle (at the two ends of the
 taper). A kind judged on no dimension (a plane) falls back to D
-(:func:`primitive_information_gain`).
+(:func:`primitive_information_gain`). C is not the default: on fresh draws 7200–7209
+(``benchmarks/bench_info_criteria.py``) it identified as many reducers, eccentric reducers
+and elbows as D (5, 5, 10 and 10 of 10 against 5, 5, 9, 10), with fewer touches on the elbows
+and the generic shape and more on the junction (53.7 against 43.3) and the eccentric reducer.
 
 Both hold for a rank-deficient Σ (an over-parameterised ``to_params()`` vector: the update
 acts on its range, which is the minimal parameters' covariance seen through their Jacobian).
