@@ -57,9 +57,9 @@ from tactile_opt.segmentation.regions import Region, RegionSet
 from tactile_opt.segmentation.relations import (
     RELATIONS,
     WHOLE_FITTINGS,
-    ElbowFit,
     Relation,
     RelationLink,
+    WholeFit,
     detect_relation,
 )
 from tactile_opt.segmentation.resegmentation import due, resegment
@@ -179,7 +179,7 @@ class MapState:
     def _init(self, settings: MapSettings) -> None:
         self._rs = RegionSet(settings)
         self._mapped: dict[int, tuple[int, MappedPrimitive]] = {}
-        self._joint: dict[tuple, ConstrainedFitResult | ElbowFit | None] = {}
+        self._joint: dict[tuple, ConstrainedFitResult | WholeFit | None] = {}
 
     # -- settings ------------------------------------------------------------------------------
     @property
@@ -428,7 +428,7 @@ class MapState:
     @staticmethod
     def _publish(
         name: str,
-        whole: ElbowFit,
+        whole: WholeFit,
         pieces: tuple[MappedPrimitive, MappedPrimitive, MappedPrimitive],
         out: dict[int, MappedPrimitive],
     ) -> None:
@@ -448,7 +448,7 @@ class MapState:
 
     def _pieces_fit(
         self, name: str, a: MappedPrimitive, t: MappedPrimitive, b: MappedPrimitive
-    ) -> ElbowFit | None:
+    ) -> WholeFit | None:
         """The cached joint fit ``name`` (elbow or reducer) of ends ``a``, ``b`` and middle
         ``t`` (None: none)."""
         assert all(isinstance(m.fit, FitResult) for m in (a, t, b))

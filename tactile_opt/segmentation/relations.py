@@ -71,9 +71,9 @@ __all__ = [
     "REDUCER",
     "RELATIONS",
     "WHOLE_FITTINGS",
-    "ElbowFit",
     "Relation",
     "RelationLink",
+    "WholeFit",
     "axis_gap",
     "detect_elbow",
     "detect_reducer",
@@ -283,16 +283,19 @@ def detect_relation(
 
 
 @dataclass(frozen=True, eq=False)
-class ElbowFit:
-    """A whole elbow's joint fit and the touches of each piece.
+class WholeFit:
+    """A whole fitting's joint fit (an elbow or a reducer) and the touches of each piece.
 
     Attributes
     ----------
     joint : ConstrainedFitResult
-        :func:`~tactile_opt.fitting.fit_elbow`'s result: primitives (leg, bend, leg).
+        :func:`~tactile_opt.fitting.fit_elbow`'s result (primitives leg, bend, leg) or
+        :func:`~tactile_opt.fitting.fit_reducer`'s (pipe, taper, pipe).
     members : tuple of three (N_j,) int ndarrays
-        Indices into the concatenated input points (first leg, bend, second leg) of the
-        points fitted to each piece: the seams' partition (:func:`elbow_pieces`).
+        Indices into the concatenated input points (first end, middle, second end) of the
+        points fitted to each piece: the seams' partition
+        (:func:`~tactile_opt.segmentation.joints.elbow_pieces`,
+        :func:`~tactile_opt.segmentation.joints.reducer_pieces`).
     """
 
     joint: ConstrainedFitResult
@@ -305,7 +308,7 @@ def detect_elbow(
     leg_points: tuple[FloatArray, FloatArray],
     bend_points: FloatArray,
     sigma: float,
-) -> ElbowFit | None:
+) -> WholeFit | None:
     """The joint fit of a whole elbow (:func:`~tactile_opt.fitting.fit_elbow`: primitives
     leg, bend, leg) if both legs look tangent to the bend
     (:func:`~tactile_opt.segmentation.joints.tangent_torus`) and the joint fit is consistent
@@ -335,7 +338,7 @@ def fit_elbow_pieces(
     members: tuple[np.ndarray, np.ndarray, np.ndarray],
     initial: tuple[Cylinder, Torus, Cylinder],
     sigma: float,
-) -> ElbowFit | None:
+) -> WholeFit | None:
     """:func:`fit_pieces` of a whole elbow (:func:`detect_elbow`)."""
     return fit_pieces(ELBOW, points, members, initial, sigma)
 
@@ -346,7 +349,7 @@ def detect_reducer(
     pipe_points: tuple[FloatArray, FloatArray],
     taper_points: FloatArray,
     sigma: float,
-) -> ElbowFit | None:
+) -> WholeFit | None:
     """The joint fit of a whole concentric reducer (:func:`~tactile_opt.fitting.fit_reducer`:
     primitives pipe, taper, pipe) if both pipes look coaxial with the taper
     (:func:`~tactile_opt.segmentation.joints.coaxial_cone`) and the joint fit, its touches
@@ -379,7 +382,7 @@ def fit_pieces(
     members: tuple[np.ndarray, np.ndarray, np.ndarray],
     initial: tuple[Any, Any, Any],
     sigma: float,
-) -> ElbowFit | None:
+) -> WholeFit | None:
     """The joint fit ``name`` (``"elbow"`` or ``"reducer"``) of ``points`` split into its three
     pieces by ``members`` (index arrays into ``points``), started from ``initial``; the split
     is renewed by the fitted seams (:func:`~tactile_opt.segmentation.joints.elbow_pieces`,
@@ -409,12 +412,12 @@ def fit_pieces(
     assert joint is not None
     n = sum(len(m) for m in members)
     dof = sum(kind_spec(k).dof for k in con.kinds) - con.n_eq
-    return ElbowFit(joint, members) if consistent(joint, sigma, n - dof) else None
+    return WholeFit(joint, members) if consistent(joint, sigma, n - dof) else None
 
 
 #: The three-piece relations: name -> (the middle piece's kind, its detector), in the order
 #: the map tries them (both ends are cylinders).
-WHOLE_FITTINGS: dict[str, tuple[str, Callable[..., ElbowFit | None]]] = {
+WHOLE_FITTINGS: dict[str, tuple[str, Callable[..., WholeFit | None]]] = {
     ELBOW: ("torus", detect_elbow),
     REDUCER: ("cone", detect_reducer),
 }
