@@ -4,7 +4,7 @@ Usage::
 
     python benchmarks/bench_fittings.py [--draws 20] [--first-draw 100] [--workers 2]
         [--families reducer,elbow90] [--strategies best-cone,info-gain] [--max-touches 250]
-        [--store out/bench_fittings.sqlite] [--report-only]
+        [--store out/bench_fittings.sqlite] [--report fittings] [--report-only]
 
 For every family of :data:`tactile_opt.environments.FITTING_FAMILIES`, ``--draws`` random
 draws (draw seeds ``first-draw .. first-draw + draws - 1``, default 100–119: fresh seeds never
@@ -16,7 +16,8 @@ Cases go through the study runner (:func:`tactile_opt.studies.run_study`) into a
 the sweep is parallel (``--workers``) and resumable (run the same command again and only the
 missing cases run; a case that raised is stored with its error and reported, not re-run unless
 ``--retry-failed``). ``benchmarks/results/fittings.md`` is written from the store alone, so
-``--report-only`` rebuilds it without running anything.
+``--report-only`` rebuilds it without running anything; ``--report NAME`` writes
+``results/NAME.md`` instead (a second set of draws beside the first).
 """
 
 from __future__ import annotations
@@ -222,12 +223,13 @@ def near_miss_lines(rows: Sequence[dict[str, Any]], tolerance: float = 0.01) -> 
 
 
 def report(args: argparse.Namespace, rows: Sequence[dict[str, Any]], n_planned: int) -> Path:
-    """Write ``results/fittings.md`` from the stored rows."""
+    """Write ``results/<args.report>.md`` from the stored rows."""
     draws = f"{args.first_draw}–{args.first_draw + args.draws - 1}"
     cmd = (
         f"python benchmarks/bench_fittings.py --draws {args.draws} --first-draw "
         f"{args.first_draw} --families {','.join(args.families)} --strategies "
         f"{','.join(args.strategies)} --max-touches {args.max_touches} --workers {args.workers}"
+        + ("" if args.report == "fittings" else f" --report {args.report}")
     )
     lines = [
         "## Pipe fittings from random draws (issue 15)",
@@ -250,7 +252,7 @@ def report(args: argparse.Namespace, rows: Sequence[dict[str, Any]], n_planned: 
     if len(rows) < n_planned:
         lines += ["", f"Incomplete: {n_planned - len(rows)} planned runs are not in the store "
                   "yet (run the same command again to resume)."]
-    return write_report("fittings", lines)
+    return write_report(args.report, lines)
 
 
 def _names(text: str, valid: Sequence[str], what: str) -> list[str]:
@@ -270,6 +272,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--max-touches", type=int, default=250)
     ap.add_argument("--store", type=Path, default=ROOT.parent / "out" / "bench_fittings.sqlite")
+    ap.add_argument("--report", default="fittings", help="results/NAME.md to write")
     ap.add_argument("--retry-failed", action="store_true")
     ap.add_argument("--report-only", action="store_true")
     args = ap.parse_args(argv)
