@@ -55,6 +55,19 @@ def imported_from(tree: Path) -> str:
     return proc.stdout.strip()
 
 
+def commit_of(tree: Path) -> str:
+    """The checkout's git commit (``+dirty`` with uncommitted changes), or ``unknown``."""
+    try:
+        head = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(tree), "status", "--porcelain",
+                                "--untracked-files=no"],
+                               capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
+
+
 def table(rows: dict[tuple[str, str, str], list[dict[str, Any]]], envs, strategies) -> str:
     """The markdown table of the results by environment, strategy and checkout."""
     out = ["| environment | strategy | identified main | identified branch | touches main "
@@ -105,7 +118,8 @@ def main(argv: list[str] | None = None) -> int:
                   res.get("error", ""), flush=True)
     command = "python benchmarks/bench_models_regression.py " + " ".join(argv or sys.argv[1:])
     text = (f"# Main and branch side by side\n\nCommand: `{command}`; seeds {seeds.start}–"
-            f"{seeds.stop - 1}, oracle stop, 1 mm noise, 1 % tolerance.\n\n"
+            f"{seeds.stop - 1}, oracle stop, 1 mm noise, 1 % tolerance; main = "
+            f"{commit_of(trees['main'])}, branch = {commit_of(trees['branch'])}.\n\n"
             f"{table(rows, args.envs, args.strategies)}\n")
     RESULTS.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text, encoding="utf-8")
