@@ -34,6 +34,7 @@ __all__ = [
     "EdgeCircle",
     "coaxial_cone",
     "coaxial_edge",
+    "coaxial_pipes",
     "elbow_pieces",
     "reducer_pieces",
     "seam_plane",
@@ -108,6 +109,26 @@ def coaxial_cone(c: FitResult, k: FitResult, sigma: float, n_std: float = 3.0) -
         return False  # not distinguishable from a cylinder: no edge
     pos = _spread_at(c, k, cone.apex)
     return _off_line(cone.apex, cyl.point, cyl.axis) <= n_std * (pos + sigma)
+
+
+def coaxial_pipes(a: FitResult, b: FitResult, sigma: float, n_std: float = 3.0) -> bool:
+    """Do two cylinder fits look like a reducer's two pipes: one axis line (each pipe's point
+    on the other's axis, within the lever-carried spread of :func:`_spread_at` plus ``n_std``
+    σ), and radii that differ by more than ``n_std`` of their combined standard deviation
+    (else they are one bore)?"""
+    ca: Cylinder = a.primitive  # type: ignore[assignment]
+    cb: Cylinder = b.primitive  # type: ignore[assignment]
+    _, ang = _spreads(a, b)
+    if axis_angle(ca.axis, cb.axis) > n_std * ang + 1e-9:
+        return False
+    if abs(ca.radius - cb.radius) <= n_std * np.hypot(a.std["radius"], b.std["radius"]):
+        return False
+    for c, other in ((a, b), (b, a)):
+        cyl: Cylinder = c.primitive  # type: ignore[assignment]
+        at = other.primitive.point  # type: ignore[attr-defined]
+        if _off_line(at, cyl.point, cyl.axis) > n_std * (_spread_at(c, other, at) + sigma):
+            return False
+    return True
 
 
 def tangent_torus(c: FitResult, t: FitResult, sigma: float, n_std: float = 3.0) -> bool:

@@ -56,10 +56,11 @@ from tactile_opt.fitting import (
 )
 from tactile_opt.fitting.constrained import CONSTRAINTS
 from tactile_opt.fitting.parameterisations import kind_spec
-from tactile_opt.geometry import Cylinder, Plane, Sphere, Torus
+from tactile_opt.geometry import Cone, Cylinder, Plane, Sphere, Torus
 from tactile_opt.geometry.frames import axis_angle
 from tactile_opt.segmentation.joints import (
     coaxial_cone,
+    coaxial_pipes,
     elbow_pieces,
     reducer_pieces,
     tangent_torus,
@@ -352,19 +353,31 @@ def detect_reducer(
 ) -> WholeFit | None:
     """The joint fit of a whole concentric reducer (:func:`~tactile_opt.fitting.fit_reducer`:
     primitives pipe, taper, pipe) if both pipes look coaxial with the taper
-    (:func:`~tactile_opt.segmentation.joints.coaxial_cone`) and the joint fit, its touches
-    re-partitioned by the two fitted seams (:func:`fit_pieces`), is consistent with the noise
-    ``sigma`` [m]; None otherwise (never raises on a failed fit)."""
+    (:func:`~tactile_opt.segmentation.joints.coaxial_cone`), or with each other
+    (:func:`~tactile_opt.segmentation.joints.coaxial_pipes`; the taper is then started on
+    their axis), and the joint fit, its touches re-partitioned by the two fitted seams
+    (:func:`fit_pieces`), is consistent with the noise ``sigma`` [m]; None otherwise (never
+    raises on a failed fit).
+
+    The second test is for a taper that holds touches of both pipes near its edges: their
+    lever tilts the free cone off the pipes' axis (reducer draw 7101: by 0.054 rad, six times
+    its bound), so it fails the first; the pipes, with most touches, still agree."""
     if taper.kind != "cone" or any(p.kind != "cylinder" for p in pipes):
         return None
     if not (taper.converged and all(p.converged for p in pipes)):
         return None
+    cone: Cone = taper.primitive  # type: ignore[assignment]
     if not all(coaxial_cone(p, taper, sigma) for p in pipes):
-        return None
+        if not coaxial_pipes(pipes[0], pipes[1], sigma):
+            return None
+        line: Cylinder = pipes[0].primitive  # type: ignore[assignment]
+        axis = line.axis if float(line.axis @ cone.axis) >= 0.0 else -line.axis
+        apex = line.point + float((cone.apex - line.point) @ line.axis) * line.axis
+        cone = Cone(apex, axis, cone.half_angle)
     pts = np.concatenate([pipe_points[0], taper_points, pipe_points[1]])
     n0, n1 = len(pipe_points[0]), len(taper_points)
     members = (np.arange(n0), np.arange(n0, n0 + n1), np.arange(n0 + n1, len(pts)))
-    initial = (pipes[0].primitive, taper.primitive, pipes[1].primitive)
+    initial = (pipes[0].primitive, cone, pipes[1].primitive)
     return fit_pieces(REDUCER, pts, members, initial, sigma)
 
 

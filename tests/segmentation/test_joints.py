@@ -11,10 +11,11 @@ from joint_cases import elbow_pair, elbow_triple, reducer_pair, reducer_triple
 
 from tactile_opt.fitting import fit, fit_reducer
 from tactile_opt.geometry import Cylinder, Torus
-from tactile_opt.geometry.frames import axis_angle
+from tactile_opt.geometry.frames import axis_angle, orthonormal_frame
 from tactile_opt.segmentation.joints import (
     coaxial_cone,
     coaxial_edge,
+    coaxial_pipes,
     elbow_pieces,
     reducer_pieces,
     tangent_point,
@@ -187,14 +188,18 @@ def test_reducer_pieces_split_at_the_edges() -> None:
     assert sorted(got.tolist()) == [0, 1]
 
 
-def _mixed(p1, pk, p2, cone, k: int):
-    """The ``k`` taper touches nearest each edge given to that edge's pipe, as the map's
-    nearest-surface assignment does on a shallow taper."""
+def _mixed(p1, pk, p2, truth, k: int):
+    """Up to ``k`` taper touches nearest each edge given to that edge's pipe, those within the
+    map's gate (3σ) of the pipe's surface, as the map's nearest-surface assignment does on a
+    shallow taper."""
+    c1, cone, c2 = truth
     h = (pk - cone.apex) @ cone.axis
-    order = np.argsort(h)
-    low, high = order[:k], order[-k:]  # the small edge is nearer the apex
-    keep = np.setdiff1d(np.arange(len(pk)), np.concatenate([low, high]))
-    return np.concatenate([p1, pk[high]]), pk[keep], np.concatenate([p2, pk[low]])
+    order = np.argsort(h)  # the small edge is nearer the apex
+    low = [i for i in order if abs(c2.signed_distance(pk[i : i + 1])[0]) < 3 * SIGMA][:k]
+    high = [i for i in order[::-1] if abs(c1.signed_distance(pk[i : i + 1])[0]) < 3 * SIGMA][:k]
+    keep = np.setdiff1d(np.arange(len(pk)), np.concatenate([low, high]).astype(int))
+    return (np.concatenate([p1, pk[np.asarray(high, dtype=int)]]), pk[keep],
+            np.concatenate([p2, pk[np.asarray(low, dtype=int)]]))
 
 
 @settings(max_examples=6, deadline=None)
@@ -204,7 +209,7 @@ def test_a_whole_reducer_takes_back_the_taper_ends_its_pipes_took(seed: int) -> 
     (c1, cone, c2), (p1, pk, p2) = reducer_triple(rng, 30, 50, SIGMA)
     n = len(p1) + len(pk) + len(p2)
     assume(_chi2_of_truth(((c1, p1), (cone, pk), (c2, p2))) <= chi2_bound(n - 8))  # as above
-    q1, qk, q2 = _mixed(p1, pk, p2, cone, 6)
+    q1, qk, q2 = _mixed(p1, pk, p2, (c1, cone, c2), 6)
     f1, fk, f2 = fit(q1, "cylinder"), fit(qk, "cone"), fit(q2, "cylinder")
     whole = detect_reducer((f1, f2), fk, (q1, q2), qk, SIGMA)
     assert whole is not None
@@ -219,11 +224,13 @@ def test_a_whole_reducer_takes_back_the_taper_ends_its_pipes_took(seed: int) -> 
     edges = [float((coaxial_edge(c, cone).center - cone.apex) @ cone.axis) for c in (c1, c2)]
     for q in pts[got != made]:
         assert min(abs((q - cone.apex) @ cone.axis - e) for e in edges) < 0.01
-    # the joint half-angle within one of its standard deviations of the same fit on the true
-    # partition (what the edges aim at; they may differ by the touches next to an edge)
+    # the joint half-angle within two of its standard deviations of the same fit on the true
+    # partition (what the edges aim at; they may differ by the touches next to an edge, which
+    # pin the half-angle most: one to four such touches moved it by 1.1-1.4 std in draws of
+    # a 21-29 degree taper)
     ideal = fit_reducer(p1, pk, p2, sigma=SIGMA, initial=(c1, cone, c2)).primitives[1]
     psi_std = float(np.sqrt(joint.covariances[1][6, 6]))
-    assert abs(joint.primitives[1].half_angle - ideal.half_angle) <= psi_std
+    assert abs(joint.primitives[1].half_angle - ideal.half_angle) <= 2 * psi_std
     # the small pipe moved off the taper's axis by 8 combined position deviations (at least
     # 10 mm): not a reducer any more
     pos = np.sqrt(sum(np.trace(f.covariance[:3, :3]) for f in (f2, fk)))
@@ -231,3 +238,73 @@ def test_a_whole_reducer_takes_back_the_taper_ends_its_pipes_took(seed: int) -> 
     shift = max(0.01, 8 * (pos + SIGMA)) * off / np.linalg.norm(off)
     fs = fit(q2 + shift, "cylinder")
     assert detect_reducer((f1, fs), fk, (q1, q2 + shift), qk, SIGMA) is None
+
+
+def _pipes_into_taper(c1, cone, c2, p1, pk, p2):
+    """The touches of each pipe within half its radius of its edge, on one side of the axis
+    (opposite sides for the two pipes), given to the taper: their lever tilts a free cone."""
+    e1, _ = orthonormal_frame(cone.axis)
+
+    def near(pp, c, sign):
+        edge = coaxial_edge(c, cone).center
+        return (np.abs((pp - edge) @ cone.axis) < 0.5 * c.radius) & ((pp - edge) @ e1 * sign > 0)
+
+    m1, m2 = near(p1, c1, 1.0), near(p2, c2, -1.0)
+    return p1[~m1], np.concatenate([pk, p1[m1], p2[m2]]), p2[~m2]
+
+
+def _check_whole_reducer(whole, truth, points, groups) -> None:
+    """Every touch back on the piece that generated it but next to an edge (10 mm along the
+    axis), and the half-angle within two standard deviations of the true partition's fit (as
+    above)."""
+    c1, cone, c2 = truth
+    got = np.empty(len(points), dtype=int)
+    for j, m in enumerate(whole.members):
+        got[m] = j
+    made = reducer_pieces((c1, c2), cone, points)
+    edges = [float((coaxial_edge(c, cone).center - cone.apex) @ cone.axis) for c in (c1, c2)]
+    for q in points[got != made]:
+        assert min(abs((q - cone.apex) @ cone.axis - e) for e in edges) < 0.01
+    ideal = fit_reducer(*groups, sigma=SIGMA, initial=truth).primitives[1]
+    psi_std = float(np.sqrt(whole.joint.covariances[1][6, 6]))
+    assert abs(whole.joint.primitives[1].half_angle - ideal.half_angle) <= 2 * psi_std
+
+
+@settings(max_examples=6, deadline=None)
+@given(seed=SEEDS)
+def test_a_taper_tilted_by_pipe_touches_is_put_back_on_the_pipes_axis(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    truth, groups = reducer_triple(rng, 40, 50, SIGMA)
+    n = sum(len(g) for g in groups)
+    assume(_chi2_of_truth(tuple(zip(truth, groups, strict=True))) <= chi2_bound(n - 8))
+    q1, qk, q2 = _pipes_into_taper(*truth, *groups)
+    f1, fk, f2 = fit(q1, "cylinder"), fit(qk, "cone"), fit(q2, "cylinder")
+    whole = detect_reducer((f1, f2), fk, (q1, q2), qk, SIGMA)
+    assert whole is not None
+    _check_whole_reducer(whole, truth, np.concatenate([q1, qk, q2]), groups)
+
+
+def test_the_pipes_decide_when_the_tilted_taper_fails_its_own_test() -> None:
+    # seed 1 of the set-up above: the free cone is 14 % off in half-angle and fails the
+    # coaxial test with both pipes; the pipes are coaxial with each other
+    rng = np.random.default_rng(1)
+    truth, groups = reducer_triple(rng, 40, 50, SIGMA)
+    q1, qk, q2 = _pipes_into_taper(*truth, *groups)
+    f1, fk, f2 = fit(q1, "cylinder"), fit(qk, "cone"), fit(q2, "cylinder")
+    assert not coaxial_cone(f1, fk, SIGMA) and not coaxial_cone(f2, fk, SIGMA)
+    assert coaxial_pipes(f1, f2, SIGMA)
+    whole = detect_reducer((f1, f2), fk, (q1, q2), qk, SIGMA)
+    assert whole is not None
+    _check_whole_reducer(whole, truth, np.concatenate([q1, qk, q2]), groups)
+
+
+def test_pipes_of_one_radius_or_off_one_axis_are_not_a_reducer() -> None:
+    rng = np.random.default_rng(4)
+    (c1, cone, c2), (p1, _, p2) = reducer_triple(rng, 40, 50, SIGMA)
+    f1, f2 = fit(p1, "cylinder"), fit(p2, "cylinder")
+    assert coaxial_pipes(f1, f2, SIGMA)
+    same = Cylinder(c2.point, c2.axis, c1.radius)
+    assert not coaxial_pipes(f1, fit(same.project(p2), "cylinder"), SIGMA)
+    off = np.cross(cone.axis, [1.0, 0.0, 0.0])
+    shifted = p2 + 0.01 * off / np.linalg.norm(off)
+    assert not coaxial_pipes(f1, fit(shifted, "cylinder"), SIGMA)
