@@ -69,3 +69,13 @@ def write_report(name: str, lines: list[str]) -> Path:
     out.write_text("\n".join(lines), encoding="utf-8")
     print("\n".join(lines))
     return out
+
+
+def comma_names(text: str, valid: Sequence[str], what: str) -> list[str]:
+    """The comma-separated names of a command-line option, each one of ``valid`` (else exit
+    with a message naming the bad ones and the valid ones)."""
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    bad = [n for n in names if n not in valid]
+    if bad or not names:
+        raise SystemExit(f"unknown {what} {bad}; valid: {', '.join(valid)}")
+    return names

@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from _run_tables import MISSING, write_report
+from _run_tables import MISSING, comma_names, write_report
 
 from tactile_opt.environments import FITTING_FAMILIES
 from tactile_opt.runs import RunSpec
@@ -255,14 +255,6 @@ def report(args: argparse.Namespace, rows: Sequence[dict[str, Any]], n_planned: 
     return write_report(args.report, lines)
 
 
-def _names(text: str, valid: Sequence[str], what: str) -> list[str]:
-    names = [t.strip() for t in text.split(",") if t.strip()]
-    bad = [n for n in names if n not in valid]
-    if bad or not names:
-        raise SystemExit(f"unknown {what} {bad}; valid: {', '.join(valid)}")
-    return names
-
-
 def main(argv: Sequence[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--draws", type=int, default=20)
@@ -278,8 +270,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = ap.parse_args(argv)
     from tactile_opt.exploration import STRATEGIES as ALL
 
-    args.families = _names(args.families, list(FITTING_FAMILIES), "family")
-    args.strategies = _names(args.strategies, list(ALL), "strategy")
+    args.families = comma_names(args.families, list(FITTING_FAMILIES), "family")
+    args.strategies = comma_names(args.strategies, list(ALL), "strategy")
     draws = range(args.first_draw, args.first_draw + args.draws)
     plan = cases(args.families, args.strategies, draws, args.max_touches)
     args.store.parent.mkdir(parents=True, exist_ok=True)

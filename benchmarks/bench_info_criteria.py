@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from _run_tables import MISSING, write_report
+from _run_tables import MISSING, comma_names, write_report
 
 from tactile_opt.environments import FITTING_FAMILIES
 from tactile_opt.exploration.information import CRITERIA
@@ -133,14 +133,6 @@ def report(args: argparse.Namespace, rows: Sequence[dict[str, Any]], n_planned: 
     return write_report("info_criteria", lines)
 
 
-def _names(text: str, valid: Sequence[str], what: str) -> list[str]:
-    names = [t.strip() for t in text.split(",") if t.strip()]
-    bad = [n for n in names if n not in valid]
-    if bad or not names:
-        raise SystemExit(f"unknown {what} {bad}; valid: {', '.join(valid)}")
-    return names
-
-
 def main(argv: Sequence[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--draws", type=int, default=10)
@@ -154,8 +146,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     )
     ap.add_argument("--report-only", action="store_true")
     args = ap.parse_args(argv)
-    args.envs = _names(args.envs, [*FITTING_FAMILIES, *BUILT_IN], "environment")
-    args.criteria = _names(args.criteria, list(CRITERIA), "criterion")
+    args.envs = comma_names(args.envs, [*FITTING_FAMILIES, *BUILT_IN], "environment")
+    args.criteria = comma_names(args.criteria, list(CRITERIA), "criterion")
     draws = range(args.first_draw, args.first_draw + args.draws)
     plan = cases(args.envs, args.criteria, draws, args.max_touches)
     args.store.parent.mkdir(parents=True, exist_ok=True)

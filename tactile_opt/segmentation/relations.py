@@ -321,17 +321,34 @@ def detect_elbow(
     nearly coincide, so the nearest-surface assignment of the map mixes the pieces there, and
     a bend holding leg touches is biased in its radius.
     """
-    if bend.kind != "torus" or any(leg.kind != "cylinder" for leg in legs):
-        return None
-    if not (bend.converged and all(leg.converged for leg in legs)):
+    if not _converged_pieces(legs, bend, "torus"):
         return None
     if not all(tangent_torus(leg, bend, sigma) for leg in legs):
         return None
-    pts = np.concatenate([leg_points[0], bend_points, leg_points[1]])
-    n0, n1 = len(leg_points[0]), len(bend_points)
+    return _fit_stacked(ELBOW, legs, leg_points, bend_points, bend.primitive, sigma)
+
+
+def _converged_pieces(ends: tuple[FitResult, FitResult], middle: FitResult, kind: str) -> bool:
+    """Two converged cylinder fits at the ends and a converged fit of ``kind`` between them."""
+    return (middle.kind == kind and middle.converged
+            and all(e.kind == "cylinder" and e.converged for e in ends))
+
+
+def _fit_stacked(
+    name: str,
+    ends: tuple[FitResult, FitResult],
+    end_points: tuple[FloatArray, FloatArray],
+    middle_points: FloatArray,
+    middle_start: Any,
+    sigma: float,
+) -> WholeFit | None:
+    """:func:`fit_pieces` of the touches stacked as (first end, middle, second end), from the
+    ends' fits and ``middle_start``."""
+    pts = np.concatenate([end_points[0], middle_points, end_points[1]])
+    n0, n1 = len(end_points[0]), len(middle_points)
     members = (np.arange(n0), np.arange(n0, n0 + n1), np.arange(n0 + n1, len(pts)))
-    initial = (legs[0].primitive, bend.primitive, legs[1].primitive)
-    return fit_elbow_pieces(pts, members, initial, sigma)  # type: ignore[arg-type]
+    initial = (ends[0].primitive, middle_start, ends[1].primitive)
+    return fit_pieces(name, pts, members, initial, sigma)
 
 
 def fit_elbow_pieces(
@@ -362,9 +379,7 @@ def detect_reducer(
     The second test is for a taper that holds touches of both pipes near its edges: their
     lever tilts the free cone off the pipes' axis (reducer draw 7101: by 0.054 rad, six times
     its bound), so it fails the first; the pipes, with most touches, still agree."""
-    if taper.kind != "cone" or any(p.kind != "cylinder" for p in pipes):
-        return None
-    if not (taper.converged and all(p.converged for p in pipes)):
+    if not _converged_pieces(pipes, taper, "cone"):
         return None
     cone: Cone = taper.primitive  # type: ignore[assignment]
     if not all(coaxial_cone(p, taper, sigma) for p in pipes):
@@ -374,11 +389,7 @@ def detect_reducer(
         axis = line.axis if float(line.axis @ cone.axis) >= 0.0 else -line.axis
         apex = line.point + float((cone.apex - line.point) @ line.axis) * line.axis
         cone = Cone(apex, axis, cone.half_angle)
-    pts = np.concatenate([pipe_points[0], taper_points, pipe_points[1]])
-    n0, n1 = len(pipe_points[0]), len(taper_points)
-    members = (np.arange(n0), np.arange(n0, n0 + n1), np.arange(n0 + n1, len(pts)))
-    initial = (pipes[0].primitive, cone, pipes[1].primitive)
-    return fit_pieces(REDUCER, pts, members, initial, sigma)
+    return _fit_stacked(REDUCER, pipes, pipe_points, taper_points, cone, sigma)
 
 
 #: The joint fit of each three-piece relation, and which piece each point lies on given the
