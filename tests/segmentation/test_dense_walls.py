@@ -125,6 +125,10 @@ def test_dense_junction_set_known_fragmentation() -> None:
             reason="known defect: a band of 10 body touches near the top plate is fitted as a "
             "sphere (r 0.123 m), 7 body touches stay unexplained and no cylinder is mapped "
             "(the 20 body touches alone fit one cylinder at chi2 11.5)")),
+        pytest.param(4194303, marks=pytest.mark.xfail(
+            strict=True,
+            reason="known defect (a CI random example of 2026-12-22, also on 46d7c14): plane "
+            "40, sphere 32, cylinder 29 and a second sphere of 9 touches")),
     ],
 )
 def test_dense_generic_set_known_failures(seed: int) -> None:
@@ -186,6 +190,17 @@ def generic_labels(pts: np.ndarray) -> np.ndarray:
 @given(seed=SEEDS)
 def test_dense_generic_sets_give_one_primitive_per_wall(seed: int) -> None:
     pts, _ = generic_walls(np.random.default_rng(seed), SIGMA)
+    check_one_per_wall(GENERIC, pts, generic_labels(pts))
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect (a CI random example of 2026-12-22, also on 46d7c14): the batch "
+    "gives plane 30, sphere 38, cylinder 51 and a second plane of 9 touches",
+)
+def test_dense_generic_walls_known_fragmentation() -> None:
+    pts, _ = generic_walls(np.random.default_rng(807532), SIGMA)
     check_one_per_wall(GENERIC, pts, generic_labels(pts))
 
 
