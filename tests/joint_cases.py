@@ -92,3 +92,39 @@ def reducer_triple(
     pipe = Cylinder(edge, -cone.axis, small)  # the small pipe leaves the edge towards the apex
     ps = pipe.sample(rng, n_pipe, height_range=(0.0, 2 * big))
     return (cyl, cone, pipe), (pc, pk, _noisy(rng, pipe, ps, sigma))
+
+
+def eccentric_triple(
+    rng: np.random.Generator, n_pipe: int, n_cone: int, sigma: float
+) -> tuple[tuple[Cylinder, Cone, Cylinder], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """An eccentric reducer as the fittings library draws it (flat side a line ``ℓ`` shared by
+    both pipes, the taper the right circular cone through both rims with ``ℓ`` a generatrix):
+    big radius ``R ~ U(0.1, 0.2)`` m, small ``R·U(0.55, 0.85)``, length ``2R·U(0.6, 0.9)``,
+    in a random pose; touches all round, up to ``2R`` along each pipe beyond its seam, and on
+    the taper between the seams (the planes of
+    :func:`~tactile_opt.segmentation.joints.seam_plane`, where the wall is the cone's)."""
+    from tactile_opt.segmentation.joints import reducer_pieces
+
+    big = rng.uniform(0.1, 0.2)
+    small = big * rng.uniform(0.55, 0.85)
+    length = 2.0 * big * rng.uniform(0.6, 0.9)
+    e = big - small
+    z = np.array([0.0, 0.0, 1.0])
+    o1, o2 = np.zeros(3), np.array([-e, 0.0, -length])
+    apex = o1 + (o2 - o1) * big / e
+    axis = (o1 - apex) / np.linalg.norm(o1 - apex)
+    rot, shift = random_pose(rng)
+    c1 = Cylinder(o1, z, big).transformed(rot, shift)
+    cone = Cone(apex, axis, float(np.arctan(e / length))).transformed(rot, shift)
+    c2 = Cylinder(o2, z, small).transformed(rot, shift)
+    groups = []
+    for j, (prim, n) in enumerate(((c1, n_pipe), (cone, n_cone), (c2, n_pipe))):
+        pts = np.empty((0, 3))
+        while len(pts) < n:
+            if j == 1:
+                cand = cone.sample(rng, 4 * n, slant_range=(0.0, 2 * big / np.sin(cone.half_angle)))
+            else:
+                cand = prim.sample(rng, 4 * n, height_range=(-2 * big - length, 2 * big))
+            pts = np.concatenate([pts, cand[reducer_pieces((c1, c2), cone, cand) == j]])
+        groups.append(_noisy(rng, prim, pts[:n], sigma))
+    return (c1, cone, c2), (groups[0], groups[1], groups[2])

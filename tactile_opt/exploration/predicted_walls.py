@@ -50,7 +50,7 @@ _UNION_SUPPORT = 3
 _UNION_FRACTION = 0.25
 #: Relations that join a cylinder to a fitting's other piece at a seam plane.
 _SEAM_RELATIONS = frozenset(
-    {"elbow", "reducer", "cylinder-tangent-torus", "cylinder-coaxial-cone"}
+    {"elbow", "reducer", "eccentric-reducer", "cylinder-tangent-torus", "cylinder-coaxial-cone"}
 )
 
 

@@ -25,6 +25,9 @@ function                           constraints
 :func:`fit_elbow`                   both legs of a bend tangent to it (8): a whole elbow
 :func:`fit_reducer`                 both pipes coaxial with the taper between them (8): a
                                     whole concentric reducer
+:func:`fit_eccentric_reducer`       parallel pipes tangent along a line that the taper
+                                    between them holds as a generatrix (7): a whole
+                                    eccentric reducer (flat on one side)
 ================================== ======================================================
 
 The constraint expressions are :mod:`~tactile_opt.fitting.joint_constraints`.
@@ -65,6 +68,7 @@ __all__ = [
     "fit_coaxial_cylinders",
     "fit_cylinder_coaxial_cone",
     "fit_cylinder_tangent_torus",
+    "fit_eccentric_reducer",
     "fit_elbow",
     "fit_intersecting_cylinders",
     "fit_plane_perpendicular",
@@ -302,12 +306,17 @@ def _constrained_fit(
     SQP down; from the re-based start it converges in a few steps), and one still not
     converged is solved again by Ipopt with the exact Hessian of the Lagrangian (the
     Gauss–Newton SQP can stall infeasible near a bend's tangency even from the true
-    primitives, where the exact Hessian converges in a few steps)."""
+    primitives, where the exact Hessian converges in a few steps; it can also diverge, and a
+    restart from its last iterate then fails to build a primitive: the exact solve starts
+    from ``initial`` all the same)."""
     if sigma is not None:
         sigma = as_positive(sigma, "sigma")
     result = _solve(name, groups, sigma, initial)
     if not result.converged and "Maximum_Iterations" in result.status:
-        result = _again(result, _solve(name, groups, sigma, result.primitives))
+        try:
+            result = _again(result, _solve(name, groups, sigma, result.primitives))
+        except InvalidInputError:  # diverged: the restart's iterate is no primitive at all
+            pass
     if not result.converged:
         result = _again(result, _solve(name, groups, sigma, initial, exact=True))
     if strict and not result.converged:
@@ -501,4 +510,25 @@ def fit_reducer(
     ``(Cylinder, Cone, Cylinder)``; arguments as :func:`fit_sphere_tangent_cylinder`."""
     return _constrained_fit(
         "reducer", (first_pipe_points, taper_points, second_pipe_points), sigma, initial, strict
+    )
+
+
+def fit_eccentric_reducer(
+    first_pipe_points: ArrayLike,
+    taper_points: ArrayLike,
+    second_pipe_points: ArrayLike,
+    *,
+    sigma: float | None = None,
+    initial: tuple[Cylinder, Cone, Cylinder] | None = None,
+    strict: bool = False,
+) -> ConstrainedFitResult:
+    """A whole eccentric reducer (flat on one side): two parallel pipes internally tangent
+    along a line, and the taper between them a right circular cone that holds that line as a
+    generatrix, its axis in the plane of the line and the pipes' axes (the constraint
+    ``eccentric-reducer`` of :mod:`~tactile_opt.fitting.joint_constraints`). Returns
+    primitives ``(Cylinder, Cone, Cylinder)``; arguments as
+    :func:`fit_sphere_tangent_cylinder`."""
+    return _constrained_fit(
+        "eccentric-reducer", (first_pipe_points, taper_points, second_pipe_points), sigma,
+        initial, strict,
     )

@@ -93,6 +93,40 @@ def _reducer(th: Sequence[Any], r0: Sequence[Any]) -> Any:
     return ca.vertcat(pair((th[0], th[1]), (r0[0], r0[1])), pair((th[2], th[1]), (r0[2], r0[1])))
 
 
+def _eccentric_reducer(th: Sequence[Any], r0: Sequence[Any]) -> Any:
+    """Two parallel pipes internally tangent along a line ``ℓ`` (the flat side of an
+    eccentric reducer) and a taper with ``ℓ`` as a generatrix (7 equations):
+
+    * the second pipe's axis parallel to the first's ``a₁``: ``a₂·n₁ = a₂·b₁ = 0``;
+    * the axes ``|R₁ − R₂|`` apart: ``|w⊥|² = (1/κ₁ − 1/κ₂)²`` with ``w = C₂ − C₁``;
+    * the cone's apex ``A = C_k − a_k / (κ_k tan ψ)`` on ``ℓ``, the line along ``a₁`` through
+      the pipes' tangent point ``T = (κ₂ C₂ − κ₁ C₁) / (κ₂ − κ₁)`` (their external homothety
+      centre): ``(A − T)·n₁ = (A − T)·b₁ = 0``;
+    * the cone's axis in the plane of ``ℓ`` and both pipe axes, ``a_k·(a₁ × w) = 0``, at the
+      half-angle from ``ℓ``: ``(a_k·a₁)² = cos² ψ``, so ``ℓ`` lies on the cone (and the cone
+      is tangent to both pipes along it)."""
+    ca = casadi_module()
+    c1, f1 = _centre("cylinder", th[0], r0[0])
+    ck, fk = _centre("cone", th[1], r0[1])
+    c2, f2 = _centre("cylinder", th[2], r0[2])
+    k1, k2, kk, psi = th[0][4], th[2][4], th[1][4], th[1][5]
+    n1, a1, b1 = f1[:, 0], f1[:, 1], f1[:, 2]
+    a2, ak = f2[:, 1], fk[:, 1]
+    w = c2 - c1
+    wn, wb = ca.dot(w, n1), ca.dot(w, b1)
+    touch = (k2 * c2 - k1 * c1) / (k2 - k1)
+    off = ck - ak / (kk * ca.tan(psi)) - touch
+    gap = 1.0 / k1 - 1.0 / k2
+    tilt = ca.dot(ak, a1)
+    return ca.vertcat(
+        ca.dot(a2, n1), ca.dot(a2, b1),
+        wn * wn + wb * wb - gap * gap,
+        ca.dot(off, n1), ca.dot(off, b1),
+        ca.dot(ak, ca.cross(a1, w)),
+        tilt * tilt - ca.cos(psi) ** 2,
+    )
+
+
 def _elbow(th: Sequence[Any], r0: Sequence[Any]) -> Any:
     """Both legs of a bend tangent to it: :func:`_torus_tangent` for (leg 1, torus) and
     (leg 2, torus), 8 equations."""
@@ -120,6 +154,7 @@ CONSTRAINTS: dict[str, Constraint] = {
     "cylinder-tangent-torus": Constraint(("cylinder", "torus"), 4, _torus_tangent),
     "elbow": Constraint(("cylinder", "torus", "cylinder"), 8, _elbow),
     "reducer": Constraint(("cylinder", "cone", "cylinder"), 8, _reducer),
+    "eccentric-reducer": Constraint(("cylinder", "cone", "cylinder"), 7, _eccentric_reducer),
     "intersecting-cylinders": Constraint(("cylinder", "cylinder"), 1, _intersecting),
     "plane-perpendicular-cylinder": Constraint(("plane", "cylinder"), 2, _perpendicular),
 }

@@ -13,6 +13,11 @@ tangent to a cylinder; the joint fit itself is
   on the cylinder's axis line; the half-angle is significantly above zero (else it is a
   cylinder and the joint a step, ``coaxial-cylinders``). The edge is the circle where the
   cone's radius is the cylinder's (:func:`coaxial_edge`).
+* **Eccentric pipes** (an eccentric reducer, flat on one side): two parallel pipes whose axes
+  are ``|R₁ − R₂|`` apart, so they touch along a line ``ℓ``; the taper is the cone that holds
+  ``ℓ`` as a generatrix (:func:`eccentric_pipes`, :func:`eccentric_taper`). Its seams with the
+  pipes are planes (a cone and a cylinder tangent along a line meet in that line and a plane
+  conic, :func:`seam_plane`).
 * **Tangent torus** (an elbow's end): the tube radius is the cylinder's, the cylinder's axis
   is perpendicular to the torus axis, lies in its equatorial plane, and passes at the bend
   radius ``R`` from its centre, so it touches the centre circle at the joint
@@ -35,6 +40,8 @@ __all__ = [
     "coaxial_cone",
     "coaxial_edge",
     "coaxial_pipes",
+    "eccentric_pipes",
+    "eccentric_taper",
     "elbow_pieces",
     "reducer_pieces",
     "seam_plane",
@@ -131,6 +138,53 @@ def coaxial_pipes(a: FitResult, b: FitResult, sigma: float, n_std: float = 3.0) 
     return True
 
 
+def eccentric_pipes(a: FitResult, b: FitResult, sigma: float, n_std: float = 3.0) -> bool:
+    """Do two cylinder fits look like an eccentric reducer's two pipes: parallel axes (within
+    ``n_std`` combined standard deviations), radii that differ significantly (as
+    :func:`coaxial_pipes`), and axis lines ``|R₁ − R₂|`` apart, so that the pipes touch along a
+    line (within the lever-carried position spread of :func:`_spread_at`, the radii's, and
+    ``n_std`` σ)?"""
+    ca: Cylinder = a.primitive  # type: ignore[assignment]
+    cb: Cylinder = b.primitive  # type: ignore[assignment]
+    _, ang = _spreads(a, b)
+    if axis_angle(ca.axis, cb.axis) > n_std * ang + 1e-9:
+        return False
+    gap = abs(ca.radius - cb.radius)
+    gap_std = float(np.hypot(a.std["radius"], b.std["radius"]))
+    if gap <= n_std * gap_std:
+        return False
+    for c, other in ((a, b), (b, a)):
+        cyl: Cylinder = c.primitive  # type: ignore[assignment]
+        at = other.primitive.point  # type: ignore[attr-defined]
+        tol = n_std * (_spread_at(c, other, at) + sigma + gap_std)
+        if abs(_off_line(at, cyl.point, cyl.axis) - gap) > tol:
+            return False
+    return True
+
+
+def _flat_side(pipes: tuple[Cylinder, Cylinder]) -> tuple[FloatArray, FloatArray]:
+    """A point on the line where two parallel, internally tangent pipes touch (their external
+    homothety centre ``(R₁ C₂ − R₂ C₁) / (R₁ − R₂)``) and the unit direction from the pipes'
+    axes towards it, perpendicular to them; shapes (3,), (3,)."""
+    c1, c2 = pipes
+    point = (c1.radius * c2.point - c2.radius * c1.point) / (c1.radius - c2.radius)
+    q = point - c1.point
+    u = q - (q @ c1.axis) * c1.axis
+    return point, u / max(float(np.linalg.norm(u)), 1e-300)
+
+
+def eccentric_taper(pipes: tuple[Cylinder, Cylinder], cone: Cone) -> Cone:
+    """The cone of half-angle ``cone.half_angle`` that holds the pipes' line of contact
+    (:func:`_flat_side`) as a generatrix, its axis tilted from the pipes' towards their axes
+    and opening the way ``cone`` does, its apex the foot of ``cone``'s on that line: a start of
+    :func:`~tactile_opt.fitting.fit_eccentric_reducer` from a free taper fit."""
+    point, u = _flat_side(pipes)
+    d = pipes[0].axis if float(pipes[0].axis @ cone.axis) >= 0.0 else -pipes[0].axis
+    alpha = cone.half_angle
+    apex = point + float((cone.apex - point) @ d) * d
+    return Cone(apex, np.cos(alpha) * d - np.sin(alpha) * u, alpha)
+
+
 def tangent_torus(c: FitResult, t: FitResult, sigma: float, n_std: float = 3.0) -> bool:
     """Do a cylinder fit ``c`` and a torus fit ``t`` look like an elbow's straight end and its
     bend (module docstring), with touch noise ``sigma`` [m]?"""
@@ -166,16 +220,31 @@ def tangent_point(cylinder: Cylinder, torus: Torus) -> FloatArray:
 
 def seam_plane(cylinder: Cylinder, other: Cone | Torus) -> tuple[FloatArray, FloatArray]:
     """The plane where a fitting's cylinder ends and its cone or torus begins: a point on it
-    and its unit normal (the cylinder's axis, either sense), shapes (3,), (3,).
+    and its unit normal (either sense), shapes (3,), (3,).
 
-    A reducer's edge circle lies in it (:func:`coaxial_edge`); an elbow's seam plane passes
-    through the bend's centre and the leg's tangent point (:func:`tangent_point`) and holds the
-    bend's axis (:func:`elbow_pieces`).
+    A reducer's edge circle lies in it (:func:`coaxial_edge`; the normal is the cylinder's
+    axis); an elbow's seam plane passes through the bend's centre and the leg's tangent point
+    (:func:`tangent_point`) and holds the bend's axis (:func:`elbow_pieces`). A cone whose
+    axis is tilted from the cylinder's (by more than half its half-angle) is an eccentric
+    reducer's taper, tangent to the pipe along a generatrix ``ℓ``
+    (:func:`~tactile_opt.fitting.fit_eccentric_reducer`): the rest of their intersection is
+    the conic in the plane through the point of ``ℓ`` at ``R / tan α`` from the apex and the
+    point of the far generatrix at distance ``2R`` from ``ℓ``, normal to the plane of the axes
+    (its normal ``2 d − tan α · u``: ``d`` the pipe's axis along the opening, ``u`` from the
+    pipe's axis towards ``ℓ``).
     """
-    if isinstance(other, Cone):
+    if not isinstance(other, Cone):
+        return tangent_point(cylinder, other), np.asarray(cylinder.axis, dtype=float)
+    if axis_angle(cylinder.axis, other.axis) <= 0.5 * other.half_angle:
         edge = coaxial_edge(cylinder, other)
         return edge.center, np.asarray(edge.normal, dtype=float)
-    return tangent_point(cylinder, other), np.asarray(cylinder.axis, dtype=float)
+    d = cylinder.axis if float(cylinder.axis @ other.axis) >= 0.0 else -cylinder.axis
+    q = other.apex - cylinder.point
+    u = q - (q @ d) * d
+    u /= max(float(np.linalg.norm(u)), 1e-300)
+    t = float(np.tan(other.half_angle))
+    normal = 2.0 * d - t * u
+    return other.apex + (cylinder.radius / t) * d, normal / np.linalg.norm(normal)
 
 
 def elbow_pieces(
@@ -212,18 +281,21 @@ def elbow_pieces(
 
 
 def reducer_pieces(pipes: tuple[Cylinder, Cylinder], taper: Cone, points: FloatArray) -> np.ndarray:
-    """Which piece of a concentric reducer each point lies on: 0 the first pipe, 1 the taper,
-    2 the second pipe; shape (N,) of int.
+    """Which piece of a reducer each point lies on: 0 the first pipe, 1 the taper, 2 the
+    second pipe; shape (N,) of int.
 
-    The pieces meet at the planes of the edge circles (:func:`coaxial_edge`, normal to the
-    taper's axis, which a joint fit makes the pipes' too). A point belongs to the taper when
-    its height along the axis lies between the two edges, else to the pipe whose edge it lies
-    beyond. Near an edge of a shallow taper the pipe and the taper are almost the same
-    surface, so the nearer surface cannot tell them apart; the edges can.
+    The pieces meet at the seam planes (:func:`seam_plane`; they are parallel: a concentric
+    reducer's edge circles are normal to the taper's axis, which a joint fit makes the pipes'
+    too, and an eccentric reducer's seams have one normal). A point belongs to the taper when
+    its height along the normal lies between the two seams, else to the pipe whose seam it
+    lies beyond. Near an edge of a shallow taper the pipe and the taper are almost the same
+    surface, so the nearer surface cannot tell them apart; the seams can.
     """
     pts = np.asarray(points, dtype=float)
-    h = (pts - taper.apex) @ taper.axis
-    edges = [float((coaxial_edge(p, taper).center - taper.apex) @ taper.axis) for p in pipes]
+    seams = [seam_plane(p, taper) for p in pipes]
+    normal = seams[0][1]
+    h = (pts - taper.apex) @ normal
+    edges = [float((point - taper.apex) @ normal) for point, _ in seams]
     low, high = (0, 2) if edges[0] <= edges[1] else (2, 0)
     out = np.ones(len(pts), dtype=np.int64)
     out[h < min(edges)] = low

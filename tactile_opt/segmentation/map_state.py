@@ -410,13 +410,13 @@ class MapState:
         touches split by its seams; the ids used."""
         used: set[int] = set()
         cyls = [i for i, mp in base.items() if mp.kind == "cylinder"]
-        for name, (middle, _) in WHOLE_FITTINGS.items():
+        for name, (middles, _) in WHOLE_FITTINGS.items():
             for it, t in base.items():
-                if t.kind != middle:
+                if t.kind not in middles:
                     continue
                 for ia in cyls:
                     for ib in cyls:
-                        if ia >= ib or used & {ia, ib, it}:
+                        if ia >= ib or it in (ia, ib) or used & {ia, ib, it}:
                             continue
                         whole = self._pieces_fit(name, base[ia], t, base[ib])
                         if whole is None:
@@ -483,12 +483,13 @@ def _related(
 ) -> MappedPrimitive:
     """``mp`` as the ``j``-th primitive of the joint fit ``joint`` of ``relation``."""
     cov = joint.covariances[j]
+    prim = joint.primitives[j]  # of another kind than ``mp`` for a piece grown as another
     return MappedPrimitive(
         id=mp.id,
-        kind=mp.kind,
-        primitive=joint.primitives[j],
+        kind=prim.kind,
+        primitive=prim,
         covariance=cov,
-        std=dimension_std(mp.kind, cov),
+        std=dimension_std(prim.kind, cov),
         indices=mp.indices,
         rms=float(np.sqrt(np.mean(joint.residuals[j] ** 2))),
         fit=joint,

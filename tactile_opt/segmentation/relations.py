@@ -17,9 +17,12 @@ name                           kinds                detected when
                                cylinder             whole elbow: :func:`detect_elbow`)
 ``reducer``                    cylinder, cone,      both cylinders coaxial with the cone (a
                                cylinder             whole reducer: :func:`detect_reducer`)
+``eccentric-reducer``          cylinder, cone,      parallel cylinders touching along a line
+                               cylinder             (a whole eccentric reducer:
+                                                    :func:`detect_eccentric_reducer`)
 ============================== ==================== =========================================
 
-``elbow`` and ``reducer`` join three primitives and are tried before the pairwise relations:
+``elbow`` and the reducers join three primitives and are tried before the pairwise relations:
 a bend's radius is poorly determined by its own touches (a 45° bend needs several times the
 touches of a 90° one), and both legs' tangency leaves it the only free parameter of the bend.
 Both re-partition the touches between their pieces by the fitted seams
@@ -46,8 +49,10 @@ from tactile_opt.errors import InvalidInputError, TactileOptError
 from tactile_opt.fitting import (
     ConstrainedFitResult,
     FitResult,
+    fit,
     fit_cylinder_coaxial_cone,
     fit_cylinder_tangent_torus,
+    fit_eccentric_reducer,
     fit_elbow,
     fit_intersecting_cylinders,
     fit_plane_perpendicular,
@@ -61,6 +66,8 @@ from tactile_opt.geometry.frames import axis_angle
 from tactile_opt.segmentation.joints import (
     coaxial_cone,
     coaxial_pipes,
+    eccentric_pipes,
+    eccentric_taper,
     elbow_pieces,
     reducer_pieces,
     tangent_torus,
@@ -68,6 +75,7 @@ from tactile_opt.segmentation.joints import (
 from tactile_opt.segmentation.seeds import consistent
 
 __all__ = [
+    "ECCENTRIC_REDUCER",
     "ELBOW",
     "REDUCER",
     "RELATIONS",
@@ -76,6 +84,7 @@ __all__ = [
     "RelationLink",
     "WholeFit",
     "axis_gap",
+    "detect_eccentric_reducer",
     "detect_elbow",
     "detect_reducer",
     "detect_relation",
@@ -90,6 +99,11 @@ N_STD = 3.0
 ELBOW = "elbow"
 #: Name of the three-primitive relation of a whole concentric reducer.
 REDUCER = "reducer"
+#: Name of the three-primitive relation of a whole eccentric reducer.
+ECCENTRIC_REDUCER = "eccentric-reducer"
+#: The kinds an eccentric reducer's taper may have been grown as
+#: (:func:`detect_eccentric_reducer`).
+ECCENTRIC_MIDDLES = ("cone", "cylinder", "sphere", "torus")
 #: Most re-partitions of an elbow's or a reducer's touches by its fitted seams
 #: (:func:`fit_pieces`).
 ELBOW_ROUNDS = 3
@@ -392,11 +406,52 @@ def detect_reducer(
     return _fit_stacked(REDUCER, pipes, pipe_points, taper_points, cone, sigma)
 
 
+def detect_eccentric_reducer(
+    pipes: tuple[FitResult, FitResult],
+    taper: FitResult,
+    pipe_points: tuple[FloatArray, FloatArray],
+    taper_points: FloatArray,
+    sigma: float,
+) -> WholeFit | None:
+    """The joint fit of a whole eccentric reducer
+    (:func:`~tactile_opt.fitting.fit_eccentric_reducer`: primitives pipe, taper, pipe) if the
+    two pipes are parallel and touch along a line
+    (:func:`~tactile_opt.segmentation.joints.eccentric_pipes`) and the joint fit, the taper
+    started on that line (:func:`~tactile_opt.segmentation.joints.eccentric_taper`) and the
+    touches re-partitioned by the two fitted seams (:func:`fit_pieces`), is consistent with
+    the noise ``sigma`` [m]; None otherwise (never raises on a failed fit).
+
+    The taper may have been grown as another kind: a shallow taper's touches on one side of
+    the flat line are explained by a cylinder tilted off the pipes' axis, or by a sphere or a
+    torus (eccentric reducer draws 3001, 3005, 3007 of the fittings library); a free cone
+    fitted to them starts the taper then.
+
+    Without it the free taper of an eccentric reducer is fitted on its own touches, and the
+    pipes take those next to both seams, as in a concentric reducer: in the fittings
+    benchmark on draws 7100-7119 (at 8d2fd17), 16 of the 21 runs that were not identified had
+    every wall of its true kind, their worst dimension 1.3-9.4 % off."""
+    if not (_converged_pieces(pipes, taper, taper.kind) and taper.kind in ECCENTRIC_MIDDLES):
+        return None
+    if not eccentric_pipes(pipes[0], pipes[1], sigma):
+        return None
+    ends: tuple[Cylinder, Cylinder] = (pipes[0].primitive, pipes[1].primitive)  # type: ignore[assignment]
+    try:
+        cone = taper if taper.kind == "cone" else fit(taper_points, "cone", sigma=sigma)
+        start = eccentric_taper(ends, cone.primitive)  # type: ignore[arg-type]
+    except TactileOptError:
+        return None
+    return _fit_stacked(ECCENTRIC_REDUCER, pipes, pipe_points, taper_points, start, sigma)
+
+
 #: The joint fit of each three-piece relation, and which piece each point lies on given the
 #: fitted primitives (first end, middle, second end).
 _PIECES: dict[str, tuple[Callable[..., ConstrainedFitResult], Callable[..., np.ndarray]]] = {
     ELBOW: (fit_elbow, lambda prims, pts: elbow_pieces((prims[0], prims[2]), prims[1], pts)),
     REDUCER: (fit_reducer, lambda prims, pts: reducer_pieces((prims[0], prims[2]), prims[1], pts)),
+    ECCENTRIC_REDUCER: (
+        fit_eccentric_reducer,
+        lambda prims, pts: reducer_pieces((prims[0], prims[2]), prims[1], pts),
+    ),
 }
 
 
@@ -407,7 +462,7 @@ def fit_pieces(
     initial: tuple[Any, Any, Any],
     sigma: float,
 ) -> WholeFit | None:
-    """The joint fit ``name`` (``"elbow"`` or ``"reducer"``) of ``points`` split into its three
+    """The joint fit ``name`` (a key of :data:`WHOLE_FITTINGS`) of ``points`` split into its three
     pieces by ``members`` (index arrays into ``points``), started from ``initial``; the split
     is renewed by the fitted seams (:func:`~tactile_opt.segmentation.joints.elbow_pieces`,
     :func:`~tactile_opt.segmentation.joints.reducer_pieces`) up to :data:`ELBOW_ROUNDS` times
@@ -439,9 +494,10 @@ def fit_pieces(
     return WholeFit(joint, members) if consistent(joint, sigma, n - dof) else None
 
 
-#: The three-piece relations: name -> (the middle piece's kind, its detector), in the order
-#: the map tries them (both ends are cylinders).
-WHOLE_FITTINGS: dict[str, tuple[str, Callable[..., WholeFit | None]]] = {
-    ELBOW: ("torus", detect_elbow),
-    REDUCER: ("cone", detect_reducer),
+#: The three-piece relations: name -> (the kinds the middle piece may have been grown as, its
+#: detector), in the order the map tries them (both ends are cylinders).
+WHOLE_FITTINGS: dict[str, tuple[tuple[str, ...], Callable[..., WholeFit | None]]] = {
+    ELBOW: (("torus",), detect_elbow),
+    REDUCER: (("cone",), detect_reducer),
+    ECCENTRIC_REDUCER: (ECCENTRIC_MIDDLES, detect_eccentric_reducer),
 }

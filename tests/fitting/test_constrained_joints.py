@@ -1,5 +1,5 @@
 """Joint fits of the fittings' joints: a reducer's cylinder coaxial with its cone, an elbow's
-cylinder tangent to its torus (:mod:`tactile_opt.fitting.constrained`).
+cylinder tangent to its torus, a whole eccentric reducer (:mod:`tactile_opt.fitting.constrained`).
 
 Tolerances come from the noise: a recovered dimension is within ``N_STD`` standard deviations
 of the joint fit's own covariance, which is computed from σ = 1 mm.
@@ -11,13 +11,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from joint_cases import elbow_pair, elbow_triple, reducer_pair
+from joint_cases import eccentric_triple, elbow_pair, elbow_triple, reducer_pair
 
 from tactile_opt.errors import InvalidInputError
 from tactile_opt.fitting import (
     fit,
     fit_cylinder_coaxial_cone,
     fit_cylinder_tangent_torus,
+    fit_eccentric_reducer,
     fit_elbow,
 )
 from tactile_opt.geometry.frames import axis_angle
@@ -119,3 +120,47 @@ def test_whole_elbow_fit_recovers_the_generating_triple(seed: int) -> None:
         q = t2.center - leg.point
         assert abs(leg.radius - t2.minor_radius) < 1e-6 and abs(leg.axis @ t2.axis) < 1e-6
         assert abs(np.linalg.norm(q - (q @ leg.axis) * leg.axis) - t2.major_radius) < 1e-6
+
+
+def _flat_line_gap(pipes, cone) -> float:
+    """Largest distance [m] of the cone's apex, and of a point 1 m along the first pipe's axis
+    from it, to either pipe's surface: both on the pipes' line of contact when it is a
+    generatrix through the apex."""
+    d = pipes[0].axis if float(pipes[0].axis @ cone.axis) >= 0 else -pipes[0].axis
+    pts = np.array([cone.apex, cone.apex + d])
+    return float(max(np.abs(p.signed_distance(pts)).max() for p in (*pipes, cone)))
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=SEEDS)
+def test_whole_eccentric_reducer_fit_recovers_the_generating_triple(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    (c1, cone, c2), groups = eccentric_triple(rng, 20, 30, SIGMA)
+    free = tuple(fit(g, k).primitive for g, k in zip(groups, ("cylinder", "cone", "cylinder"),
+                                                     strict=True))
+    joint = fit_eccentric_reducer(*groups, sigma=SIGMA, initial=free)
+    assert joint.converged, joint.status
+    p1, k2, p2 = joint.primitives
+    for got, true, cov in ((p1, c1, joint.covariances[0]), (p2, c2, joint.covariances[2])):
+        assert abs(got.radius - true.radius) <= N_STD * _std(cov, 6)
+    assert abs(k2.half_angle - cone.half_angle) <= N_STD * _std(joint.covariances[1], 6)
+    # the constraint holds: parallel pipes touching along a generatrix of the taper through
+    # its apex, the taper's axis at its half-angle from the pipes'
+    assert axis_angle(p1.axis, p2.axis) < 1e-6
+    assert abs(axis_angle(p1.axis, k2.axis) - k2.half_angle) < 1e-6
+    assert _flat_line_gap((p1, p2), k2) < 1e-6
+    assert joint.rms < 2 * SIGMA
+
+
+def test_the_generating_eccentric_reducer_satisfies_the_constraint() -> None:
+    """On exact points the joint fit started from the truth stays there (the constraint holds
+    at the generating triple); a taper started 5 % off in half-angle is brought back."""
+    rng = np.random.default_rng(11)
+    truth, groups = eccentric_triple(rng, 20, 30, 0.0)
+    assert _flat_line_gap((truth[0], truth[2]), truth[1]) < 1e-12
+    joint = fit_eccentric_reducer(*groups, sigma=SIGMA, initial=truth)
+    assert joint.converged and joint.rms < 1e-9
+    cone = truth[1]
+    off = type(cone)(cone.apex, cone.axis, 1.05 * cone.half_angle)
+    joint = fit_eccentric_reducer(*groups, sigma=SIGMA, initial=(truth[0], off, truth[2]))
+    assert joint.converged and abs(joint.primitives[1].half_angle - cone.half_angle) < 1e-7

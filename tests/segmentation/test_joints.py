@@ -7,22 +7,25 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
-from joint_cases import elbow_pair, elbow_triple, reducer_pair, reducer_triple
+from joint_cases import eccentric_triple, elbow_pair, elbow_triple, reducer_pair, reducer_triple
 
-from tactile_opt.fitting import fit, fit_reducer
+from tactile_opt.fitting import fit, fit_eccentric_reducer, fit_reducer
 from tactile_opt.geometry import Cylinder, Torus
 from tactile_opt.geometry.frames import axis_angle, orthonormal_frame
 from tactile_opt.segmentation.joints import (
     coaxial_cone,
     coaxial_edge,
     coaxial_pipes,
+    eccentric_pipes,
     elbow_pieces,
     reducer_pieces,
+    seam_plane,
     tangent_point,
     tangent_torus,
 )
 from tactile_opt.segmentation.relations import (
     RELATIONS,
+    detect_eccentric_reducer,
     detect_elbow,
     detect_reducer,
     detect_relation,
@@ -98,6 +101,9 @@ def test_a_reducer_is_detected_and_a_tilted_pipe_is_not(seed: int) -> None:
 @settings(max_examples=8, deadline=None)
 @given(seed=SEEDS)
 @example(seed=152)  # the Gauss–Newton SQP stalls infeasible; the exact-Hessian restart converges
+@example(seed=5667818)  # a random example: the SQP diverges (bend radius 1.77 m against 0.13 m),
+# its restart from that iterate reaches a negative bend radius and raised; the exact solve from
+# the free fits converges
 def test_an_elbow_end_is_detected_and_a_shifted_pipe_is_not(seed: int) -> None:
     rng = np.random.default_rng(seed)
     cyl, tor, pc, pt = elbow_pair(rng, 25, 40, SIGMA)
@@ -308,3 +314,107 @@ def test_pipes_of_one_radius_or_off_one_axis_are_not_a_reducer() -> None:
     off = np.cross(cone.axis, [1.0, 0.0, 0.0])
     shifted = p2 + 0.01 * off / np.linalg.norm(off)
     assert not coaxial_pipes(f1, fit(shifted, "cylinder"), SIGMA)
+
+
+def test_an_eccentric_reducers_seams_are_where_taper_and_pipe_meet() -> None:
+    """The seam plane of each pipe cuts it in a conic that lies on the taper too (exact
+    points), and exact points of each piece are given to that piece."""
+    rng = np.random.default_rng(2)
+    (c1, cone, c2), groups = eccentric_triple(rng, 30, 40, 0.0)
+    for pipe in (c1, c2):
+        point, normal = seam_plane(pipe, cone)
+        e1, e2 = orthonormal_frame(pipe.axis)
+        phi = np.linspace(0.0, 2 * np.pi, 60, endpoint=False)[:, None]
+        ring = pipe.point + pipe.radius * (np.cos(phi) * e1 + np.sin(phi) * e2)
+        on = ring + (((point - ring) @ normal) / (pipe.axis @ normal))[:, None] * pipe.axis
+        assert np.abs(cone.signed_distance(on)).max() < 1e-12
+    made = np.repeat([0, 1, 2], [len(g) for g in groups])
+    np.testing.assert_array_equal(reducer_pieces((c1, c2), cone, np.concatenate(groups)), made)
+
+
+def _gated_to_pipes(truth, groups, k: int):
+    """Up to ``k`` taper touches nearest each seam given to that seam's pipe, those within the
+    map's gate (3σ) of the pipe's surface (:func:`_mixed` for an eccentric reducer)."""
+    c1, cone, c2 = truth
+    p1, pk, p2 = groups
+    normal = seam_plane(c1, cone)[1]
+    order = np.argsort((pk - cone.apex) @ normal)  # the small seam is nearer the apex
+    low = [i for i in order if abs(c2.signed_distance(pk[i : i + 1])[0]) < 3 * SIGMA][:k]
+    high = [i for i in order[::-1] if abs(c1.signed_distance(pk[i : i + 1])[0]) < 3 * SIGMA][:k]
+    keep = np.setdiff1d(np.arange(len(pk)), np.concatenate([low, high]).astype(int))
+    return (np.concatenate([p1, pk[np.asarray(high, dtype=int)]]), pk[keep],
+            np.concatenate([p2, pk[np.asarray(low, dtype=int)]]))
+
+
+@settings(max_examples=6, deadline=None)
+@given(seed=SEEDS)
+def test_a_whole_eccentric_reducer_takes_back_the_taper_touches_its_pipes_took(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    truth, groups = eccentric_triple(rng, 30, 50, SIGMA)
+    n = sum(len(g) for g in groups)
+    assume(_chi2_of_truth(tuple(zip(truth, groups, strict=True))) <= chi2_bound(n - 9))
+    q1, qk, q2 = _gated_to_pipes(truth, groups, 6)
+    f1, fk, f2 = fit(q1, "cylinder"), fit(qk, "cone"), fit(q2, "cylinder")
+    assert eccentric_pipes(f1, f2, SIGMA) and not coaxial_pipes(f1, f2, SIGMA)
+    whole = detect_eccentric_reducer((f1, f2), fk, (q1, q2), qk, SIGMA)
+    assert whole is not None
+    assert detect_reducer((f1, f2), fk, (q1, q2), qk, SIGMA) is None
+    # every touch back on its piece but next to a seam (10 mm along the seams' normal)
+    pts = np.concatenate([q1, qk, q2])
+    got = np.empty(len(pts), dtype=int)
+    for j, m in enumerate(whole.members):
+        got[m] = j
+    c1, cone, c2 = truth
+    made = reducer_pieces((c1, c2), cone, pts)
+    seams = [seam_plane(c, cone) for c in (c1, c2)]
+    for q in pts[got != made]:
+        assert min(abs((q - point) @ normal) for point, normal in seams) < 0.01
+    # the half-angle within two of its standard deviations of the fit on the true partition
+    ideal = fit_eccentric_reducer(*groups, sigma=SIGMA, initial=truth).primitives[1]
+    psi_std = float(np.sqrt(whole.joint.covariances[1][6, 6]))
+    assert abs(whole.joint.primitives[1].half_angle - ideal.half_angle) <= 2 * psi_std
+
+
+def test_concentric_or_apart_pipes_are_not_an_eccentric_reducer() -> None:
+    rng = np.random.default_rng(4)
+    _, (p1, _, p2) = reducer_triple(rng, 40, 50, SIGMA)
+    assert not eccentric_pipes(fit(p1, "cylinder"), fit(p2, "cylinder"), SIGMA)
+    (c1, _, c2), (p1, _, p2) = eccentric_triple(rng, 40, 50, SIGMA)
+    f1, f2 = fit(p1, "cylinder"), fit(p2, "cylinder")
+    assert eccentric_pipes(f1, f2, SIGMA)
+    # the small pipe 10 mm further off the flat side: the pipes no longer touch
+    u = c2.point - c1.point
+    u -= (u @ c1.axis) * c1.axis
+    moved = p2 - 0.01 * u / np.linalg.norm(u)
+    assert not eccentric_pipes(f1, fit(moved, "cylinder"), SIGMA)
+
+
+def _far_band(truth, pk, width: float = np.radians(40.0)):
+    """The taper touches within ``width`` [rad] of azimuth about the pipes' axis from the far
+    generatrix (opposite the flat line), where a cylinder tilted off the pipes' axis by twice
+    the half-angle explains a shallow taper's patch."""
+    c1, _, c2 = truth
+    d = c1.axis
+    u = c2.point - c1.point
+    u -= (u @ d) * d  # towards the flat line
+    q = pk - c1.point
+    q -= np.outer(q @ d, d)
+    return pk[(q @ -u) / (np.linalg.norm(q, axis=1) * np.linalg.norm(u)) > np.cos(width)]
+
+
+@settings(max_examples=6, deadline=None)
+@given(seed=SEEDS)
+def test_an_eccentric_taper_grown_as_a_cylinder_is_still_a_whole_reducer(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    truth, (p1, pk, p2) = eccentric_triple(rng, 30, 300, SIGMA)
+    pk = _far_band(truth, pk)[:40]
+    groups = (p1, pk, p2)
+    n = sum(len(g) for g in groups)
+    assume(_chi2_of_truth(tuple(zip(truth, groups, strict=True))) <= chi2_bound(n - 9))
+    f1, fk, f2 = fit(p1, "cylinder"), fit(pk, "cylinder", sigma=SIGMA), fit(p2, "cylinder")
+    assume(fk.converged)  # the patch is explained by a cylinder: the map grows one
+    whole = detect_eccentric_reducer((f1, f2), fk, (p1, p2), pk, SIGMA)
+    assert whole is not None and whole.joint.primitives[1].kind == "cone"
+    ideal = fit_eccentric_reducer(*groups, sigma=SIGMA, initial=truth).primitives[1]
+    psi_std = float(np.sqrt(whole.joint.covariances[1][6, 6]))
+    assert abs(whole.joint.primitives[1].half_angle - ideal.half_angle) <= 2 * psi_std
