@@ -37,6 +37,7 @@ from tactile_opt.geometry.frames import axis_angle
 
 __all__ = [
     "EdgeCircle",
+    "bend_from_legs",
     "coaxial_cone",
     "coaxial_edge",
     "coaxial_pipes",
@@ -201,6 +202,51 @@ def tangent_torus(c: FitResult, t: FitResult, sigma: float, n_std: float = 3.0) 
         return False  # the pipe's axis is off the bend's plane
     lever = _off_line(tor.center, cyl.point, cyl.axis)
     return abs(lever - tor.major_radius) <= tol + n_std * t.std["major_radius"]
+
+
+def bend_from_legs(
+    legs: tuple[Cylinder, Cylinder],
+    leg_points: tuple[FloatArray, FloatArray],
+    bend_points: FloatArray,
+    n_radii: int = 80,
+    widest: float = 10.0,
+) -> Torus | None:
+    """The bend tangent to both legs whose axis lines meet, of the radius that fits
+    ``bend_points`` best: a start of :func:`~tactile_opt.fitting.fit_elbow` from the legs alone.
+
+    The legs leave the point ``X`` where their axes pass closest, along ``e₁``, ``e₂`` (towards
+    the bulk of their own touches) at an angle ``β``; a bend of radius ``R`` touches both axis
+    lines at ``R / tan(β/2)`` from ``X``, its centre at ``R / sin(β/2)`` from ``X`` on the
+    bisector and its axis ``e₁ × e₂``, its tube the legs' mean radius ``r``. ``R`` is chosen on
+    ``n_radii`` values spaced geometrically from ``1.05 r`` to ``widest · r`` (a bend radius
+    of 1-1.5 pipe diameters in ASME B16.9 elbows) by the summed squared distances of
+    ``bend_points``. None if the legs are nearly parallel or antiparallel."""
+    c1, c2 = legs
+    w = c2.point - c1.point
+    k = float(c1.axis @ c2.axis)
+    if 1.0 - abs(k) < 1e-6:
+        return None
+    s1 = float((w @ c1.axis - k * (w @ c2.axis)) / (1.0 - k * k))
+    s2 = float((k * (w @ c1.axis) - w @ c2.axis) / (1.0 - k * k))
+    x = 0.5 * (c1.point + s1 * c1.axis + c2.point + s2 * c2.axis)
+    dirs = []
+    for cyl, pts in zip(legs, leg_points, strict=True):
+        h = (np.asarray(pts) - x) @ cyl.axis
+        dirs.append(cyl.axis if float(np.median(h)) >= 0.0 else -cyl.axis)
+    beta = float(np.arccos(np.clip(dirs[0] @ dirs[1], -1.0, 1.0)))
+    if not 0.05 < beta < np.pi - 0.05:
+        return None
+    r = 0.5 * (c1.radius + c2.radius)
+    bisector = (dirs[0] + dirs[1]) / np.linalg.norm(dirs[0] + dirs[1])
+    axis = np.cross(dirs[0], dirs[1])
+    axis /= np.linalg.norm(axis)
+    best: tuple[float, Torus] | None = None
+    for radius in np.geomspace(1.05 * r, widest * r, n_radii):
+        tor = Torus(x + (radius / np.sin(0.5 * beta)) * bisector, axis, radius, r)
+        cost = float(np.sum(tor.signed_distance(np.asarray(bend_points)) ** 2))
+        if best is None or cost < best[0]:
+            best = (cost, tor)
+    return None if best is None else best[1]
 
 
 def coaxial_edge(cylinder: Cylinder, cone: Cone) -> EdgeCircle:

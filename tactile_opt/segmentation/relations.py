@@ -64,6 +64,7 @@ from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.geometry import Cone, Cylinder, Plane, Sphere, Torus
 from tactile_opt.geometry.frames import axis_angle
 from tactile_opt.segmentation.joints import (
+    bend_from_legs,
     coaxial_cone,
     coaxial_pipes,
     eccentric_pipes,
@@ -334,12 +335,41 @@ def detect_elbow(
     :data:`ELBOW_ROUNDS` times or until the partition holds: near a seam the tangent surfaces
     nearly coincide, so the nearest-surface assignment of the map mixes the pieces there, and
     a bend holding leg touches is biased in its radius.
+
+    A bend that holds leg touches may also fail the tangency test itself (45° elbow draws 7101
+    and 7113 of the fittings benchmark, Best Cone, at 250 touches: free tori holding 14 and 7
+    leg touches, the second 6.5° off the legs' plane, while the legs held 15 and 17 bend
+    touches and met as intersecting cylinders). When the legs alone look like an elbow's
+    (:func:`_meeting_legs`: one radius, axis lines that meet) the bend is started tangent to
+    both (:func:`~tactile_opt.segmentation.joints.bend_from_legs`), and the joint fit with its
+    touches re-partitioned decides.
     """
     if not _converged_pieces(legs, bend, "torus"):
         return None
+    start: Any = bend.primitive
     if not all(tangent_torus(leg, bend, sigma) for leg in legs):
-        return None
-    return _fit_stacked(ELBOW, legs, leg_points, bend_points, bend.primitive, sigma)
+        if not _meeting_legs(legs[0], legs[1], sigma):
+            return None
+        ends: tuple[Cylinder, Cylinder] = (legs[0].primitive, legs[1].primitive)  # type: ignore[assignment]
+        try:
+            start = bend_from_legs(ends, leg_points, bend_points)
+        except TactileOptError:
+            return None
+        if start is None:
+            return None
+    return _fit_stacked(ELBOW, legs, leg_points, bend_points, start, sigma)
+
+
+def _meeting_legs(a: FitResult, b: FitResult, sigma: float) -> bool:
+    """Two cylinder fits that look like an elbow's legs on their own: equal radii (within
+    :data:`N_STD` combined standard deviations plus ``N_STD`` σ) and axis lines that meet at an
+    angle (:func:`_intersecting`)."""
+    ca: Cylinder = a.primitive  # type: ignore[assignment]
+    cb: Cylinder = b.primitive  # type: ignore[assignment]
+    dr = abs(ca.radius - cb.radius)
+    if dr > N_STD * (np.hypot(a.std["radius"], b.std["radius"]) + sigma):
+        return False
+    return _intersecting(a, b, sigma)
 
 
 def _converged_pieces(ends: tuple[FitResult, FitResult], middle: FitResult, kind: str) -> bool:

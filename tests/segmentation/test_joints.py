@@ -4,12 +4,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from joint_cases import eccentric_triple, elbow_pair, elbow_triple, reducer_pair, reducer_triple
 
-from tactile_opt.fitting import fit, fit_eccentric_reducer, fit_reducer
+from tactile_opt.fitting import fit, fit_eccentric_reducer, fit_elbow, fit_reducer
 from tactile_opt.geometry import Cylinder, Torus
 from tactile_opt.geometry.frames import axis_angle, orthonormal_frame
 from tactile_opt.segmentation.joints import (
@@ -418,3 +420,33 @@ def test_an_eccentric_taper_grown_as_a_cylinder_is_still_a_whole_reducer(seed: i
     ideal = fit_eccentric_reducer(*groups, sigma=SIGMA, initial=truth).primitives[1]
     psi_std = float(np.sqrt(whole.joint.covariances[1][6, 6]))
     assert abs(whole.joint.primitives[1].half_angle - ideal.half_angle) <= 2 * psi_std
+
+
+@settings(max_examples=6, deadline=None)
+@given(seed=SEEDS)
+def test_legs_that_meet_give_a_whole_elbow_when_the_bend_fails_its_tangency(seed: int) -> None:
+    """A bend fit that is off (its centre moved out of the legs' plane by 8 combined position
+    standard deviations, at least 3 cm, as a bend
+    holding leg touches can be: 45° elbow draw 7113, the map's torus 6.5° off the legs' plane)
+    fails the tangency test; the legs alone start the bend (``bend_from_legs``) and the whole
+    elbow's bend radius is within 3 standard deviations of the fit on the true partition.
+    Legs of radii 10 % apart do not."""
+    rng = np.random.default_rng(seed)
+    truth, (p1, pt, p2) = elbow_triple(rng, 30, 40, SIGMA)
+    n = len(p1) + len(pt) + len(p2)
+    assume(_chi2_of_truth(tuple(zip(truth, (p1, pt, p2), strict=True))) <= chi2_bound(n - 11))
+    f1, ft, f2 = fit(p1, "cylinder"), fit(pt, "torus"), fit(p2, "cylinder")
+    tor = ft.primitive
+    pos = np.sqrt(sum(np.trace(f.covariance[:3, :3]) for f in (f1, ft, f2)))
+    shift = max(0.03, 8 * (pos + SIGMA))
+    off = Torus(tor.center + shift * tor.axis, tor.axis, tor.major_radius, tor.minor_radius)
+    bad = dataclasses.replace(ft, primitive=off)
+    assert not (tangent_torus(f1, bad, SIGMA) and tangent_torus(f2, bad, SIGMA))
+    whole = detect_elbow((f1, f2), bad, (p1, p2), pt, SIGMA)
+    assert whole is not None
+    ideal = fit_elbow(p1, pt, p2, sigma=SIGMA, initial=truth)
+    std = float(np.sqrt(whole.joint.covariances[1][6, 6]))
+    assert abs(whole.joint.primitives[1].major_radius - ideal.primitives[1].major_radius) <= 3 * std
+    wide = Cylinder(truth[2].point, truth[2].axis, 1.1 * truth[2].radius)
+    pw = wide.project(p2)
+    assert detect_elbow((f1, fit(pw, "cylinder")), bad, (p1, pw), pt, SIGMA) is None
