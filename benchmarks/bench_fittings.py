@@ -43,6 +43,13 @@ STRATEGIES = ("best-cone", "info-gain")
 RATIO_GOAL_FAMILIES = ("reducer", "eccentric_reducer", "elbow45", "elbow90")
 RATIO_GOAL = 2.0
 IDENTIFIED_GOAL = 0.9
+#: Draw seeds whose runs were traced to diagnose a failure that a later change fixed (so not
+#: fresh for the families named); the report says which of its draws these are.
+DIAGNOSED: dict[int, tuple[str, ...]] = {
+    7101: ("reducer", "elbow45"),
+    7113: ("elbow45",),
+    7205: ("reducer",),
+}
 
 
 def cases(
@@ -225,6 +232,11 @@ def near_miss_lines(rows: Sequence[dict[str, Any]], tolerance: float = 0.01) -> 
 def report(args: argparse.Namespace, rows: Sequence[dict[str, Any]], n_planned: int) -> Path:
     """Write ``results/<args.report>.md`` from the stored rows."""
     draws = f"{args.first_draw}–{args.first_draw + args.draws - 1}"
+    seen = [f"{d} ({', '.join(fams)})" for d, fams in sorted(DIAGNOSED.items())
+            if args.first_draw <= d < args.first_draw + args.draws]
+    fresh = ("fresh: never used to choose a setting" if not seen else
+             "traced to diagnose failures that later changes fixed: " + ", ".join(seen)
+             + "; the others never used to choose a setting")
     cmd = (
         f"python benchmarks/bench_fittings.py --draws {args.draws} --first-draw "
         f"{args.first_draw} --families {','.join(args.families)} --strategies "
@@ -236,8 +248,8 @@ def report(args: argparse.Namespace, rows: Sequence[dict[str, Any]], n_planned: 
         "",
         f"Command: `{cmd}` ({len(rows)} of {n_planned} planned runs in the store).",
         "",
-        f"Each family of the fittings library drawn with draw seeds {draws} (fresh: never used "
-        "to choose a setting), run seed = draw seed; the junction on the same run seeds is the "
+        f"Each family of the fittings library drawn with draw seeds {draws} ({fresh}), "
+        "run seed = draw seed; the junction on the same run seeds is the "
         f"reference. 1 mm noise; stop when the oracle finds every wall within 1 %, or at "
         f"{args.max_touches} touches / 60 m of path. Means over the runs that finished "
         "(identified or not; \"ok\": identified only). Goals (issue 15): identified in ≥ 90 % "

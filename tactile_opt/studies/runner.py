@@ -110,10 +110,34 @@ def _now() -> str:
     return dt.datetime.now(dt.UTC).isoformat(timespec="milliseconds")
 
 
+#: What counts for ``+dirty``: the whole tree but the reports the studies and benchmarks write
+#: (a benchmark run in a worktree writes its report there before its next cases run).
+_CODE_PATHS = (
+    ":(top)",
+    ":(top,exclude)benchmarks/results",
+    ":(top,exclude)BENCHMARKS.md",
+    ":(top,exclude)paper",
+)
+
+
+def code_changed(folder: Path) -> bool:
+    """Whether the git work tree holding ``folder`` has uncommitted changes to tracked files
+    outside :data:`_CODE_PATHS`'s exclusions (False when git cannot tell)."""
+    dirty = subprocess.run(
+        ["git", "status", "--porcelain", "--untracked-files=no", "--", *_CODE_PATHS],
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        timeout=10,
+    )
+    return dirty.returncode == 0 and bool(dirty.stdout.strip())
+
+
 @functools.cache
 def provenance() -> dict[str, Any]:
     """Package versions and the git commit of the running code (``git_commit`` None outside a
-    checkout; ``+dirty`` when the work tree has uncommitted changes)."""
+    checkout; ``+dirty`` when the work tree has uncommitted changes, except to the outputs the
+    studies and benchmarks write themselves: :data:`_CODE_PATHS`)."""
     versions: dict[str, Any] = {"python": platform.python_version()}
     for name in _PACKAGES:
         try:
@@ -127,16 +151,7 @@ def provenance() -> dict[str, Any]:
             ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10
         )
         if sha.returncode == 0:
-            commit = sha.stdout.strip()
-            dirty = subprocess.run(
-                ["git", "status", "--porcelain", "--untracked-files=no"],
-                cwd=here,
-                capture_output=True,
-                text=True,
-                timeout=10,
-            )
-            if dirty.returncode == 0 and dirty.stdout.strip():
-                commit += "+dirty"
+            commit = sha.stdout.strip() + ("+dirty" if code_changed(here) else "")
     except (OSError, subprocess.SubprocessError):
         commit = None
     return {"versions": versions, "git_commit": commit}

@@ -188,3 +188,27 @@ def test_results_do_not_depend_on_the_hash_seed(tmp_path: Path) -> None:
         )  # fmt: skip
         outs.append(done.stdout)
     assert outs[0] == outs[1] and len(outs[0]) > 100
+
+
+def test_only_code_changes_make_a_checkout_dirty(tmp_path: Path) -> None:
+    """A benchmark's own report, rewritten in the work tree it runs from, does not mark its
+    later cases ``+dirty``; a change to code does."""
+    from tactile_opt.studies.runner import code_changed
+
+    def git(*args: str) -> None:
+        subprocess.run(["git", *args], cwd=tmp_path, check=True, capture_output=True)
+
+    (tmp_path / "benchmarks" / "results").mkdir(parents=True)
+    (tmp_path / "pkg").mkdir()
+    report = tmp_path / "benchmarks" / "results" / "fittings.md"
+    code = tmp_path / "pkg" / "mod.py"
+    report.write_text("old\n")
+    code.write_text("x = 1\n")
+    git("init", "-q")
+    git("add", ".")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "init")
+    assert not code_changed(tmp_path / "pkg")
+    report.write_text("new\n")
+    assert not code_changed(tmp_path / "pkg")
+    code.write_text("x = 2\n")
+    assert code_changed(tmp_path / "pkg")
