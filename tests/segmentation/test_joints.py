@@ -200,9 +200,15 @@ def _mixed(p1, pk, p2, truth, k: int):
     """Up to ``k`` taper touches nearest each edge given to that edge's pipe, those within the
     map's gate (3σ) of the pipe's surface, as the map's nearest-surface assignment does on a
     shallow taper."""
+    return _gated_to_pipes(truth, (p1, pk, p2), k, truth[1].axis)
+
+
+def _gated_to_pipes(truth, groups, k: int, along):
+    """:func:`_mixed` with the taper's touches ordered by their height along ``along`` (the
+    taper's axis, or an eccentric reducer's seam normal, pointing away from the apex)."""
     c1, cone, c2 = truth
-    h = (pk - cone.apex) @ cone.axis
-    order = np.argsort(h)  # the small edge is nearer the apex
+    p1, pk, p2 = groups
+    order = np.argsort((pk - cone.apex) @ along)  # the small edge is nearer the apex
     low = [i for i in order if abs(c2.signed_distance(pk[i : i + 1])[0]) < 3 * SIGMA][:k]
     high = [i for i in order[::-1] if abs(c1.signed_distance(pk[i : i + 1])[0]) < 3 * SIGMA][:k]
     keep = np.setdiff1d(np.arange(len(pk)), np.concatenate([low, high]).astype(int))
@@ -334,20 +340,6 @@ def test_an_eccentric_reducers_seams_are_where_taper_and_pipe_meet() -> None:
     np.testing.assert_array_equal(reducer_pieces((c1, c2), cone, np.concatenate(groups)), made)
 
 
-def _gated_to_pipes(truth, groups, k: int):
-    """Up to ``k`` taper touches nearest each seam given to that seam's pipe, those within the
-    map's gate (3σ) of the pipe's surface (:func:`_mixed` for an eccentric reducer)."""
-    c1, cone, c2 = truth
-    p1, pk, p2 = groups
-    normal = seam_plane(c1, cone)[1]
-    order = np.argsort((pk - cone.apex) @ normal)  # the small seam is nearer the apex
-    low = [i for i in order if abs(c2.signed_distance(pk[i : i + 1])[0]) < 3 * SIGMA][:k]
-    high = [i for i in order[::-1] if abs(c1.signed_distance(pk[i : i + 1])[0]) < 3 * SIGMA][:k]
-    keep = np.setdiff1d(np.arange(len(pk)), np.concatenate([low, high]).astype(int))
-    return (np.concatenate([p1, pk[np.asarray(high, dtype=int)]]), pk[keep],
-            np.concatenate([p2, pk[np.asarray(low, dtype=int)]]))
-
-
 @settings(max_examples=6, deadline=None)
 @given(seed=SEEDS)
 def test_a_whole_eccentric_reducer_takes_back_the_taper_touches_its_pipes_took(seed: int) -> None:
@@ -355,7 +347,7 @@ def test_a_whole_eccentric_reducer_takes_back_the_taper_touches_its_pipes_took(s
     truth, groups = eccentric_triple(rng, 30, 50, SIGMA)
     n = sum(len(g) for g in groups)
     assume(_chi2_of_truth(tuple(zip(truth, groups, strict=True))) <= chi2_bound(n - 9))
-    q1, qk, q2 = _gated_to_pipes(truth, groups, 6)
+    q1, qk, q2 = _gated_to_pipes(truth, groups, 6, seam_plane(truth[0], truth[1])[1])
     f1, fk, f2 = fit(q1, "cylinder"), fit(qk, "cone"), fit(q2, "cylinder")
     assert eccentric_pipes(f1, f2, SIGMA) and not coaxial_pipes(f1, f2, SIGMA)
     whole = detect_eccentric_reducer((f1, f2), fk, (q1, q2), qk, SIGMA)
