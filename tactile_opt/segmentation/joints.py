@@ -43,6 +43,7 @@ __all__ = [
     "coaxial_pipes",
     "eccentric_pipes",
     "eccentric_taper",
+    "eccentric_taper_through",
     "elbow_pieces",
     "reducer_pieces",
     "seam_plane",
@@ -184,6 +185,42 @@ def eccentric_taper(pipes: tuple[Cylinder, Cylinder], cone: Cone) -> Cone:
     alpha = cone.half_angle
     apex = point + float((cone.apex - point) @ d) * d
     return Cone(apex, np.cos(alpha) * d - np.sin(alpha) * u, alpha)
+
+
+def eccentric_taper_through(
+    pipes: tuple[Cylinder, Cylinder],
+    pipe_points: tuple[FloatArray, FloatArray],
+    taper_points: FloatArray,
+    n_angles: int = 30,
+    n_heights: int = 40,
+) -> Cone | None:
+    """The cone holding the pipes' line of contact as a generatrix (as :func:`eccentric_taper`)
+    that fits ``taper_points`` best, from the pipes and the touches alone: half-angles spaced
+    geometrically over 1°–30° times positions of the big pipe's seam along the axis over the
+    taper touches' span (± the big radius), by the summed squared distances. A start when the
+    taper's own cone fit is no use (a patch a tilted cylinder explains gives a cone of
+    half-angle near 0 with its apex metres away). None if the pipes' touches do not tell which
+    way the taper opens."""
+    big, small = (0, 1) if pipes[0].radius >= pipes[1].radius else (1, 0)
+    point, u = _flat_side(pipes)
+    d = pipes[0].axis
+    rise = float(np.mean(np.asarray(pipe_points[big]) @ d)
+                 - np.mean(np.asarray(pipe_points[small]) @ d))
+    if rise == 0.0:
+        return None
+    d = d if rise > 0.0 else -d  # towards the big pipe: the way the taper opens
+    pts = np.asarray(taper_points)
+    h = (pts - point) @ d
+    radius = pipes[big].radius
+    best: tuple[float, Cone] | None = None
+    for alpha in np.geomspace(np.radians(1.0), np.radians(30.0), n_angles):
+        axis = np.cos(alpha) * d - np.sin(alpha) * u
+        for seam in np.linspace(h.min() - radius, h.max() + radius, n_heights):
+            cone = Cone(point + (seam - radius / np.tan(alpha)) * d, axis, alpha)
+            cost = float(np.sum(cone.signed_distance(pts) ** 2))
+            if best is None or cost < best[0]:
+                best = (cost, cone)
+    return None if best is None else best[1]
 
 
 def tangent_torus(c: FitResult, t: FitResult, sigma: float, n_std: float = 3.0) -> bool:

@@ -69,6 +69,7 @@ from tactile_opt.segmentation.joints import (
     coaxial_pipes,
     eccentric_pipes,
     eccentric_taper,
+    eccentric_taper_through,
     elbow_pieces,
     reducer_pieces,
     tangent_torus,
@@ -454,7 +455,10 @@ def detect_eccentric_reducer(
     The taper may have been grown as another kind: a shallow taper's touches on one side of
     the flat line are explained by a cylinder tilted off the pipes' axis, or by a sphere or a
     torus (eccentric reducer draws 3001, 3005, 3007 of the fittings library); a free cone
-    fitted to them starts the taper then.
+    fitted to them starts the taper then. When that start fails (such a cone can be a
+    near-cylinder with its apex metres away: the random example seed 1527 of the tests), the
+    taper that fits its touches best through the pipes' line of contact
+    (:func:`~tactile_opt.segmentation.joints.eccentric_taper_through`) starts it.
 
     Without it the free taper of an eccentric reducer is fitted on its own touches, and the
     pipes take those next to both seams, as in a concentric reducer: in the fittings
@@ -467,8 +471,15 @@ def detect_eccentric_reducer(
     ends: tuple[Cylinder, Cylinder] = (pipes[0].primitive, pipes[1].primitive)  # type: ignore[assignment]
     try:
         cone = taper if taper.kind == "cone" else fit(taper_points, "cone", sigma=sigma)
-        start = eccentric_taper(ends, cone.primitive)  # type: ignore[arg-type]
+        start: Cone | None = eccentric_taper(ends, cone.primitive)  # type: ignore[arg-type]
     except TactileOptError:
+        start = None
+    if start is not None:
+        whole = _fit_stacked(ECCENTRIC_REDUCER, pipes, pipe_points, taper_points, start, sigma)
+        if whole is not None:
+            return whole
+    start = eccentric_taper_through(ends, pipe_points, taper_points)
+    if start is None:
         return None
     return _fit_stacked(ECCENTRIC_REDUCER, pipes, pipe_points, taper_points, start, sigma)
 

@@ -398,6 +398,8 @@ def _far_band(truth, pk, width: float = np.radians(40.0)):
 
 @settings(max_examples=6, deadline=None)
 @given(seed=SEEDS)
+@example(seed=1527)  # a random example: the free cone of the patch is a near-cylinder (0.19°,
+# its apex 30 m away), and the start built from it fails
 def test_an_eccentric_taper_grown_as_a_cylinder_is_still_a_whole_reducer(seed: int) -> None:
     rng = np.random.default_rng(seed)
     truth, (p1, pk, p2) = eccentric_triple(rng, 30, 300, SIGMA)
