@@ -56,6 +56,7 @@ from tactile_opt.kinds import lookup
 from tactile_opt.kinds.patches import random_pose
 
 RESULTS = Path(__file__).parent / "results" / "fitting.md"
+INIT_RESULTS = RESULTS.with_name("fitting_init.md")
 NOISE = 1e-3
 log = logging.getLogger("bench_fitting")
 
@@ -446,8 +447,10 @@ def run_init(cases: int, seed: int) -> list[str]:
         "## Automatic initialisation: torus, cone, elliptic cylinder",
         "",
         f"`--cases {cases} --init-seed {seed}` (fresh: development used seeds 99, 1000–1013 "
-        f"and 3000–3099). Random partial patches from each kind's `random_patch` (its docstring "
-        f"gives the ranges), n ~ U{{8..40}}, σ = {NOISE * 1e3:g} mm, σ given to the fit. The "
+        f"and 3000–3099; seeds 2026 and 2027 checked the χ² widening of the torus shortlist, "
+        f"chosen on one CI example). Random partial patches from each kind's `random_patch` "
+        f"(its docstring gives the ranges), n ~ U{{8..40}}, σ = {NOISE * 1e3:g} mm, σ given "
+        f"to the fit. The "
         f"least-squares optimum is the lowest cost of the automatic fit and of the solves that "
         f"stop at a minimum (solver success) from a warm start at the truth and from "
         f"{DENSE_STARTS} random starts of the same solver; *reached* means Δχ² = (cost − "
@@ -507,9 +510,22 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=2009)
     parser.add_argument("--cases", type=int, default=300, help="patches per kind (init part)")
     parser.add_argument("--init-seed", type=int, default=2015)
+    parser.add_argument(
+        "--init-only",
+        action="store_true",
+        help=f"only the initialisation part, into {INIT_RESULTS.name}",
+    )
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     init = run_init(args.cases, args.init_seed)
+    if args.init_only:
+        command = (
+            f"Command: `python benchmarks/bench_fitting.py --init-only --cases {args.cases} "
+            f"--init-seed {args.init_seed}`."
+        )
+        INIT_RESULTS.write_text("\n".join([init[0], "", command, *init[1:]]) + "\n", "utf-8")
+        log.info("wrote %s", INIT_RESULTS)
+        return
     text = run(args.trials, args.seed) + "\n" + "\n".join(init) + "\n"
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(text, encoding="utf-8")

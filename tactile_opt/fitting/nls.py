@@ -8,8 +8,11 @@ over the minimal parameters θ of the kind (:mod:`tactile_opt.kinds`), with a ca
 solver (:mod:`~tactile_opt.fitting.solvers`) started from a previous fit or from the kind's
 automatic starts: when a kind proposes more starts than it refines, all of them are first
 screened together (:mod:`~tactile_opt.fitting.screening`) and the best
-:attr:`~tactile_opt.kinds.PrimitiveKind.refined` go to the solver. What ``converged`` means
-is in :mod:`~tactile_opt.fitting.convergence`.
+:attr:`~tactile_opt.kinds.PrimitiveKind.refined` go to the solver. When σ is given and their
+optimum fails the χ² test, the next :attr:`~tactile_opt.kinds.PrimitiveKind.widened` ranked
+starts take more screening steps and the best of them are solved too (a torus's shortlist
+can hold one wrong basin several times). What ``converged`` means is in
+:mod:`~tactile_opt.fitting.convergence`.
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ from tactile_opt.fitting.reduction import (
     stratified_subsample,
 )
 from tactile_opt.fitting.result import FitResult
-from tactile_opt.fitting.screening import screen
+from tactile_opt.fitting.screening import ScreenedStart, screen
 from tactile_opt.fitting.solvers import CompiledFit, SolveOutput, bucket_size, compiled_fit
 from tactile_opt.geometry import Primitive
 from tactile_opt.kinds import LocalFrame, PrimitiveKind, Start, local_frame
@@ -191,38 +194,50 @@ def _valid(spec: PrimitiveKind, theta: FloatArray, r0: FloatArray, frame: LocalF
     return True
 
 
+def _valid_first(
+    spec: PrimitiveKind, ranked: list[ScreenedStart], count: int, frame: LocalFrame
+) -> list[Start]:
+    """The first ``count`` of ``ranked`` (cheapest first), those giving valid primitives
+    first."""
+    valid, invalid = [], []
+    for s in ranked:
+        if len(valid) >= count:
+            break
+        (valid if _valid(spec, s.theta, s.r0, frame) else invalid).append(s)
+    return [(s.theta, s.r0) for s in (valid + invalid)[:count]]
+
+
 def _shortlist(
     spec: PrimitiveKind, cf: CompiledFit, prep: PreparedPoints, starts: list[Start]
-) -> list[Start]:
-    """The kind's ``refined`` most promising starts, valid primitives first: the ``screened``
+) -> tuple[list[Start], list[Start]]:
+    """The kind's ``refined`` most promising starts, valid primitives first, and the next
+    ``widened`` in the same order (the reserve :func:`_widened` may use): the ``screened``
     cheapest by initial cost take ``screen_iterations`` batched Gauss–Newton steps and are
     ranked again by cost."""
     if len(starts) <= spec.refined:
-        return starts
+        return starts, []
     ranked = screen(cf, prep.local, prep.weights, starts, 0)
     if spec.screen_iterations > 0:
         best = [(s.theta, s.r0) for s in ranked[: spec.screened]]
         ranked = screen(cf, prep.local, prep.weights, best, spec.screen_iterations)
-    valid, invalid = [], []
-    for s in ranked:
-        if len(valid) >= spec.refined:
-            break
-        (valid if _valid(spec, s.theta, s.r0, prep.frame) else invalid).append(s)
-    keep = (valid + invalid)[: spec.refined]
-    return [(s.theta, s.r0) for s in keep]
+    keep = _valid_first(spec, ranked, spec.refined + spec.widened, prep.frame)
+    return keep[: spec.refined], keep[spec.refined :]
 
 
 def _prefit(kind: str, prep: PreparedPoints, method: str) -> Primitive | None:
     """The automatic fit of ``kind`` to prepared points (for another kind's starts)."""
     try:
         cf = _compiled(kind, prep, method)
-        best = _best(_solve_starts(cf, prep, _auto_starts(kind, prep, method)))
+        best = _best(_solve_starts(cf, prep, _auto_starts(kind, prep, method)[0]))
     except TactileOptError:
         return None
     return None if best is None else best.primitive
 
 
-def _auto_starts(kind: str, prep: PreparedPoints, method: str) -> list[Start]:
+def _auto_starts(
+    kind: str, prep: PreparedPoints, method: str
+) -> tuple[list[Start], list[Start]]:
+    """The shortlist of automatic starts and its reserve (:func:`_shortlist`)."""
     spec = kind_spec(kind)
     ctx = FitContext(prep.local, prep.weights, prep.frame, lambda k: _prefit(k, prep, method))
     starts = spec.starts(ctx)
@@ -250,16 +265,49 @@ def _candidates(
     initial: FitResult | Primitive | None,
     method: str,
     notes: list[str],
-) -> list[_Candidate]:
+) -> tuple[list[_Candidate], list[Start]]:
     """Solves from the warm start (and, if it fails, from the automatic starts too, noted in
-    ``notes``) or from the automatic starts."""
+    ``notes``) or from the automatic starts; and the automatic starts held in reserve."""
     if initial is None:
-        return _solve_starts(cf, prep, _auto_starts(cf.kind, prep, method))
+        short, reserve = _auto_starts(cf.kind, prep, method)
+        return _solve_starts(cf, prep, short), reserve
     cands = _solve_starts(cf, prep, [_initial_start(cf.kind, initial, prep.frame)])
     if not cands[0].out.success or cands[0].primitive is None:
         notes.append("warm start failed; re-initialised")
-        cands += _solve_starts(cf, prep, _auto_starts(cf.kind, prep, method))
-    return cands
+        short, reserve = _auto_starts(cf.kind, prep, method)
+        return cands + _solve_starts(cf, prep, short), reserve
+    return cands, []
+
+
+def _consistent(cf: CompiledFit, prep: PreparedPoints, cand: _Candidate, sigma: float) -> bool:
+    """Whether a candidate's cost passes the χ² test of :func:`_verdict` at ``sigma``."""
+    live = int(np.count_nonzero(prep.weights > 0))
+    ref = sigma / prep.frame.scale
+    return bool(cand.out.cost / ref**2 <= chi2_bound(live - kind_spec(cf.kind).dof))
+
+
+def _widened(
+    cf: CompiledFit,
+    prep: PreparedPoints,
+    cands: list[_Candidate],
+    reserve: list[Start],
+    sigma: float | None,
+    notes: list[str],
+) -> list[_Candidate]:
+    """``cands``, and when their optimum fails the χ² test at a given ``sigma``, the best
+    ``refined`` of the reserve after twice the screening's batched Gauss–Newton steps more.
+
+    A ring torus's shortlist can hold one wrong basin four times: on a 12-touch patch (a CI
+    random example) the optimum's starts ranked 20th and 35th of 134 after the screening, and
+    first after ten more steps."""
+    best = _best(cands)
+    if sigma is None or not reserve or (best is not None and _consistent(cf, prep, best, sigma)):
+        return cands
+    spec = kind_spec(cf.kind)
+    ranked = screen(cf, prep.local, prep.weights, reserve, 2 * spec.screen_iterations)
+    more = _solve_starts(cf, prep, _valid_first(spec, ranked, spec.refined, prep.frame))
+    notes.append(f"χ² test failed on the shortlist: {len(more)} more of {len(reserve)} solved")
+    return cands + more
 
 
 def fit(
@@ -336,7 +384,8 @@ def fit(
     work = _reduced(prep)
     cf = _compiled(kind, work, method)
     notes: list[str] = []
-    cands = _candidates(cf, work, initial, method, notes)
+    cands, reserve = _candidates(cf, work, initial, method, notes)
+    cands = _widened(cf, work, cands, reserve, sigma, notes)
     best = _best(cands)
     if best is not None:
         best = _polished(cf, work, best)

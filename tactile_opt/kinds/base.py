@@ -106,6 +106,9 @@ class PrimitiveKind(abc.ABC):
     limits: ClassVar[tuple[str, ...]] = ()
     #: Starts refined by the full solver after screening (see :mod:`tactile_opt.fitting.nls`).
     refined: ClassVar[int] = 4
+    #: Further ranked starts held in reserve: when the shortlist's optimum fails the χ² test
+    #: at a given σ, they are screened again and the best ``refined`` solved (0: none).
+    widened: ClassVar[int] = 0
     #: Starts (the cheapest by initial cost) that take the screening's batched Gauss–Newton
     #: steps, and the number of steps (0: rank by initial cost only).
     screened: ClassVar[int] = 64

@@ -126,6 +126,8 @@ class TorusKind(PrimitiveKind):
     omega_start = 3
     dimension_index: ClassVar[dict[str, int]] = {"major_radius": 6, "minor_radius": 7}
     refined = 4
+    #: A closed ring's shortlist can hold one basin four times (its optimum once ranked 20th).
+    widened = 60
     #: Every start is screened: on short bends the right axis line often starts among the
     #: costliest and only a few Gauss–Newton steps reveal it.
     screened = 256

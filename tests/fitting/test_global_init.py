@@ -9,6 +9,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.stats import chi2
 
+from tactile_opt.errors import ConvergenceError
 from tactile_opt.fitting import fit
 from tactile_opt.geometry import Torus
 from tactile_opt.kinds import KINDS, identified, lookup
@@ -81,6 +82,7 @@ def test_noise_free_random_patches_are_recovered(name: str, n: int, seed: int) -
 @given(name=st.sampled_from(NAMES), n=st.integers(12, 40), seed=st.integers(0, 2**32 - 1))
 @example(name="cylinder", n=12, seed=192852)  # Gauss–Newton crawls; the Ipopt polish converges
 @example(name="elliptic_cylinder", n=13, seed=2717)  # linear std 6.1x short: see the docstring
+@example(name="torus", n=12, seed=89162)  # the shortlist held one wrong basin: widened
 def test_noisy_random_patches_reach_the_optimum_and_the_truth(
     name: str, n: int, seed: int
 ) -> None:
@@ -96,8 +98,16 @@ def test_noisy_random_patches_reach_the_optimum_and_the_truth(
     rng = np.random.default_rng(seed)
     truth, pts = lookup(name).random_patch(rng, n)
     pts = pts + rng.normal(0.0, NOISE, pts.shape)
+    try:
+        warm = fit(pts, name, sigma=NOISE, initial=truth)
+    except ConvergenceError:
+        # no valid primitive even from the truth: the unconstrained optimum of a fat torus
+        # patch can be a spindle torus (r > R; 1 of the 300 tori of fitting_init.md, seed
+        # 2028), and then the automatic fit must say so too
+        with pytest.raises(ConvergenceError, match="no valid"):
+            fit(pts, name, sigma=NOISE)
+        return
     res = fit(pts, name, sigma=NOISE)
-    warm = fit(pts, name, sigma=NOISE, initial=truth)
     assert res.cost <= warm.cost * (1 + 1e-6), (res.status, warm.status)
     assert res.converged, res.status
     d = truth.signed_distance(pts)
@@ -106,3 +116,21 @@ def test_noisy_random_patches_reach_the_optimum_and_the_truth(
     for dim, value in truth.dimensions().items():
         off = abs(res.primitive.dimensions()[dim] - value)
         assert off <= 6 * res.std[dim] or excess <= region, (dim, off / res.std[dim], excess)
+
+
+def test_a_shortlist_failing_the_chi2_test_is_widened() -> None:
+    """A 12-touch torus patch (a CI random example) whose four shortlisted starts all end in
+    one local minimum at RMS 5.6 σ: with σ given, the reserve of ranked starts is solved
+    until the χ² test passes, which reaches the fit started at the truth; with σ estimated
+    there is no test to fail, and the shortlist's minimum is returned."""
+    rng = np.random.default_rng(89162)
+    truth, pts = lookup("torus").random_patch(rng, 12)
+    pts = pts + rng.normal(0.0, NOISE, pts.shape)
+    res = fit(pts, "torus", sigma=NOISE)
+    warm = fit(pts, "torus", sigma=NOISE, initial=truth)
+    assert res.converged and "more of 60 solved" in res.status, res.status
+    assert res.n_starts > 4
+    assert res.cost <= warm.cost * (1 + 1e-6)
+    free = fit(pts, "torus")
+    assert free.n_starts == 4 and "more of" not in free.status
+    assert free.cost > 100 * warm.cost  # the basin the widening escapes
