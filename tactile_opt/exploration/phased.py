@@ -110,8 +110,8 @@ class PhasedStrategy(Strategy):
             # the last path went nowhere (e.g. the arm could not follow it): the same choice
             # would fail again, so try a random reachable direction instead, first away from
             # the wall, then from the whole sphere: at joint limits the free side can be the
-            # blocked one (an arm at its yaw and pitch limits, 0.1 m from a bore's wall,
-            # could move only towards the wall; 127 paths away from it went nowhere)
+            # blocked one (an arm near its yaw, pitch and elbow limits could plan 104 of 300
+            # random directions towards the wall, 3 away from it; 127 paths went nowhere)
             away = self.away_from_wall() if self._idle == 1 else None
             return [Line(self.random_direction(away, view=view))]
         return [Line(self.jump_direction(view))]
