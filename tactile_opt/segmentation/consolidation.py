@@ -12,16 +12,18 @@
    are replaced by it (a cylinder chain by a torus, spheres by a cone, cylinders on an oval
    bore by an elliptic cylinder; :func:`~tactile_opt.segmentation.replacement.replace_by_larger`);
 5. ``hand over``: a region the other primitives explain is dissolved into them;
-6. ``simplify``: Occam's rule on each region's own points;
-7. ``re-choose duplicates``: duplicate and small cylinders are re-chosen with simpler kinds
+6. ``cede``: a region gives another the points that one explains, when the pair then fits
+   better (:func:`~tactile_opt.segmentation.cession.cede_all`);
+7. ``simplify``: Occam's rule on each region's own points;
+8. ``re-choose duplicates``: duplicate and small cylinders are re-chosen with simpler kinds
    (:func:`~tactile_opt.segmentation.sphere_cylinder.rechoose_duplicates`);
-8. ``re-seed``: seeds around the points this round released (all unexplained points in
+9. ``re-seed``: seeds around the points this round released (all unexplained points in
    batch mode);
-9. ``consensus seeds``: sample-consensus seeds among the unexplained points
+10. ``consensus seeds``: sample-consensus seeds among the unexplained points
    (:mod:`~tactile_opt.segmentation.sampling`);
-10. ``elbow seeds``: the bend tangent to two cylinders of one radius whose axes meet, when
+11. ``elbow seeds``: the bend tangent to two cylinders of one radius whose axes meet, when
    it explains more touches (:func:`~tactile_opt.segmentation.elbow_seeds.elbow_seeds`);
-11. ``drop unsupported``: small cylinders resting on other walls' touches are dissolved
+12. ``drop unsupported``: small cylinders resting on other walls' touches are dissolved
    (:func:`~tactile_opt.segmentation.sphere_cylinder.drop_unsupported`).
 
 :func:`grow_all` is the batch fit and grow of every stored point (seeds in order of
@@ -39,6 +41,7 @@ import numpy as np
 from tactile_opt.errors import TactileOptError
 from tactile_opt.fitting import FitResult, fit
 from tactile_opt.fitting.parameterisations import kind_spec
+from tactile_opt.segmentation.cession import cede_all
 from tactile_opt.segmentation.elbow_seeds import elbow_seeds
 from tactile_opt.segmentation.merging import merge_all
 from tactile_opt.segmentation.regions import RegionSet
@@ -433,6 +436,7 @@ PASSES: tuple[ConsolidationPass, ...] = (
     ConsolidationPass("merge", _plain(merge_all)),
     ConsolidationPass("replace by larger", _plain(replace_by_larger)),
     ConsolidationPass("hand over", _plain(hand_over)),
+    ConsolidationPass("cede", _plain(cede_all)),
     ConsolidationPass("simplify", _plain(simplify)),
     ConsolidationPass("re-choose duplicates", _plain(rechoose_duplicates)),
     ConsolidationPass("re-seed", _reseed_pass),

@@ -14,7 +14,8 @@ SIGMA = 0.001
 
 def test_the_passes_run_in_the_documented_order() -> None:
     assert [p.name for p in PASSES] == [
-        "reassign", "tangent sides", "merge", "replace by larger", "hand over", "simplify",
+        "reassign", "tangent sides", "merge", "replace by larger", "hand over", "cede",
+        "simplify",
         "re-choose duplicates", "re-seed", "consensus seeds", "elbow seeds", "drop unsupported",
     ]
 

@@ -1,0 +1,84 @@
+"""Cession (:mod:`tactile_opt.segmentation.cession`): a region grown over two walls gives the
+points another region explains back to it, and two right regions stay as they are.
+
+The walls are those of the junction deep below its lateral opening: the main bore (r 0.11 m)
+on one side and the lateral bore (r 0.085 m, 5° off the main axis) on the other, where one
+tilted cylinder between the two holds both sides at the σ of a 2 % rough wall (2.4 mm; the
+touches carry 1 mm of noise)."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tactile_opt.fitting import fit
+from tactile_opt.geometry import Cylinder
+from tactile_opt.segmentation.cession import cede_all
+from tactile_opt.segmentation.regions import RegionSet
+from tactile_opt.segmentation.settings import MapSettings
+
+SIGMA = 0.0024
+NOISE = 0.001
+MAIN = Cylinder([0, 0, 0], [0, 0, 1], 0.11)
+LATERAL = Cylinder([0, 0, 0], [np.sin(np.radians(5)), 0, -np.cos(np.radians(5))], 0.085)
+
+
+def _wall(rng: np.random.Generator, c: Cylinder, other: Cylinder, n: int, z: tuple) -> np.ndarray:
+    """``n`` noisy touches of ``c`` between heights ``z``, outside ``other`` (the union's
+    wall)."""
+    e1 = np.cross(c.axis, [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(c.axis, e1)
+    out: list[np.ndarray] = []
+    while len(out) < n:
+        phi, h = rng.uniform(0, 2 * np.pi), rng.uniform(*z)
+        p = c.point + h / c.axis[2] * c.axis + c.radius * (np.cos(phi) * e1 + np.sin(phi) * e2)
+        if other.signed_distance(p[None, :])[0] > 4 * NOISE:
+            out.append(p)
+    return np.array(out) + rng.normal(0.0, NOISE, (n, 3))
+
+
+def _regions(seed: int, mixed: bool) -> tuple[RegionSet, int, int]:
+    """The main bore's upper wall as one region (60 touches); deep down, 20 main-bore and 30
+    lateral touches: with ``mixed`` one region of all 50, else the 30 lateral ones alone (the
+    20 main-bore ones join the main bore's region)."""
+    rng = np.random.default_rng(seed)
+    top = _wall(rng, MAIN, LATERAL, 60, (-0.3, 0.3))
+    deep_main = _wall(rng, MAIN, LATERAL, 20, (-1.0, -0.4))
+    deep_lateral = _wall(rng, LATERAL, MAIN, 30, (-1.0, -0.4))
+    rs = RegionSet(MapSettings(SIGMA))
+    for p in np.vstack([top, deep_main, deep_lateral]):
+        rs.append(p)
+    first = np.arange(60) if mixed else np.arange(80)
+    second = np.arange(60, 110) if mixed else np.arange(80, 110)
+    a = rs.new_region(first, fit(rs.points[first], "cylinder", sigma=SIGMA))
+    b = rs.new_region(second, fit(rs.points[second], "cylinder", sigma=SIGMA))
+    return rs, a, b
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_a_region_over_two_walls_cedes_the_main_bores_touches(seed: int) -> None:
+    rs, a, b = _regions(seed, mixed=True)
+    assert rs.regions[b].fit.primitive.radius > 0.112  # between the two bores: neither
+    assert cede_all(rs)
+    main, lateral = rs.regions[a], rs.regions[b]
+    assert np.all(np.isin(np.arange(60, 80), main.indices))
+    # lateral touches within the main bore's gate (3σ of its wall) may go with the main bore
+    assert np.all(np.asarray(lateral.indices) >= 80) and len(lateral.indices) >= 20
+    # the lateral bore's radius within 3 of its standard deviations (1.6 mm: σ 2.4 mm, about
+    # 25 touches on a patch); the main bore's within the map's 1 % (its σ is 0.26 mm, but the
+    # lateral touches within its gate pull it by up to 0.8 mm)
+    std = lateral.fit.std["radius"]
+    assert abs(lateral.fit.primitive.radius - LATERAL.radius) <= 3 * std
+    assert abs(main.fit.primitive.radius - MAIN.radius) <= 0.01 * MAIN.radius
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_two_right_regions_cede_nothing(seed: int) -> None:
+    rs, _, _ = _regions(seed, mixed=False)
+    before = {rid: sorted(r.indices) for rid, r in rs.regions.items()}
+    assert not cede_all(rs)
+    assert {rid: sorted(r.indices) for rid, r in rs.regions.items()} == before
