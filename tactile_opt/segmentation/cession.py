@@ -21,8 +21,9 @@ tried again until one of the two regions changes.
 
 from __future__ import annotations
 
+from statistics import NormalDist
+
 import numpy as np
-from scipy.stats import chi2
 
 from tactile_opt.errors import TactileOptError
 from tactile_opt.fitting import FitResult, fit
@@ -35,8 +36,9 @@ __all__ = ["MIN_GAIN", "cede", "cede_all"]
 #: degree of freedom (3.84), the conventional level of a likelihood-ratio test. Checked (not
 #: chosen) on two development runs: of the cessions a zero threshold kept, it keeps 3 of 4 on
 #: the arm's 2 % junction run (gains 1.8, 6.3, 8.0, 12.2) and 1 of 7 in a 45° elbow whose bend
-#: they starved (gains 0.4–3.7, and 12.5).
-MIN_GAIN = float(chi2.ppf(0.95, 1))
+#: they starved (gains 0.4–3.7, and 12.5). (χ²₁'s quantile is the square of the normal's:
+#: no scipy.stats, which would load scipy.spatial with the exploration package.)
+MIN_GAIN = NormalDist().inv_cdf(0.975) ** 2
 
 
 def _consistent(res: FitResult) -> bool:
