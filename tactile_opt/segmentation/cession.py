@@ -58,16 +58,17 @@ def cede(rs: RegionSet, giver: Region, taker: Region) -> bool:
     if moved.size == 0 or rest.size < rs.settings.seed_size:
         return False  # nothing to give, or no seed's worth kept: hand-over's case
     sigma = rs.settings.sigma
+    before = taker.fit.cost + giver.fit.cost
     try:
         took = fit(rs.pts[np.r_[taker.indices, moved]], taker.fit.kind, sigma=sigma,
                    initial=taker.fit)  # fmt: skip
+        # the rest's fit (automatic starts, the costly one) only when it could still gain
+        if not (_consistent(took) and (before - took.cost) / sigma**2 > MIN_GAIN):
+            return False
         kept = fit(rs.pts[rest], giver.fit.kind, sigma=sigma)
     except TactileOptError:
         return False
-    if not (_consistent(took) and _consistent(kept)):
-        return False
-    gain = (taker.fit.cost + giver.fit.cost - took.cost - kept.cost) / sigma**2
-    if not gain > MIN_GAIN:
+    if not _consistent(kept) or not (before - took.cost - kept.cost) / sigma**2 > MIN_GAIN:
         return False
     rs.assign[moved] = taker.id
     taker.indices.extend(int(i) for i in moved)
