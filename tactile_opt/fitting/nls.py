@@ -279,11 +279,17 @@ def _candidates(
     return cands, []
 
 
+def _chi2_passes(cost: float, weights: FloatArray, dof: int, ref: float) -> bool:
+    """The χ² test of ``converged``: ``cost / ref² <= chi2_bound(N - dof)`` (local units, ``N``
+    the points of positive weight)."""
+    live = int(np.count_nonzero(weights > 0))
+    return bool(cost / ref**2 <= chi2_bound(live - dof))
+
+
 def _consistent(cf: CompiledFit, prep: PreparedPoints, cand: _Candidate, sigma: float) -> bool:
     """Whether a candidate's cost passes the χ² test of :func:`_verdict` at ``sigma``."""
-    live = int(np.count_nonzero(prep.weights > 0))
-    ref = sigma / prep.frame.scale
-    return bool(cand.out.cost / ref**2 <= chi2_bound(live - kind_spec(cf.kind).dof))
+    dof = kind_spec(cf.kind).dof
+    return _chi2_passes(cand.out.cost, prep.weights, dof, sigma / prep.frame.scale)
 
 
 def _widened(
@@ -473,7 +479,7 @@ def _verdict(
         consistent = None
     else:
         ref = sigma / scale
-        consistent = bool(cost / ref**2 <= chi2_bound(live - spec.dof))
+        consistent = _chi2_passes(cost, weights, spec.dof, ref)
         if not consistent:
             rms = np.sqrt(cost / np.sum(weights)) / ref
             notes.append(f"χ² test failed: RMS {rms:.3g} σ (not consistent with the noise)")

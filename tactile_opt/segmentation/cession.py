@@ -12,9 +12,9 @@ lateral bore, while the main bore's own cylinder explained those 20 within its g
 :func:`cede_all` tries, for every ordered pair (giver, taker), the block move of the giver's
 points that the taker's gate explains: the taker is refitted with them (warm) and the giver
 with the rest (automatic starts: the rest may lie in another basin than the mixed fit), both
-of their own kinds. The move is kept when both fits pass the χ² test and the pair's χ² falls by
-more than :data:`MIN_GAIN`: the number of parameters is unchanged, so a lower cost is a higher
-likelihood, but touches near where two surfaces meet or touch (an elbow's bend and its legs)
+of their own kinds. The move is kept when both fits converge (the χ² test included) and the
+pair's χ² falls by more than :data:`MIN_GAIN`: the number of parameters is unchanged, so a
+lower cost is a higher likelihood, but touches near where two surfaces meet or touch (an elbow's bend and its legs)
 fit either, and moving them gains a little by chance every time. A pair already tried is not
 tried again until one of the two regions changes.
 """
@@ -26,7 +26,7 @@ from statistics import NormalDist
 import numpy as np
 
 from tactile_opt.errors import TactileOptError
-from tactile_opt.fitting import FitResult, fit
+from tactile_opt.fitting import fit
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.segmentation.regions import Region, RegionSet
 
@@ -39,10 +39,6 @@ __all__ = ["MIN_GAIN", "cede", "cede_all"]
 #: they starved (gains 0.4–3.7, and 12.5). (χ²₁'s quantile is the square of the normal's:
 #: no scipy.stats, which would load scipy.spatial with the exploration package.)
 MIN_GAIN = NormalDist().inv_cdf(0.975) ** 2
-
-
-def _consistent(res: FitResult) -> bool:
-    return bool(res.converged and res.consistent)
 
 
 def cede(rs: RegionSet, giver: Region, taker: Region) -> bool:
@@ -63,12 +59,12 @@ def cede(rs: RegionSet, giver: Region, taker: Region) -> bool:
         took = fit(rs.pts[np.r_[taker.indices, moved]], taker.fit.kind, sigma=sigma,
                    initial=taker.fit)  # fmt: skip
         # the rest's fit (automatic starts, the costly one) only when it could still gain
-        if not (_consistent(took) and (before - took.cost) / sigma**2 > MIN_GAIN):
+        if not (took.converged and (before - took.cost) / sigma**2 > MIN_GAIN):
             return False
         kept = fit(rs.pts[rest], giver.fit.kind, sigma=sigma)
     except TactileOptError:
         return False
-    if not _consistent(kept) or not (before - took.cost - kept.cost) / sigma**2 > MIN_GAIN:
+    if not kept.converged or not (before - took.cost - kept.cost) / sigma**2 > MIN_GAIN:
         return False
     rs.assign[moved] = taker.id
     taker.indices.extend(int(i) for i in moved)
