@@ -15,8 +15,8 @@ with the rest (automatic starts: the rest may lie in another basin than the mixe
 of their own kinds. The move is kept when both fits converge (the χ² test included) and the
 pair's χ² falls by more than :data:`MIN_GAIN`: the number of parameters is unchanged, so a
 lower cost is a higher likelihood, but touches near where two surfaces meet or touch (an
-elbow's bend and its legs) fit either, and moving them gains a little by chance every time. A pair already tried is not
-tried again until one of the two regions changes.
+elbow's bend and its legs) fit either, and moving them gains a little by chance every time.
+A pair already tried is not tried again until one of the two regions changes.
 """
 
 from __future__ import annotations
