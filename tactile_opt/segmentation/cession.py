@@ -17,6 +17,15 @@ pair's χ² falls by more than :data:`MIN_GAIN`: the number of parameters is unc
 lower cost is a higher likelihood, but touches near where two surfaces meet or touch (an
 elbow's bend and its legs) fit either, and moving them gains a little by chance every time.
 A pair already tried is not tried again until one of the two regions changes.
+
+The block is grown and trimmed once each way (:func:`_block`, :func:`_without_passengers`):
+the refitted taker's gate is applied to the rest again, since its surface is now known
+further; and the moved points the giver's new fit explains better go back, when the pair's
+χ² is lower still, since where the taker's surface, extended, crosses the giver's wall the
+giver's own touches are in both gates. (Measured on the unit case of
+``tests/segmentation/test_cession.py``: without them its property failed on seeds 43 and 48,
+a lateral touch outside the main bore's gate kept by it; 100 and 112, the lateral radius
+3.2σ off; 213, nothing ceded; of 0–199 and 213. With them it holds on 0–299 and 2001.)
 """
 
 from __future__ import annotations
@@ -26,7 +35,7 @@ from statistics import NormalDist
 import numpy as np
 
 from tactile_opt.errors import TactileOptError
-from tactile_opt.fitting import fit
+from tactile_opt.fitting import FitResult, fit
 from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.segmentation.regions import Region, RegionSet
 
@@ -48,16 +57,13 @@ def cede(rs: RegionSet, giver: Region, taker: Region) -> bool:
     if key in rs.tried:
         return False
     rs.tried.add(key)
-    idx = np.asarray(giver.indices)
-    ok, _ = rs.gated(taker, rs.pts[idx], rs.reach)
-    moved, rest = idx[ok], idx[~ok]
-    if moved.size == 0 or rest.size < rs.settings.seed_size:
-        return False  # nothing to give, or no seed's worth kept: hand-over's case
     sigma = rs.settings.sigma
     before = taker.fit.cost + giver.fit.cost
     try:
-        took = fit(rs.pts[np.r_[taker.indices, moved]], taker.fit.kind, sigma=sigma,
-                   initial=taker.fit)  # fmt: skip
+        block = _block(rs, giver, taker)
+        if block is None:
+            return False
+        moved, rest, took = block
         # the rest's fit (automatic starts, the costly one) only when it could still gain
         if not (took.converged and (before - took.cost) / sigma**2 > MIN_GAIN):
             return False
@@ -66,6 +72,7 @@ def cede(rs: RegionSet, giver: Region, taker: Region) -> bool:
         return False
     if not kept.converged or not (before - took.cost - kept.cost) / sigma**2 > MIN_GAIN:
         return False
+    moved, rest, took, kept = _without_passengers(rs, giver, taker, moved, rest, took, kept)
     rs.assign[moved] = taker.id
     taker.indices.extend(int(i) for i in moved)
     giver.indices = [int(i) for i in rest]
@@ -74,6 +81,61 @@ def cede(rs: RegionSet, giver: Region, taker: Region) -> bool:
         region.version += 1
     giver.history.append(f"ceded {moved.size} to {taker.id}")
     return True
+
+
+def _block(rs: RegionSet, giver: Region, taker: Region) -> tuple | None:
+    """The giver's points the taker's gate explains, the rest, and the taker's warm refit
+    with them; ``None`` when there is nothing to give or no seed's worth would be kept
+    (hand-over's case).
+
+    The refitted taker's surface is known further, so its gate is applied again to the rest
+    (twice at most): a bore's touches just beyond where its extrapolation was trusted go
+    with the others, instead of spoiling the rest's fit.
+    """
+    idx = np.asarray(giver.indices)
+    ok, _ = rs.gated(taker, rs.pts[idx], rs.reach)
+    moved, rest = idx[ok], idx[~ok]
+    took = taker.fit
+    for regate in (True, True, False):
+        if moved.size == 0 or rest.size < rs.settings.seed_size:
+            return None
+        took = fit(rs.pts[np.r_[taker.indices, moved]], taker.fit.kind,
+                   sigma=rs.settings.sigma, initial=took)  # fmt: skip
+        if not regate:
+            break
+        grown = Region(taker.id, took, [*taker.indices, *(int(i) for i in moved)], 0)
+        ok, _ = rs.gated(grown, rs.pts[rest], rs.reach)
+        if not np.any(ok):
+            break
+        moved, rest = np.r_[moved, rest[ok]], rest[~ok]
+    return moved, rest, took
+
+
+def _without_passengers(rs: RegionSet, giver: Region, taker: Region, moved: np.ndarray,
+                        rest: np.ndarray, took: FitResult, kept: FitResult) -> tuple:
+    """The block move ``(moved, rest, took, kept)`` without its passengers, if that fits
+    better: the moved points that the giver's new fit explains better than the taker's.
+
+    The block is every point the taker's gate explains, so touches of the giver's own wall
+    where the taker's surface, extended, crosses it go with the touches it came for and pull
+    the taker's fit towards them. Their return is one more warm fit of each region, kept when
+    the pair's χ² is lower still.
+    """
+    pts = rs.pts[moved]
+    back = np.abs(kept.primitive.signed_distance(pts)) < np.abs(took.primitive.signed_distance(pts))
+    if not np.any(back) or np.all(back):
+        return moved, rest, took, kept
+    sigma = rs.settings.sigma
+    moved2, rest2 = moved[~back], np.r_[rest, moved[back]]
+    try:
+        took2 = fit(rs.pts[np.r_[taker.indices, moved2]], taker.fit.kind, sigma=sigma,
+                    initial=took)  # fmt: skip
+        kept2 = fit(rs.pts[rest2], giver.fit.kind, sigma=sigma, initial=kept)
+    except TactileOptError:
+        return moved, rest, took, kept
+    if took2.converged and kept2.converged and took2.cost + kept2.cost < took.cost + kept.cost:
+        return moved2, rest2, took2, kept2
+    return moved, rest, took, kept
 
 
 def cede_all(rs: RegionSet) -> bool:

@@ -9,7 +9,7 @@ touches carry 1 mm of noise)."""
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from tactile_opt.fitting import fit
@@ -57,19 +57,41 @@ def _regions(seed: int, mixed: bool) -> tuple[RegionSet, int, int]:
     return rs, a, b
 
 
+def _settled(rs: RegionSet) -> bool:
+    """:func:`cede_all` repeated until it changes nothing, within the map's consolidation
+    rounds (the map runs its passes to a fixed point); whether the first round ceded."""
+    first = cede_all(rs)
+    for _ in range(rs.settings.consolidation_rounds):
+        if not cede_all(rs):
+            return first
+    raise AssertionError("cession did not settle")
+
+
 @settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
+# seeds whose block once carried touches of the giver's own wall (100, 112), left a deep
+# main-bore touch just beyond the main bore's trusted extrapolation in the rest (213), or
+# needed a second round (2001)
+@example(seed=100)
+@example(seed=112)
+@example(seed=213)
+@example(seed=2001)
 def test_a_region_over_two_walls_cedes_the_main_bores_touches(seed: int) -> None:
     rs, a, b = _regions(seed, mixed=True)
     assert rs.regions[b].fit.primitive.radius > 0.112  # between the two bores: neither
-    assert cede_all(rs)
+    assert _settled(rs)
     main, lateral = rs.regions[a], rs.regions[b]
-    assert np.all(np.isin(np.arange(60, 80), main.indices))
-    # lateral touches within the main bore's gate (3σ of its wall) may go with the main bore
-    assert np.all(np.asarray(lateral.indices) >= 80) and len(lateral.indices) >= 20
-    # the lateral bore's radius within 3 of its standard deviations (1.6 mm: σ 2.4 mm, about
-    # 25 touches on a patch); the main bore's within the map's 1 % (its σ is 0.26 mm, but the
-    # lateral touches within its gate pull it by up to 0.8 mm)
+    # every touch goes to its own bore, but those both final gates explain (3σ of both walls:
+    # where the lateral bore's surface, extended, crosses the main bore's wall) may go to either
+    deep, side = np.arange(60, 80), np.arange(80, 110)
+    in_lateral, _ = rs.gated(lateral, rs.pts[deep], rs.reach)
+    in_main, _ = rs.gated(main, rs.pts[side], rs.reach)
+    assert np.all(np.isin(deep[~in_lateral], main.indices))
+    assert np.all(np.isin(side[~in_main], lateral.indices))
+    assert len(lateral.indices) >= 20
+    # the lateral bore's radius within 3 of its standard deviations (1.2–2 mm: σ 2.4 mm, about
+    # 30 touches on a patch); the main bore's within the map's 1 % (its σ is 0.26 mm, but
+    # touches of the other wall within its gate pull it by up to 0.8 mm)
     std = lateral.fit.std["radius"]
     assert abs(lateral.fit.primitive.radius - LATERAL.radius) <= 3 * std
     assert abs(main.fit.primitive.radius - MAIN.radius) <= 0.01 * MAIN.radius
