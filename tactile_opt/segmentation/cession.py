@@ -18,14 +18,14 @@ lower cost is a higher likelihood, but touches near where two surfaces meet or t
 elbow's bend and its legs) fit either, and moving them gains a little by chance every time.
 A pair already tried is not tried again until one of the two regions changes.
 
-The block is grown and trimmed once each way (:func:`_block`, :func:`_without_passengers`):
-the refitted taker's gate is applied to the rest again, since its surface is now known
-further; and the moved points the giver's new fit explains better go back, when the pair's
-χ² is lower still, since where the taker's surface, extended, crosses the giver's wall the
-giver's own touches are in both gates. (Measured on the unit case of
-``tests/segmentation/test_cession.py``: without them its property failed on seeds 43 and 48,
-a lateral touch outside the main bore's gate kept by it; 100 and 112, the lateral radius
-3.2σ off; 213, nothing ceded; of 0–199 and 213. With them it holds on 0–299 and 2001.)
+The block is grown, then trimmed (:func:`_block`, :func:`_without_passengers`). The refitted
+taker's gate is applied to the rest again, up to twice, since its surface is now known
+further: a bore's touches just beyond where its extrapolation was trusted go with the others
+instead of spoiling the rest's fit. After the move is accepted, the moved points nearer the
+giver's new fit than the taker's go back, when the pair's χ² is lower still: where the
+taker's surface, extended, crosses the giver's wall, the giver's own touches are in both
+gates. (Found by random examples of the unit case of ``tests/segmentation/test_cession.py``;
+the seeds are its ``@example`` entries.)
 """
 
 from __future__ import annotations
@@ -41,6 +41,11 @@ from tactile_opt.segmentation.regions import Region, RegionSet
 
 __all__ = ["MIN_GAIN", "cede", "cede_all"]
 
+#: A block move: the moved and the kept point indices, (k,) and (m,), and the taker's refit.
+Block = tuple[np.ndarray, np.ndarray, FitResult]
+#: An accepted move: a :data:`Block` and the giver's fit with the kept points.
+Move = tuple[np.ndarray, np.ndarray, FitResult, FitResult]
+
 #: Least fall of the pair's χ² (in σ²) for a cession to be kept: the 95 % point of χ² with one
 #: degree of freedom (3.84), the conventional level of a likelihood-ratio test. Checked (not
 #: chosen) on two development runs: of the cessions a zero threshold kept, it keeps 3 of 4 on
@@ -51,8 +56,9 @@ MIN_GAIN = NormalDist().inv_cdf(0.975) ** 2
 
 
 def cede(rs: RegionSet, giver: Region, taker: Region) -> bool:
-    """Move the points of ``giver`` that ``taker``'s gate explains to ``taker`` if the pair
-    then fits better (see the module docstring); whether it did."""
+    """Move the block of ``giver``'s points that ``taker``'s gate explains (grown by the
+    refitted taker's gate, trimmed of the giver's own touches) to ``taker`` if the pair then
+    fits better (see the module docstring); whether it did."""
     key = ("cede", giver.id, giver.version, taker.id, taker.version)
     if key in rs.tried:
         return False
@@ -72,7 +78,7 @@ def cede(rs: RegionSet, giver: Region, taker: Region) -> bool:
         return False
     if not kept.converged or not (before - took.cost - kept.cost) / sigma**2 > MIN_GAIN:
         return False
-    moved, rest, took, kept = _without_passengers(rs, giver, taker, moved, rest, took, kept)
+    moved, rest, took, kept = _without_passengers(rs, giver, taker, (moved, rest, took, kept))
     rs.assign[moved] = taker.id
     taker.indices.extend(int(i) for i in moved)
     giver.indices = [int(i) for i in rest]
@@ -83,59 +89,72 @@ def cede(rs: RegionSet, giver: Region, taker: Region) -> bool:
     return True
 
 
-def _block(rs: RegionSet, giver: Region, taker: Region) -> tuple | None:
-    """The giver's points the taker's gate explains, the rest, and the taker's warm refit
-    with them; ``None`` when there is nothing to give or no seed's worth would be kept
-    (hand-over's case).
+def _block(rs: RegionSet, giver: Region, taker: Region) -> Block | None:
+    """The block of ``giver``'s points to move to ``taker``, and the taker's warm refit.
 
-    The refitted taker's surface is known further, so its gate is applied again to the rest
-    (twice at most): a bore's touches just beyond where its extrapolation was trusted go
-    with the others, instead of spoiling the rest's fit.
+    Returns
+    -------
+    (moved, rest, took) or None
+        ``moved`` (k,) and ``rest`` (m,) point indices, ``took`` the taker's fit with
+        ``moved``; ``None`` when the taker's gate explains none of the giver's points, or no
+        seed's worth would be kept (hand-over's case).
+
+    The refitted taker's gate is applied to the rest again, twice at most; a regate that
+    would leave less than a seed, a refit that does not converge or raises, ends the growth
+    with the block before it.
     """
     idx = np.asarray(giver.indices)
     ok, _ = rs.gated(taker, rs.pts[idx], rs.reach)
     moved, rest = idx[ok], idx[~ok]
-    took = taker.fit
-    for regate in (True, True, False):
-        if moved.size == 0 or rest.size < rs.settings.seed_size:
-            return None
-        took = fit(rs.pts[np.r_[taker.indices, moved]], taker.fit.kind,
-                   sigma=rs.settings.sigma, initial=took)  # fmt: skip
-        if not regate:
-            break
+    if moved.size == 0 or rest.size < rs.settings.seed_size:
+        return None
+    took = _refit(rs, taker, moved, taker.fit)
+    for _ in range(2):
         grown = Region(taker.id, took, [*taker.indices, *(int(i) for i in moved)], 0)
         ok, _ = rs.gated(grown, rs.pts[rest], rs.reach)
-        if not np.any(ok):
+        if not np.any(ok) or rest.size - int(ok.sum()) < rs.settings.seed_size:
             break
-        moved, rest = np.r_[moved, rest[ok]], rest[~ok]
+        try:
+            more = _refit(rs, taker, np.r_[moved, rest[ok]], took)
+        except TactileOptError:
+            break
+        if not more.converged:
+            break
+        moved, rest, took = np.r_[moved, rest[ok]], rest[~ok], more
     return moved, rest, took
 
 
-def _without_passengers(rs: RegionSet, giver: Region, taker: Region, moved: np.ndarray,
-                        rest: np.ndarray, took: FitResult, kept: FitResult) -> tuple:
-    """The block move ``(moved, rest, took, kept)`` without its passengers, if that fits
-    better: the moved points that the giver's new fit explains better than the taker's.
+def _refit(rs: RegionSet, taker: Region, moved: np.ndarray, start: FitResult) -> FitResult:
+    """``taker``'s fit with its points and ``moved``, warm from ``start``."""
+    pts = rs.pts[np.r_[taker.indices, moved]]
+    return fit(pts, taker.fit.kind, sigma=rs.settings.sigma, initial=start)
+
+
+def _without_passengers(rs: RegionSet, giver: Region, taker: Region, move: Move) -> Move:
+    """The accepted ``move`` ``(moved, rest, took, kept)`` without its passengers, if that fits
+    better: the moved points nearer the giver's new fit (``kept``) than the taker's (``took``).
 
     The block is every point the taker's gate explains, so touches of the giver's own wall
     where the taker's surface, extended, crosses it go with the touches it came for and pull
-    the taker's fit towards them. Their return is one more warm fit of each region, kept when
-    the pair's χ² is lower still.
+    the taker's fit towards them. Their return costs one more warm fit of each region, kept
+    when both converge and the pair's cost is lower still (so the gain over the regions before
+    the move stays above :data:`MIN_GAIN`).
     """
+    moved, rest, took, kept = move
     pts = rs.pts[moved]
     back = np.abs(kept.primitive.signed_distance(pts)) < np.abs(took.primitive.signed_distance(pts))
     if not np.any(back) or np.all(back):
-        return moved, rest, took, kept
+        return move
     sigma = rs.settings.sigma
     moved2, rest2 = moved[~back], np.r_[rest, moved[back]]
     try:
-        took2 = fit(rs.pts[np.r_[taker.indices, moved2]], taker.fit.kind, sigma=sigma,
-                    initial=took)  # fmt: skip
+        took2 = _refit(rs, taker, moved2, took)
         kept2 = fit(rs.pts[rest2], giver.fit.kind, sigma=sigma, initial=kept)
     except TactileOptError:
-        return moved, rest, took, kept
+        return move
     if took2.converged and kept2.converged and took2.cost + kept2.cost < took.cost + kept.cost:
         return moved2, rest2, took2, kept2
-    return moved, rest, took, kept
+    return move
 
 
 def cede_all(rs: RegionSet) -> bool:

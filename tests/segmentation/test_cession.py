@@ -59,19 +59,24 @@ def _regions(seed: int, mixed: bool) -> tuple[RegionSet, int, int]:
 
 def _settled(rs: RegionSet) -> bool:
     """:func:`cede_all` repeated until it changes nothing, within the map's consolidation
-    rounds (the map runs its passes to a fixed point); whether the first round ceded."""
-    first = cede_all(rs)
+    rounds (the map runs its passes to a fixed point, for at most that many rounds); whether
+    the first round ceded."""
+    first = None
     for _ in range(rs.settings.consolidation_rounds):
-        if not cede_all(rs):
+        changed = cede_all(rs)
+        first = changed if first is None else first
+        if not changed:
             return first
     raise AssertionError("cession did not settle")
 
 
 @settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
-# seeds whose block once carried touches of the giver's own wall (100, 112), left a deep
-# main-bore touch just beyond the main bore's trusted extrapolation in the rest (213), or
-# needed a second round (2001)
+# seeds whose block once kept a lateral touch outside the main bore's gate with it (43, 48),
+# carried touches of the giver's own wall (100, 112), left a deep main-bore touch just beyond
+# the main bore's trusted extrapolation in the rest (213), or needed a second round (2001)
+@example(seed=43)
+@example(seed=48)
 @example(seed=100)
 @example(seed=112)
 @example(seed=213)
@@ -81,12 +86,14 @@ def test_a_region_over_two_walls_cedes_the_main_bores_touches(seed: int) -> None
     assert rs.regions[b].fit.primitive.radius > 0.112  # between the two bores: neither
     assert _settled(rs)
     main, lateral = rs.regions[a], rs.regions[b]
-    # every touch goes to its own bore, but those both final gates explain (3σ of both walls:
-    # where the lateral bore's surface, extended, crosses the main bore's wall) may go to either
-    deep, side = np.arange(60, 80), np.arange(80, 110)
-    in_lateral, _ = rs.gated(lateral, rs.pts[deep], rs.reach)
+    # every touch goes to its own bore, but those both final gates explain may go to either:
+    # where the lateral bore's surface, extended, crosses the main bore's wall (a gate is 3σ
+    # of the wall and of the fit's prediction, up to 3√2·σ, 10 mm, where the prediction is
+    # uncertain)
+    own, side = np.arange(80), np.arange(80, 110)
+    in_lateral, _ = rs.gated(lateral, rs.pts[own], rs.reach)
     in_main, _ = rs.gated(main, rs.pts[side], rs.reach)
-    assert np.all(np.isin(deep[~in_lateral], main.indices))
+    assert np.all(np.isin(own[~in_lateral], main.indices))
     assert np.all(np.isin(side[~in_main], lateral.indices))
     assert len(lateral.indices) >= 20
     # the lateral bore's radius within 3 of its standard deviations (1.2–2 mm: σ 2.4 mm, about
