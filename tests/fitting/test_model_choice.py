@@ -5,13 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from fitting_cases import NOISE, patch
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from tactile_opt.errors import InvalidInputError, TooFewPointsError, UnknownNameError
 from tactile_opt.fitting import adequate, bic, fit, fit_best, registered_kinds
 from tactile_opt.fitting.convergence import chi2_bound
 from tactile_opt.fitting.model_choice import extra_parameters_significant
+from tactile_opt.fitting.parameterisations import kind_spec
 from tactile_opt.geometry import Cone
 from tactile_opt.kinds import KINDS
 
@@ -35,9 +36,14 @@ def test_default_candidates_are_every_registered_kind() -> None:
 @settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(kind=st.sampled_from(sorted(KINDS)), seed=st.integers(0, 2**32 - 1),
        n=st.integers(24, 40))
+@example(kind="cone", seed=6761730, n=28)
 def test_choice_explains_the_points_and_gains_only_noise(kind: str, seed: int, n: int) -> None:
     """The winner is adequate; a kind other than the generating one wins by no more than
-    the χ² noise of its extra parameters (a bound that fails once in a million)."""
+    the χ² noise of its extra parameters (a bound that fails once in a million); a simpler
+    kind with a worse BIC wins only by the nested rule (module docstring of
+    :mod:`~tactile_opt.fitting.model_choice`, step 3): it is a limit of the generating kind,
+    it explains the points at the strict level, and the generating kind's extra parameters
+    are not significant over it."""
     _, pts = _noisy_patch(kind, seed, n)
     choice = fit_best(pts, sigma=NOISE)
     assert choice.adequate
@@ -47,7 +53,13 @@ def test_choice_explains_the_points_and_gains_only_noise(kind: str, seed: int, n
         win = choice.ranking[0]
         extra = max(win.result.dof - own.result.dof, 1)
         assert own.score - win.score <= chi2_bound(extra, STRICT)
-        assert win.result.dof >= own.result.dof  # never a kind too simple for the points
+        if win.result.dof < own.result.dof and win.score > own.score:
+            # e.g. cone seed 6761730, n 28 (a CI random example): a tilted cylinder explains
+            # the 115° sector of a 26° cone within the noise, and the cone's half-angle
+            # lowers the χ² by 8.6, under the nested bound of 10.8
+            assert win.kind in kind_spec(kind).limits
+            assert adequate(win.result, NOISE, STRICT)
+            assert not extra_parameters_significant(own.result, win.result, NOISE)
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))
