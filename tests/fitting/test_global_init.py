@@ -64,13 +64,24 @@ def test_noise_free_full_rings_are_recovered(n: int, seed: int) -> None:
 @settings(max_examples=30, deadline=None)
 @given(name=st.sampled_from(NAMES), n=st.integers(12, 40), seed=st.integers(0, 2**32 - 1))
 @example(name="torus", n=14, seed=12903)  # a local minimum, reported as not converged
+@example(name="torus", n=15, seed=8681)  # every start solved diverges: ConvergenceError
 def test_noise_free_random_patches_are_recovered(name: str, n: int, seed: int) -> None:
     """Plane, sphere, cylinder and elliptic cylinder: always recovered. Torus and cone (the
     fit benchmark's goal: >= 99 % reach the optimum, ``benchmarks/results/fitting_init.md``):
     recovered, or the fit says it is not — under a noise floor of 1 µm its χ² test fails
-    (e.g. a 14-point torus patch, seed 12903, ends in a local minimum at RMS 12 mm)."""
+    (e.g. a 14-point torus patch, seed 12903, ends in a local minimum at RMS 12 mm), or it
+    raises :class:`~tactile_opt.errors.ConvergenceError` when no start it solved gave a valid
+    torus (a 15-point patch, seed 8681, a random example of the default run: its 4 + 4 solved
+    starts all diverged; the optimum's start ranks 10th of 148 after 20 screening steps; 0 of
+    500 further random torus patches raise)."""
     truth, pts = lookup(name).random_patch(np.random.default_rng(seed), n)
-    res = fit(pts, name, sigma=EXACT_FLOOR)
+    try:
+        res = fit(pts, name, sigma=EXACT_FLOOR)
+    except ConvergenceError as exc:
+        if name not in BEST_EFFORT:
+            raise
+        assert "no valid" in str(exc)
+        return
     if name in BEST_EFFORT and not res.converged:
         assert res.rms > 3 * EXACT_FLOOR, res.status  # not converged: indeed not the optimum
         return
