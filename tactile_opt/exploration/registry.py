@@ -86,7 +86,7 @@ def strategy_class(name: str) -> type[Strategy]:
     UnknownNameError
         For an unknown name (the message lists the registered ones).
     """
-    key = name.replace("_", "-") if isinstance(name, str) else name
+    key = name.replace("_", "-") if isinstance(name, str) else None
     if key not in STRATEGIES:
         raise UnknownNameError("strategy", name, STRATEGIES)
     return STRATEGIES[key]

@@ -163,7 +163,7 @@ def prober_kind(name: str) -> ProberKind:
     UnknownNameError
         Listing the valid names.
     """
-    if name not in PROBERS:
+    if not isinstance(name, str) or name not in PROBERS:
         raise UnknownNameError("prober", name, PROBERS)
     return PROBERS[name]
 

@@ -206,11 +206,11 @@ class StudyConfig:
         from tactile_opt.exploration.stop_rules import STOP_RULES
         from tactile_opt.runs.build import PROBERS
 
-        if self.stop not in STOP_RULES:
+        if not isinstance(self.stop, str) or self.stop not in STOP_RULES:
             raise ConfigError(
                 f"StudyConfig.stop: unknown stop rule {self.stop!r}; valid: {', '.join(STOP_RULES)}"
             )
-        if self.prober not in PROBERS:
+        if not isinstance(self.prober, str) or self.prober not in PROBERS:
             raise ConfigError(
                 f"StudyConfig.prober: unknown prober {self.prober!r}; valid: {', '.join(PROBERS)}"
             )

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 from fuzz_cases import budget, guarded, point_sets, real_arrays, scalars, vectors
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from tactile_opt.geometry import Cylinder
@@ -98,6 +98,8 @@ FIELDS = {
 
 @settings(max_examples=budget(60))
 @given(st.fixed_dictionaries({}, optional=FIELDS))
+@example({"stop": [1, 2]})  # a random example: an unhashable name raised TypeError
+@example({"prober": {"a": 1}})
 def test_study_config(fields) -> None:
     fields = {"name": "fuzz", "environments": ("lab_tank",), "strategies": ("usd",), **fields}
     out = guarded(StudyConfig, **fields)
