@@ -65,18 +65,22 @@ def cede(rs: RegionSet, giver: Region, taker: Region) -> bool:
     rs.tried.add(key)
     sigma = rs.settings.sigma
     before = taker.fit.cost + giver.fit.cost
+
+    def gains(cost: float) -> bool:  # the pair's χ² falls by more than MIN_GAIN
+        return (before - cost) / sigma**2 > MIN_GAIN
+
     try:
         block = _block(rs, giver, taker)
         if block is None:
             return False
         moved, rest, took = block
         # the rest's fit (automatic starts, the costly one) only when it could still gain
-        if not (took.converged and (before - took.cost) / sigma**2 > MIN_GAIN):
+        if not (took.converged and gains(took.cost)):
             return False
         kept = fit(rs.pts[rest], giver.fit.kind, sigma=sigma)
     except TactileOptError:
         return False
-    if not kept.converged or not (before - took.cost - kept.cost) / sigma**2 > MIN_GAIN:
+    if not (kept.converged and gains(took.cost + kept.cost)):
         return False
     moved, rest, took, kept = _without_passengers(rs, giver, taker, (moved, rest, took, kept))
     rs.assign[moved] = taker.id

@@ -203,13 +203,13 @@ class StudyConfig:
         self._check_run_settings()
 
     def _check_run_settings(self) -> None:
-        from tactile_opt.exploration.stop_rules import STOP_RULES
+        from tactile_opt.exploration.stop_rules import check_stop_rule
         from tactile_opt.runs.build import PROBERS
 
-        if not isinstance(self.stop, str) or self.stop not in STOP_RULES:
-            raise ConfigError(
-                f"StudyConfig.stop: unknown stop rule {self.stop!r}; valid: {', '.join(STOP_RULES)}"
-            )
+        try:
+            check_stop_rule(self.stop)
+        except ConfigError as exc:
+            raise ConfigError(f"StudyConfig.stop: {exc}") from None
         if not isinstance(self.prober, str) or self.prober not in PROBERS:
             raise ConfigError(
                 f"StudyConfig.prober: unknown prober {self.prober!r}; valid: {', '.join(PROBERS)}"
