@@ -41,6 +41,8 @@ POSITIVE = Range(0.0, None, lo_open=True)
 NONNEGATIVE = Range(0.0, None)
 #: Integers >= 1.
 COUNT = Range(1, None, integer=True)
+#: Integers in [0, 32] (0: off): bounded repeats of a re-solve.
+REPEATS = Range(0, 32, integer=True)
 #: Half-angles of cones [rad]: (0, π] (π: every direction).
 ANGLE = Range(0.0, math.pi, lo_open=True)
 

@@ -37,7 +37,7 @@ from tactile_opt.exploration.strategy import View
 from tactile_opt.segmentation.joints import seam_plane
 from tactile_opt.segmentation.relations import related_by
 
-__all__ = ["PredictedWalls", "fibonacci_directions"]
+__all__ = ["PredictedWalls", "fibonacci_directions", "touch_free_sides"]
 
 #: Step back along a touch's approach to a point in free space (also the completeness rays'
 #: look-ahead from a wall) [m].
@@ -52,6 +52,23 @@ _UNION_FRACTION = 0.25
 _SEAM_RELATIONS = frozenset(
     {"elbow", "reducer", "eccentric-reducer", "cylinder-tangent-torus", "cylinder-coaxial-cone"}
 )
+
+
+def touch_free_sides(
+    view: View, free_at: dict[int, FloatArray], fallback: FloatArray
+) -> list[float]:
+    """Sign (±1) of each map primitive's signed distance on its free side: the median sign
+    ``_FREE_STEP`` back along the free direction ``free_at[i]`` (unit, (3,)) of each of its
+    supporting touches ``i``; at the ``fallback`` positions (P, 3) for a primitive without
+    such touches. -1 when there is nothing to go by."""
+    pts = view.map.points
+    out = []
+    for mp in view.map.primitives:
+        idx = [int(i) for i in mp.indices if int(i) in free_at]
+        probe = pts[idx] + _FREE_STEP * np.asarray([free_at[i] for i in idx]) if idx else fallback
+        s = float(np.median(np.sign(mp.primitive.signed_distance(probe))))
+        out.append(1.0 if s > 0 else -1.0)
+    return out
 
 
 def fibonacci_directions(m: int) -> FloatArray:
@@ -93,18 +110,8 @@ class PredictedWalls:
         touch rule the lateral's infinite surface where it passes through the main bore's free
         space is removed by the union of the two (:meth:`unions`).
         """
-        pts = view.map.points
         pos = np.asarray([*self.visited, view.position]).reshape(-1, 3)
-        out = []
-        for mp in view.map.primitives:
-            idx = [int(i) for i in mp.indices if int(i) in self._free_at] if from_touches else []
-            if idx:
-                back = pts[idx] + _FREE_STEP * np.asarray([self._free_at[i] for i in idx])
-                s = float(np.median(np.sign(mp.primitive.signed_distance(back))))
-            else:
-                s = float(np.median(np.sign(mp.primitive.signed_distance(pos))))
-            out.append(1.0 if s > 0 else -1.0)
-        return out
+        return touch_free_sides(view, self._free_at if from_touches else {}, pos)
 
     def unverified_length(
         self, origin: FloatArray, directions: FloatArray, travel: FloatArray

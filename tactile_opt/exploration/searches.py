@@ -9,7 +9,9 @@ Best Cone program).
                room to move in the workspace) until contact
 ``semi-random``USD until the current primitive is identified, then a random direction
 ``best-cone``  USD until the current primitive is identified, then the axis of the widest
-               cone from the end effector containing no touched point
+               cone from the end effector containing no touched point (by default of an
+               identified primitive, and re-solved away from where the map predicts an
+               explored wall: :class:`BestConeOptions`)
 =============  =============================================================================
 """
 
@@ -26,8 +28,17 @@ from tactile_opt._validation import FloatArray
 from tactile_opt.exploration.best_cone import AllowedCone, BestConeSolver
 from tactile_opt.exploration.information import first_exits
 from tactile_opt.exploration.motions import Line, Motion
-from tactile_opt.exploration.options import ANGLE, COUNT, NONNEGATIVE, NoOptions, option
+from tactile_opt.exploration.options import (
+    ANGLE,
+    COUNT,
+    FLAG,
+    NONNEGATIVE,
+    REPEATS,
+    NoOptions,
+    option,
+)
 from tactile_opt.exploration.phased import PhasedOptions, PhasedStrategy
+from tactile_opt.exploration.predicted_walls import touch_free_sides
 from tactile_opt.exploration.strategy import Outcome, Strategy, View
 
 __all__ = [
@@ -129,6 +140,22 @@ class BestConeOptions(PhasedOptions):
     a centimetre at a time. Such a cone is re-solved within half its angle to the free-side
     normal (up to :data:`_JUMP_RETRIES` times). Default: the USD spacing's default, the step
     a re-touch of the same surface is worth.
+
+    ``seek_unidentified`` (beyond the paper): only the touches of *identified* primitives
+    bound the cone. The touches of a primitive not yet identified (or of none) leave their
+    directions open, so the jumps go back to the walls that still need touches. In a reducer
+    the short taper's touches, seen from the pipes, otherwise close the directions towards it.
+    The widest cone then lies in the pipes' gaps, and the jumps land on the identified pipes
+    (development draw 8505 of the reducer, traced: 177 of its 250 touches were jumps, 173 of
+    them on the pipes, in streaks of up to 65; the taper never within 1 %).
+
+    ``avoid_explored`` (beyond the paper): a jump that the map predicts
+    (:func:`~tactile_opt.exploration.information.first_exits`, free sides from the touches'
+    approach directions) to touch an identified primitive within ``spacing`` of that
+    primitive's touches adds no new ground. A primitive not yet identified counts within
+    ``spacing / 2``, so the jumps do not all land on one spot of it. The predicted landing
+    point is then added to the touched points and the cone is solved again, up to this many
+    times. The last cone with room in the workspace is taken.
     """
 
     strategy: ClassVar[str] = "best-cone"
@@ -152,6 +179,15 @@ class BestConeOptions(PhasedOptions):
         "a jump predicted to re-touch the identified wall it starts from within this distance "
         "is turned towards the wall's normal [m] (0: never)",
     )
+    seek_unidentified: bool = option(
+        True, FLAG, "the touches of primitives not yet identified do not bound the cone"
+    )
+    avoid_explored: int = option(
+        4,
+        REPEATS,
+        "re-solve a jump the map predicts to land on an identified wall next to its touches, "
+        "with that landing point as a touched point, up to this many times (0: never)",
+    )
 
     def _normalise(self, name: str, value: Any) -> Any:
         return math.pi if name == "allowed_half_angle" and value is None else value
@@ -173,6 +209,13 @@ class BestConeSearch(PhasedStrategy):
         super().__init__(rng=rng, **options)
         self.solver = BestConeSolver()
         self.last_cone = None
+        self._free_at: dict[int, FloatArray] = {}
+
+    def observe(self, outcome: Outcome, view: View) -> None:
+        super().observe(outcome, view)
+        hit, upd = outcome.touch_result, outcome.update
+        if hit is not None and upd is not None and upd.index is not None:
+            self._free_at[int(upd.index)] = -np.asarray(hit.touch.approach, dtype=float)
 
     def jump_direction(self, view: View) -> FloatArray:
         points = view.map.points
@@ -181,6 +224,15 @@ class BestConeSearch(PhasedStrategy):
         away = self.wall_normal(view)
         # touched points at the tip itself carry no direction
         far = np.linalg.norm(points - view.position, axis=1) > 1e-6
+        if self.seek_unidentified:
+            # only the touches of identified primitives bound the cone: those of a primitive
+            # not yet identified, or of none, leave their directions open
+            closed = np.zeros(len(points), dtype=bool)
+            for mp in view.map.primitives:
+                if view.identified(mp.id):
+                    closed[np.asarray(mp.indices, dtype=int)] = True
+            if np.any(far & closed):
+                far &= closed
         cap = self.allowed_half_angle
         for _ in range(_JUMP_RETRIES + 1):
             allowed = AllowedCone(away, cap) if cap < math.pi and away is not None else None
@@ -200,8 +252,42 @@ class BestConeSearch(PhasedStrategy):
             cone = self.solver.solve(view.position, points[far], allowed=inward)
             if self._room(view, cone.direction) < self.min_travel:
                 return self.random_direction(away, view=view)
+        blockers: list[FloatArray] = []
+        for _ in range(self.avoid_explored):
+            landing = self._explored_landing(view, np.asarray(cone.direction))
+            if landing is None:
+                break
+            blockers.append(landing)
+            allowed = AllowedCone(away, cap) if cap < math.pi and away is not None else None
+            trial = self.solver.solve(
+                view.position, np.vstack([points[far], *blockers]), allowed=allowed
+            )
+            if self._room(view, trial.direction) < self.min_travel:
+                break
+            cone = trial
         self.last_cone = cone
         return np.asarray(cone.direction)
+
+    def _explored_landing(self, view: View, direction: FloatArray) -> FloatArray | None:
+        """Where the map predicts a jump along ``direction`` to touch an identified primitive
+        within ``spacing`` of that primitive's own touches (None: elsewhere, or nowhere)."""
+        prims = view.map.primitives
+        if not prims:
+            return None
+        pts = view.map.points
+        sides = touch_free_sides(view, self._free_at, view.position[None, :])
+        room = self._room(view, direction)
+        t, k = first_exits([mp.primitive for mp in prims], sides, view.position,
+                           direction[None, :], np.array([room]))  # fmt: skip
+        if not np.isfinite(t[0]):
+            return None
+        mp = prims[int(k[0])]
+        q = view.position + float(t[0]) * direction
+        near = float(np.min(np.linalg.norm(pts[np.asarray(mp.indices)] - q, axis=1)))
+        # an identified wall is explored within a lattice spacing of its touches; a wall not
+        # yet identified wants touches elsewhere than where it has them
+        reach = self.spacing if view.identified(mp.id) else 0.5 * self.spacing
+        return q if near < reach else None
 
     def _grazes(self, view: View, direction: FloatArray, away: FloatArray) -> bool:
         """Whether the map predicts a jump along ``direction`` to touch the identified

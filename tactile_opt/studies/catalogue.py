@@ -13,11 +13,26 @@ irregularity and eccentricity sweeps use 20 per level, Table 1 (one run per stra
 from __future__ import annotations
 
 from pathlib import Path
+from types import MappingProxyType
 
 from tactile_opt.errors import UnknownNameError
 from tactile_opt.studies.config import StudyConfig, load_config
 
-__all__ = ["ARM_STUDIES", "EXTENSION_STUDIES", "PAPER_STUDIES", "STUDIES", "get_study"]
+__all__ = [
+    "ARM_STUDIES",
+    "EXTENSION_STUDIES",
+    "PAPER_BEST_CONE",
+    "PAPER_STUDIES",
+    "STUDIES",
+    "get_study",
+]
+
+#: The paper's Best Cone: the cone bounded by every touched point, never re-solved away from
+#: the map's predicted walls (our defaults seek the walls not yet identified and avoid the
+#: explored ones: :class:`~tactile_opt.exploration.searches.BestConeOptions`). Every study
+#: here runs it, so that the reproduction is the paper's algorithm.
+PAPER_BEST_CONE = MappingProxyType({"seek_unidentified": False, "avoid_explored": 0})
+_PAPER = {"best-cone": PAPER_BEST_CONE}
 
 #: The paper's studies by name.
 STUDIES: dict[str, StudyConfig] = {
@@ -27,6 +42,7 @@ STUDIES: dict[str, StudyConfig] = {
         "environments, 1 mm noise, 1 % tolerance.",
         environments=("junction", "generic"),
         strategies=("usd", "random", "semi-random", "best-cone"),
+        strategy_options=_PAPER,
         noises=(0.001,),
         trials=20,
         seed=5,
@@ -37,6 +53,7 @@ STUDIES: dict[str, StudyConfig] = {
         "touches and convergence rate (paper: 39/51/59 touches at 0.1/1/2 %).",
         environments=("junction",),
         strategies=("best-cone",),
+        strategy_options=_PAPER,
         irregularities=(0.001, 0.01, 0.02, 0.03, 0.05),
         trials=20,
         seed=6,
@@ -48,6 +65,7 @@ STUDIES: dict[str, StudyConfig] = {
         "mean-radius cylinder; paper: 90 % as a cylinder at e = 0.5) and the ovality mapped.",
         environments=("generic",),
         strategies=("best-cone",),
+        strategy_options=_PAPER,
         eccentricities=(0.0, 0.2, 0.4, 0.5, 0.6, 0.7, 0.8),
         trials=20,
         seed=7,
@@ -58,6 +76,7 @@ STUDIES: dict[str, StudyConfig] = {
         "touches, distance and time of USD, Best Cone and Semi-random.",
         environments=("lab_tank",),
         strategies=("usd", "best-cone", "semi-random"),
+        strategy_options=_PAPER,
         tolerance=0.02,
         trials=10,
         seed=1,
@@ -68,6 +87,7 @@ STUDIES: dict[str, StudyConfig] = {
         "Cone in Figure 5's two environments, 1 mm noise, 1 % tolerance.",
         environments=("junction", "generic"),
         strategies=("best-cone", "info-gain", "gpis"),
+        strategy_options=_PAPER,
         noises=(0.001,),
         trials=20,
         seed=9,
@@ -78,6 +98,7 @@ STUDIES: dict[str, StudyConfig] = {
         "irregular junction walls (0.1, 1, 2 % of the radius).",
         environments=("junction",),
         strategies=("best-cone", "info-gain", "gpis"),
+        strategy_options=_PAPER,
         irregularities=(0.001, 0.01, 0.02),
         trials=10,
         seed=10,
@@ -88,6 +109,7 @@ STUDIES: dict[str, StudyConfig] = {
         "I's laboratory junction, both radii within 2 %.",
         environments=("lab_tank",),
         strategies=("best-cone", "info-gain", "gpis"),
+        strategy_options=_PAPER,
         tolerance=0.02,
         trials=10,
         seed=11,
@@ -100,6 +122,7 @@ STUDIES: dict[str, StudyConfig] = {
         "the true walls and assumes 1 mm noise as in the geometric sweep.",
         environments=("junction",),
         strategies=("best-cone",),
+        strategy_options=_PAPER,
         irregularities=(0.001, 0.01, 0.02),
         trials=3,
         seed=6,
@@ -113,6 +136,7 @@ STUDIES: dict[str, StudyConfig] = {
         "the mean-radius cylinder.",
         environments=("generic",),
         strategies=("best-cone",),
+        strategy_options=_PAPER,
         eccentricities=(0.0, 0.5),
         trials=3,
         seed=7,

@@ -14,7 +14,8 @@ def test_ids_follow_the_product_and_are_readable() -> None:
     # 2 environments × 4 strategies × 8 trials
     assert len(cases) == STUDIES["fig5"].replace(trials=8).n_cases == 64
     assert cases[0].id == "fig5/junction/usd/noise=0.001/irr=0/ecc=0/trial=00"
-    assert "fig5/junction/best-cone/noise=0.001/irr=0/ecc=0/trial=07" in {c.id for c in cases}
+    paper_bc = "best-cone[avoid_explored=0,seek_unidentified=false]"  # the paper's Best Cone
+    assert f"fig5/junction/{paper_bc}/noise=0.001/irr=0/ecc=0/trial=07" in {c.id for c in cases}
     assert len({c.id for c in cases}) == len(cases)
     assert all(c.tolerance == 0.01 and c.max_touches == 250 for c in cases)
 
