@@ -185,8 +185,9 @@ class BestConeOptions(PhasedOptions):
     avoid_explored: int = option(
         4,
         REPEATS,
-        "re-solve a jump the map predicts to land on an identified wall next to its touches, "
-        "with that landing point as a touched point, up to this many times (0: never)",
+        "re-solve a jump the map predicts to land next to a wall's touches (within spacing of "
+        "an identified wall's, spacing/2 of another's), with that landing point as a touched "
+        "point, up to this many times (0: never)",
     )
 
     def _normalise(self, name: str, value: Any) -> Any:
@@ -269,8 +270,9 @@ class BestConeSearch(PhasedStrategy):
         return np.asarray(cone.direction)
 
     def _explored_landing(self, view: View, direction: FloatArray) -> FloatArray | None:
-        """Where the map predicts a jump along ``direction`` to touch an identified primitive
-        within ``spacing`` of that primitive's own touches (None: elsewhere, or nowhere)."""
+        """Where the map predicts a jump along ``direction`` to touch a primitive next to its
+        own touches: within ``spacing`` of an identified primitive's, within ``spacing / 2`` of
+        one not yet identified (None: elsewhere, or no predicted touch within the workspace)."""
         prims = view.map.primitives
         if not prims:
             return None
