@@ -254,8 +254,10 @@ class BestConeSearch(PhasedStrategy):
             if self._room(view, cone.direction) < self.min_travel:
                 return self.random_direction(away, view=view)
         blockers: list[FloatArray] = []
+        sides = touch_free_sides(view, self._free_at, view.position[None, :]) if (
+            self.avoid_explored and view.map.primitives) else []  # fmt: skip
         for _ in range(self.avoid_explored):
-            landing = self._explored_landing(view, np.asarray(cone.direction))
+            landing = self._explored_landing(view, np.asarray(cone.direction), sides)
             if landing is None:
                 break
             blockers.append(landing)
@@ -269,15 +271,18 @@ class BestConeSearch(PhasedStrategy):
         self.last_cone = cone
         return np.asarray(cone.direction)
 
-    def _explored_landing(self, view: View, direction: FloatArray) -> FloatArray | None:
+    def _explored_landing(
+        self, view: View, direction: FloatArray, sides: list[float]
+    ) -> FloatArray | None:
         """Where the map predicts a jump along ``direction`` to touch a primitive next to its
         own touches: within ``spacing`` of an identified primitive's, within ``spacing / 2`` of
-        one not yet identified (None: elsewhere, or no predicted touch within the workspace)."""
+        one not yet identified (None: elsewhere, or no predicted touch within the workspace).
+        ``sides``: the map primitives' free sides (:func:`touch_free_sides`), the same for every
+        re-solve of one jump."""
         prims = view.map.primitives
         if not prims:
             return None
         pts = view.map.points
-        sides = touch_free_sides(view, self._free_at, view.position[None, :])
         room = self._room(view, direction)
         t, k = first_exits([mp.primitive for mp in prims], sides, view.position,
                            direction[None, :], np.array([room]))  # fmt: skip
