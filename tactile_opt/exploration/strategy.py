@@ -173,17 +173,25 @@ class Strategy(abc.ABC):
 def free_side_normal(
     view: View, touch: FloatArray | None, fallback: FloatArray | None
 ) -> FloatArray | None:
-    """Unit normal of the wall at a past ``touch``, on the side of the tip (the free side).
+    """Unit normal of the wall at a past ``touch``, on its free side.
 
-    The normal of the map's primitive explaining the touch, oriented towards the tip's current
-    position; ``fallback`` (e.g. the reverse approach direction) when no primitive explains it.
+    The normal of the map's primitive explaining the touch, oriented by ``fallback`` (the
+    reverse approach direction of the touch: the side the tip came from); without a
+    ``fallback``, towards the tip's current position. ``fallback`` itself when no primitive
+    explains the touch.
+
+    Right after a touch the tip sits on the wall: the *measured* touch point lies within the
+    sensing noise of it, on either side, so the tip's position cannot orient the normal there.
+    Oriented by it, a jump's cap pointed into the wall after about one touch in twenty of a
+    reducer run, and the jump touched the same spot again (development draw 8503: 5 of its
+    101 touches were such 1–3 mm jumps).
     """
     if touch is None:
         return None
     prim = view.map.explains(touch)
     if prim is not None:
         n = np.asarray(prim.primitive.normal_at(touch[None, :])[0])
-        side = view.position - touch
+        side = view.position - touch if fallback is None else np.asarray(fallback, dtype=float)
         if np.all(np.isfinite(n)) and float(n @ side) != 0.0:
             return n if float(n @ side) > 0 else -n
     return fallback
