@@ -253,37 +253,44 @@ class BestConeSearch(PhasedStrategy):
             cone = self.solver.solve(view.position, points[far], allowed=inward)
             if self._room(view, cone.direction) < self.min_travel:
                 return self.random_direction(away, view=view)
-        blockers: list[FloatArray] = []
-        sides = touch_free_sides(view, self._free_at, view.position[None, :]) if (
-            self.avoid_explored and view.map.primitives) else []  # fmt: skip
-        for _ in range(self.avoid_explored):
-            landing = self._explored_landing(view, np.asarray(cone.direction), sides)
-            if landing is None:
-                break
-            blockers.append(landing)
+        if self.avoid_explored and view.map.primitives:
             allowed = AllowedCone(away, cap) if cap < math.pi and away is not None else None
-            trial = self.solver.solve(
-                view.position, np.vstack([points[far], *blockers]), allowed=allowed
-            )
-            if self._room(view, trial.direction) < self.min_travel:
-                break
-            cone = trial
+            cone = self._unexplored(view, cone, points[far], allowed)
         self.last_cone = cone
         return np.asarray(cone.direction)
 
+    def _unexplored(
+        self, view: View, cone: Any, points: FloatArray, allowed: AllowedCone | None
+    ) -> Any:
+        """``cone``, re-solved while the map predicts it to land on explored ground
+        (``avoid_explored``, see :class:`BestConeOptions`): each such landing joins the touched
+        ``points`` (N, 3) as a blocker; the last re-solve with room in the workspace is kept."""
+        sides = touch_free_sides(view, self._free_at, view.position[None, :])
+        blockers: list[FloatArray] = []
+        room = self._room(view, cone.direction)
+        for _ in range(self.avoid_explored):
+            landing = self._explored_landing(view, np.asarray(cone.direction), sides, room)
+            if landing is None:
+                break
+            blockers.append(landing)
+            trial = self.solver.solve(view.position, np.vstack([points, *blockers]),
+                                      allowed=allowed)  # fmt: skip
+            trial_room = self._room(view, trial.direction)
+            if trial_room < self.min_travel:
+                break
+            cone, room = trial, trial_room
+        return cone
+
     def _explored_landing(
-        self, view: View, direction: FloatArray, sides: list[float]
+        self, view: View, direction: FloatArray, sides: list[float], room: float
     ) -> FloatArray | None:
-        """Where the map predicts a jump along ``direction`` to touch a primitive next to its
-        own touches: within ``spacing`` of an identified primitive's, within ``spacing / 2`` of
-        one not yet identified (None: elsewhere, or no predicted touch within the workspace).
-        ``sides``: the map primitives' free sides (:func:`touch_free_sides`), the same for every
-        re-solve of one jump."""
+        """Where the map predicts a jump along ``direction`` (with ``room`` [m] in the
+        workspace) to touch a primitive next to its own touches: within ``spacing`` of an
+        identified primitive's, within ``spacing / 2`` of one not yet identified (None:
+        elsewhere, or no predicted touch within the workspace). ``sides``: the map primitives'
+        free sides (:func:`touch_free_sides`), the same for every re-solve of one jump."""
         prims = view.map.primitives
-        if not prims:
-            return None
         pts = view.map.points
-        room = self._room(view, direction)
         t, k = first_exits([mp.primitive for mp in prims], sides, view.position,
                            direction[None, :], np.array([room]))  # fmt: skip
         if not np.isfinite(t[0]):
